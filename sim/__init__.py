@@ -1,0 +1,1 @@
+"""Trailblaze simulation package."""
