@@ -1,0 +1,191 @@
+"""The Gymnasium grid world ``Trailblaze/GridExplore-v0``: the paper's training environment.
+
+Discrete(9) moves (``policy.actions``), the exploration graph as a padded Dict observation
+(``policy.graph``), the safety filter applied to every move, one of the eight rewards
+(``policy.rewards``) with each term in ``info``; terminated at rho >= rho* (0.98),
+truncated after ``max_steps`` (2,500) decisions.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from policy.actions import ACTIONS, N_ACTIONS, NULL_ACTION
+from policy.explorers import AgentView
+from policy.frontiers import coverage
+from policy.graph import GraphBuilder, MapContext
+from policy.grid_lidar import GridLidar
+from policy.occupancy import OccupancyMap
+from policy.rewards import RewardConfig, StepOutcome, reward_terms
+from policy.safety_filter import filter_action
+from policy.worlds import World, WorldConfig, generate_world, random_start
+
+ENV_ID = "Trailblaze/GridExplore-v0"
+OBSERVATIONS = ("paper", "trailblaze")
+
+
+@dataclass(frozen=True)
+class GridEnvConfig:
+    """Everything that defines a grid-world episode (paper defaults)."""
+
+    world: WorldConfig = WorldConfig()
+    """Random arena generator settings."""
+    lidar_range: float = 5.0
+    """LiDAR range l, metres."""
+    lidar_beams: int = 360
+    """Beams per 360-degree scan."""
+    reward: str = "sga"
+    """One of the eight reward formulations."""
+    literal_potential: bool = False
+    """Use the potential-field sign as printed in the paper (see ``policy.rewards``)."""
+    observation: str = "paper"
+    """``paper`` (the paper's graph) or ``trailblaze`` (our extended graph)."""
+    max_frontiers: int = 256
+    """Frontier nodes kept in the padded observation (the nearest ones)."""
+    k: int = 3
+    """Half-width of the (2k+1)^2 neighbourhood of the node features."""
+    target_coverage: float = 0.98
+    """rho*: the episode terminates when coverage reaches it."""
+    max_steps: int = 2500
+    """n_s*: decisions before truncation."""
+    terminate_on_coverage: bool = True
+    """Stop at rho*; evaluation sets False to run the whole step budget, as the paper did."""
+
+
+def make_graph_builder(cfg: GridEnvConfig) -> GraphBuilder:
+    """The observation builder named by ``cfg.observation``."""
+    if cfg.observation == "paper":
+        return GraphBuilder(cfg.max_frontiers, cfg.k)
+    if cfg.observation == "trailblaze":
+        from policy.graph_ext import ExtendedGraphBuilder
+
+        return ExtendedGraphBuilder(cfg.max_frontiers, cfg.k)
+    raise ValueError(f"observation must be one of {', '.join(OBSERVATIONS)}; got {cfg.observation!r}")
+
+
+def observation_space(builder: GraphBuilder) -> spaces.Dict:
+    """Fixed-shape Dict space of the padded graph (SB3 has no Graph space)."""
+    n, e, f = builder.max_nodes, builder.max_edges, builder.n_features
+    return spaces.Dict(
+        {
+            "x": spaces.Box(0.0, 1.0, (n, f), np.float32),
+            "node_mask": spaces.Box(0.0, 1.0, (n,), np.float32),
+            "edge_index": spaces.Box(0, n - 1, (2, e), np.int64),
+            "edge_attr": spaces.Box(0.0, 1e4, (e, builder.edge_dim), np.float32),
+            "edge_mask": spaces.Box(0.0, 1.0, (e,), np.float32),
+            "action_mask": spaces.Box(0.0, 1.0, (N_ACTIONS,), np.float32),
+        }
+    )
+
+
+class GridExploreEnv(gym.Env):
+    """Grid-world exploration with a safety filter (the paper's Gymnasium environment)."""
+
+    metadata = {"render_modes": []}
+
+    def __init__(self, config: GridEnvConfig | None = None, **overrides: Any) -> None:
+        cfg = config or GridEnvConfig()
+        if overrides:
+            from dataclasses import replace
+
+            cfg = replace(cfg, **overrides)
+        self.cfg = cfg
+        self.reward_cfg = RewardConfig(cfg.reward, literal_potential=cfg.literal_potential)
+        self.builder = make_graph_builder(cfg)
+        self.lidar = GridLidar(cfg.lidar_range, cfg.lidar_beams)
+        self.action_space = spaces.Discrete(N_ACTIONS)
+        self.observation_space = observation_space(self.builder)
+        self.world: World | None = None
+
+    # -- episode -----------------------------------------------------------------------------
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        options = options or {}
+        self.world = options.get("world") or generate_world(self.np_random, self.cfg.world)
+        start = options.get("start")
+        self.cell = tuple(start) if start is not None else random_start(self.world, self.np_random)
+        self.map = OccupancyMap(self.world.grid, self.cfg.lidar_range + 1)
+        self.visits = np.zeros(self.world.grid.shape, dtype=np.int32)
+        self.steps = 0
+        self.interventions = 0
+        self._scan()
+        self.visits[self.cell] += 1
+        self._ctx = MapContext.build(self.map.state, self.cell, self.cfg.k)
+        self._potential = self._ctx.potential()
+        self.coverage = coverage(self.map.state, self.world.occupied)
+        return self._obs(), self._info(0, {"reward_unsafe": 0.0, "reward_exp": 0.0,
+                                            "reward_step": 0.0}, NULL_ACTION, NULL_ACTION)
+
+    def _scan(self) -> int:
+        origin = self.world.grid.cell_center(*self.cell)
+        return self.map.integrate(self.lidar.scan(self.world.occupied, self.world.grid, origin))
+
+    def view(self) -> AgentView:
+        """The explorer's view of the current state (for the classical explorers)."""
+        return AgentView(self.map, self.cell, self.visits, self.steps, self._ctx)
+
+    def step(self, action):
+        a_pi = int(action)
+        if not 0 <= a_pi < N_ACTIONS:
+            raise ValueError(f"action must be in 0..8, got {action}")
+        prev_ctx, prev_phi = self._ctx, self._potential
+        a_sigma = filter_action(a_pi, prev_ctx.feasible)
+        intervened = a_sigma != a_pi
+        n_d = 0
+        if a_sigma != NULL_ACTION:
+            di, dj = ACTIONS[a_sigma]
+            self.cell = (self.cell[0] + int(di), self.cell[1] + int(dj))
+            n_d = self._scan()
+            self._ctx = MapContext.build(self.map.state, self.cell, self.cfg.k)
+            self._potential = self._ctx.potential()
+            if n_d:
+                self.coverage = coverage(self.map.state, self.world.occupied)
+        self.visits[self.cell] += 1
+        self.steps += 1
+        self.interventions += int(intervened)
+        outcome = StepOutcome(
+            intervened=intervened,
+            coverage=self.coverage,
+            target_coverage=self.cfg.target_coverage,
+            n_discovered=n_d,
+            potential_prev=prev_phi,
+            potential=self._potential,
+            frontiers_prev=len(prev_ctx.frontier_cells),
+            frontiers=len(self._ctx.frontier_cells),
+        )
+        terms = reward_terms(self.reward_cfg, outcome)
+        r = float(sum(terms.values()))
+        terminated = bool(self.cfg.terminate_on_coverage and self.coverage >= self.cfg.target_coverage)
+        truncated = bool(not terminated and self.steps >= self.cfg.max_steps)
+        return self._obs(), r, terminated, truncated, self._info(n_d, terms, a_pi, a_sigma)
+
+    def _obs(self) -> dict[str, np.ndarray]:
+        return self.builder.build(self._ctx, self.visits)
+
+    def _info(self, n_d: int, terms: dict, a_pi: int, a_sigma: int) -> dict[str, Any]:
+        return {
+            "coverage": self.coverage,
+            "n_discovered": n_d,
+            "intervened": a_pi != a_sigma,
+            "a_pi": a_pi,
+            "a_sigma": a_sigma,
+            "frontiers": len(self._ctx.frontier_cells),
+            "steps": self.steps,
+            "interventions": self.interventions,
+            "cell": self.cell,
+            **terms,
+        }
+
+
+def register_envs() -> None:
+    """Register ``Trailblaze/GridExplore-v0`` with Gymnasium (idempotent)."""
+    if ENV_ID not in gym.registry:
+        gym.register(id=ENV_ID, entry_point="policy.env:GridExploreEnv")
+
+
+register_envs()

@@ -1,0 +1,177 @@
+"""Explorers behind one small interface: from the agent's map and cell to a move a_pi.
+
+Every explorer's move then goes through the safety filter (``policy.safety_filter``); the
+grid world and the MuJoCo runner both call ``Explorer.act`` the same way.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from policy.actions import ACTIONS, DIAGONAL, N_ACTIONS, NULL_ACTION
+from policy.graph import MapContext
+from policy.grid import FREE
+from policy.occupancy import OccupancyMap
+
+
+@dataclass
+class AgentView:
+    """What an explorer may look at when it decides: the map, its cell, its own history."""
+
+    map: OccupancyMap
+    cell: tuple[int, int]
+    visits: np.ndarray
+    """(rows, cols) int32: decisions taken at each cell so far (this one included)."""
+    step: int = 0
+    """Decisions taken before this one."""
+    _ctx: MapContext | None = field(default=None, repr=False)
+
+    @property
+    def context(self) -> MapContext:
+        """Frontiers, feasible moves and window counts of this map, computed once."""
+        if self._ctx is None:
+            self._ctx = MapContext.build(self.map.state, self.cell)
+        return self._ctx
+
+
+class Explorer(ABC):
+    """Chooses a_pi. Stateless explorers ignore ``reset``."""
+
+    name: str = "explorer"
+
+    def reset(self, rng: np.random.Generator) -> None:  # noqa: B027 - optional hook
+        """Start a new episode; all randomness comes from ``rng``."""
+
+    @abstractmethod
+    def act(self, view: AgentView) -> int:
+        """The proposed move index in ``policy.actions`` (before the safety filter)."""
+
+
+class RandomExplorer(Explorer):
+    """Uniform over the feasible non-null moves (the null move if none is feasible)."""
+
+    name = "random"
+
+    def __init__(self) -> None:
+        self.rng = np.random.default_rng(0)
+
+    def reset(self, rng: np.random.Generator) -> None:
+        self.rng = rng
+
+    def act(self, view: AgentView) -> int:
+        ok = view.context.feasible.copy()
+        ok[NULL_ACTION] = False
+        choices = np.flatnonzero(ok)
+        if len(choices) == 0:
+            return NULL_ACTION
+        return int(choices[self.rng.integers(len(choices))])
+
+
+class FrontierExplorer(Explorer):
+    """Nearest frontier by breadth-first search over known-free cells, same move rules.
+
+    Path length counts moves (a diagonal is one move, as one decision). The first move of a
+    shortest path is taken; ties prefer an axial move, then the lowest action index. A frontier cell the agent has
+    already scanned from stays a frontier only because its unknown neighbours cannot be seen
+    from it, so visited frontiers are not targets: that keeps the planner out of loops. With
+    no reachable target left the planner falls back to the nearest unvisited frontier of any
+    kind, then to the null move.
+    """
+
+    name = "frontier"
+
+    def act(self, view: AgentView) -> int:
+        ctx = view.context
+        targets = ctx.frontier & (view.visits == 0)
+        for goal in (targets, ctx.frontier):
+            if not goal.any():
+                continue
+            dist = bfs_distance(ctx.state == FREE, goal, view.cell)
+            a = descend(dist, view.cell, ctx.feasible)
+            if a is not None:
+                return a
+        return NULL_ACTION
+
+
+_SHIFTS = [tuple(int(v) for v in ACTIONS[a]) for a in range(N_ACTIONS) if a != NULL_ACTION]
+
+
+def _shift(mask: np.ndarray, di: int, dj: int) -> np.ndarray:
+    """out[i + di, j + dj] = mask[i, j], zero-filled."""
+    out = np.zeros_like(mask)
+    r, c = mask.shape
+    out[max(di, 0) : r + min(di, 0), max(dj, 0) : c + min(dj, 0)] = mask[
+        max(-di, 0) : r + min(-di, 0), max(-dj, 0) : c + min(-dj, 0)
+    ]
+    return out
+
+
+def bfs_distance(
+    free: np.ndarray, goal: np.ndarray, stop_at: tuple[int, int] | None = None
+) -> np.ndarray:
+    """Moves from every free cell to the nearest goal cell (int32; -1 where unreachable).
+
+    Multi-source wavefront over free cells with the safety filter's move rules (a diagonal
+    needs a free orthogonal neighbour); the rules are symmetric, so this is also the distance
+    from a cell to the goals. Stops early once ``stop_at`` is reached.
+    """
+    dist = np.full(free.shape, -1, dtype=np.int32)
+    front = goal & free
+    dist[front] = 0
+    seen = front.copy()
+    # Per diagonal direction: source cells from which that move keeps to the corner rule.
+    corner = {}
+    for di, dj in _SHIFTS:
+        if di and dj:
+            corner[(di, dj)] = _shift(free, -di, 0) | _shift(free, 0, -dj)
+    d = 0
+    while front.any():
+        if stop_at is not None and seen[stop_at]:
+            break
+        d += 1
+        new = np.zeros_like(front)
+        for di, dj in _SHIFTS:
+            src = front & corner[(di, dj)] if (di and dj) else front
+            new |= _shift(src, di, dj)
+        new &= free & ~seen
+        dist[new] = d
+        seen |= new
+        front = new
+    return dist
+
+
+def descend(dist: np.ndarray, cell: tuple[int, int], feasible: np.ndarray) -> int | None:
+    """First move of a shortest path down ``dist`` from ``cell``; None if unreachable."""
+    here = dist[cell]
+    if here < 0:
+        return None
+    best, best_d = None, None
+    for a in range(N_ACTIONS):
+        if a == NULL_ACTION or not feasible[a]:
+            continue
+        i, j = cell[0] + ACTIONS[a][0], cell[1] + ACTIONS[a][1]
+        v = dist[i, j]
+        if v < 0:
+            continue
+        if best_d is None or v < best_d or (v == best_d and DIAGONAL[best] and not DIAGONAL[a]):
+            best, best_d = a, int(v)
+    if best is None or (here > 0 and best_d >= here):
+        return None
+    return best
+
+
+def make_explorer(name: str, **kwargs) -> Explorer:
+    """An explorer by name: ``frontier``, ``random``, or a GNN (``sga``, ``sga-paper``, path)."""
+    if name == "frontier":
+        return FrontierExplorer()
+    if name == "random":
+        return RandomExplorer()
+    from policy.gnn_explorer import load_gnn_explorer  # deferred: torch is heavy to import
+
+    return load_gnn_explorer(name, **kwargs)
+
+
+BASELINES = ("frontier", "random")

@@ -1,0 +1,226 @@
+"""The agent's occupancy map M^a_t and the scan type every LiDAR (grid world or MuJoCo) fills.
+
+How a scan is read (one rule for both halves, see ``policy.worlds`` for the matching
+rasterization rule):
+
+* **free**: a cell whose centre lies within ``max_range`` of the scan origin and nearer than
+  the range measured by the beam closest in angle to the direction of that centre. The
+  beam passed the centre without hitting anything, so the centre is outside every obstacle.
+* **occupied**: the cell containing each hit point (range < max_range), nudged 1 mm along
+  the beam so that a hit on a cell border lands in the cell that was hit.
+* Free evidence wins over a hit, in a scan and across scans: a hit only says that an
+  obstacle surface crosses the cell, while a beam that passed the centre says the centre
+  (which decides the cell's state) is clear. In the grid world the two never conflict.
+
+The paper says "cells along a beam become free up to the hit, the hit cell occupied"; this is
+that rule evaluated at cell centres, which is exact for the centre rasterization and costs one
+vectorized pass over the cells within range instead of a march along every beam.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from policy.grid import FREE, OCCUPIED, UNKNOWN, GridSpec
+
+_NUDGE_M = 1e-3
+
+
+@dataclass(frozen=True)
+class Scan:
+    """A planar 360-degree range scan in the world frame.
+
+    origin: (2,) world x, y of the beam origin, metres.
+    angles: (n,) beam directions in the world frame, radians (0 = +x, counter-clockwise).
+    ranges: (n,) measured distance along each beam in the horizontal plane, metres; a miss
+        is reported as ``max_range`` (anything >= max_range is read as a miss).
+    max_range: sensor range l, metres.
+    """
+
+    origin: np.ndarray
+    angles: np.ndarray
+    ranges: np.ndarray
+    max_range: float
+
+    def __post_init__(self) -> None:
+        if not self.max_range > 0:
+            raise ValueError(f"scan max_range must be > 0 m, got {self.max_range}")
+        if np.shape(self.angles) != np.shape(self.ranges):
+            raise ValueError("scan angles and ranges must have the same shape")
+
+    @property
+    def hits(self) -> np.ndarray:
+        """Bool (n,): beams that hit something before max_range."""
+        return np.asarray(self.ranges) < self.max_range
+
+    def points(self) -> np.ndarray:
+        """(n, 2) world xy of every beam's end point (hit or max range)."""
+        a = np.asarray(self.angles)
+        r = np.minimum(np.asarray(self.ranges), self.max_range)
+        return np.asarray(self.origin)[None, :] + r[:, None] * np.stack([np.cos(a), np.sin(a)], 1)
+
+
+def uniform_angles(n: int, offset: float = 0.0) -> np.ndarray:
+    """n beam angles evenly spaced over 360 degrees, starting at ``offset`` radians."""
+    if n < 1:
+        raise ValueError(f"beam count must be >= 1, got {n}")
+    return offset + np.arange(n) * (2 * np.pi / n)
+
+
+class OccupancyMap:
+    """Tri-state grid (UNKNOWN / FREE / OCCUPIED) built by integrating scans.
+
+    Storage is padded by a border of ``pad`` cells so that scans near the edge need no bounds
+    checks; ``state`` is a view of the interior. The border is never read.
+    """
+
+    def __init__(self, grid: GridSpec, max_range_hint: float = 8.0) -> None:
+        self.grid = grid
+        self._alloc(int(np.ceil(max_range_hint / grid.resolution)) + 3)
+        self.version = 0
+        """Bumped on every change; caches keyed on it stay valid until the map changes."""
+
+    def _alloc(self, pad: int, old: OccupancyMap | None = None) -> None:
+        rows, cols = self.grid.shape
+        shape = (rows + 2 * pad, cols + 2 * pad)
+        self.pad = pad
+        self._state = np.full(shape, UNKNOWN, dtype=np.int8)
+        self._free = np.zeros(shape, dtype=bool)
+        self._hit = np.zeros(shape, dtype=bool)
+        inner = (slice(pad, pad + rows), slice(pad, pad + cols))
+        self.state = self._state[inner]
+        self._seen_free = self._free[inner]
+        self._seen_hit = self._hit[inner]
+        if old is not None:
+            self.state[...] = old.state
+            self._seen_free[...] = old._seen_free
+            self._seen_hit[...] = old._seen_hit
+
+    def copy(self) -> OccupancyMap:
+        out = OccupancyMap.__new__(OccupancyMap)
+        out.grid = self.grid
+        out._alloc(self.pad, self)
+        out.version = self.version
+        return out
+
+    @property
+    def free(self) -> np.ndarray:
+        return self.state == FREE
+
+    @property
+    def unknown(self) -> np.ndarray:
+        return self.state == UNKNOWN
+
+    @property
+    def occupied(self) -> np.ndarray:
+        return self.state == OCCUPIED
+
+    def known_count(self) -> int:
+        return int(self.state.size - np.count_nonzero(self.state == UNKNOWN))
+
+    def mark_free(self, cells: np.ndarray) -> int:
+        """Mark (k, 2) cells as observed free; returns how many were unknown before."""
+        cells = np.asarray(cells, dtype=np.int64).reshape(-1, 2)
+        before = self.state[cells[:, 0], cells[:, 1]] == UNKNOWN
+        self._seen_free[cells[:, 0], cells[:, 1]] = True
+        self.state[cells[:, 0], cells[:, 1]] = FREE
+        self.version += 1
+        return int(np.count_nonzero(before))
+
+    def integrate(self, scan: Scan) -> int:
+        """Fold one scan into the map; returns n_d, the number of newly known cells."""
+        g = self.grid
+        res = g.resolution
+        ox, oy = float(scan.origin[0]), float(scan.origin[1])
+        L = float(scan.max_range)
+        reach = int(np.ceil(L / res)) + 2
+        if reach > self.pad:
+            self._alloc(reach + 1, self.copy())
+        angles = np.asarray(scan.angles, dtype=float)
+        ranges = np.minimum(np.asarray(scan.ranges, dtype=float), L)
+        ci = int(np.floor((oy - g.origin[1]) / res))
+        cj = int(np.floor((ox - g.origin[0]) / res))
+        if not (-reach < ci < g.rows + reach and -reach < cj < g.cols + reach):
+            return 0  # the whole window lies outside the map
+        fx = (ox - g.origin[0]) / res - cj
+        fy = (oy - g.origin[1]) / res - ci
+        width = self._state.shape[1]
+        flat_off, dist, beam, cos, sin = _window(fx, fy, res, L, angles, width)
+        known_before = self.known_count()
+        base = (ci + self.pad) * width + (cj + self.pad)
+        free_idx = base + flat_off[dist < ranges[beam]]
+        self._free.ravel()[free_idx] = True
+        self._state.ravel()[free_idx] = FREE
+        hit = ranges < L
+        if np.any(hit):
+            r = ranges[hit] + _NUDGE_M
+            hj = np.floor((ox - g.origin[0] + r * cos[hit]) / res).astype(np.int64)
+            hi = np.floor((oy - g.origin[1] + r * sin[hit]) / res).astype(np.int64)
+            hit_idx = (hi + self.pad) * width + (hj + self.pad)
+            self._hit.ravel()[hit_idx] = True
+            keep = hit_idx[~self._free.ravel()[hit_idx]]
+            self._state.ravel()[keep] = OCCUPIED
+        self.version += 1
+        return self.known_count() - known_before
+
+
+_WINDOW_CACHE: dict[tuple, tuple[np.ndarray, ...]] = {}
+
+
+def _window(
+    fx: float, fy: float, res: float, L: float, angles: np.ndarray, width: int
+) -> tuple[np.ndarray, ...]:
+    """Cells within range of an origin at fractional position (fx, fy) inside its cell.
+
+    Returns flat offsets of those cells from the origin's cell in a padded array of row
+    length ``width``, the distance from the origin to each centre (metres), the index of the
+    beam nearest to its direction, and the beams' cosines and sines. Cached: in the grid
+    world every scan starts at a cell centre, so this is computed once per map shape.
+    """
+    key = (round(fx, 9), round(fy, 9), res, L, len(angles), float(angles[0]), float(angles[-1]),
+           width)
+    out = _WINDOW_CACHE.get(key)
+    if out is not None:
+        return out
+    reach = int(np.ceil(L / res)) + 1
+    off = np.arange(-reach, reach + 1)
+    di, dj = np.meshgrid(off, off, indexing="ij")
+    dx = (dj + 0.5 - fx) * res
+    dy = (di + 0.5 - fy) * res
+    dist = np.hypot(dx, dy)
+    keep = dist <= L
+    out = (
+        (di[keep] * width + dj[keep]).astype(np.int64),
+        dist[keep],
+        _nearest_beam(np.arctan2(dy[keep], dx[keep]), angles),
+        np.cos(angles),
+        np.sin(angles),
+    )
+    if len(_WINDOW_CACHE) > 256:
+        _WINDOW_CACHE.clear()
+    _WINDOW_CACHE[key] = out
+    return out
+
+
+def _nearest_beam(phi: np.ndarray, angles: np.ndarray) -> np.ndarray:
+    """Index of the beam whose angle is closest to each direction ``phi`` (radians)."""
+    n = len(angles)
+    if n == 1:
+        return np.zeros(phi.shape, dtype=np.int64)
+    step = 2 * np.pi / n
+    d = np.diff(angles)
+    if np.allclose(d, step, atol=1e-9):
+        k = np.rint((phi - angles[0]) / step).astype(np.int64)
+        return np.mod(k, n)
+    # General case: sorted angles with wrap-around.
+    wrapped = np.mod(angles, 2 * np.pi)
+    order = np.argsort(wrapped)
+    sa = wrapped[order]
+    p = np.mod(phi, 2 * np.pi)
+    hi = np.searchsorted(sa, p) % n
+    lo = (hi - 1) % n
+    dhi = np.abs(np.angle(np.exp(1j * (p - sa[hi]))))
+    dlo = np.abs(np.angle(np.exp(1j * (p - sa[lo]))))
+    return order[np.where(dlo <= dhi, lo, hi)]
