@@ -7,6 +7,7 @@ The gait is purely kinematic planning; sim/locomotion.py turns the targets into 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -37,12 +38,19 @@ class GaitParams:
 
 
 class TrotGait:
-    """Foot-target generator for a trot that can stop (all feet down) at a phase boundary."""
+    """Foot-target generator for a trot that can stop (all feet down) at a phase boundary.
+
+    Scalar per-leg code on purpose: for four legs plain floats are several times faster than
+    small numpy arrays, and this runs once per control step.
+    """
 
     def __init__(self, params: GaitParams) -> None:
         self.params = params
-        lateral = LEG_SIDE * (C.THIGH_OFFSET_Y + params.stance_width_m)
-        self.nominal = np.column_stack([np.zeros(4), lateral, np.full(4, -params.leg_height_m)])
+        self.nominal: list[tuple[float, float, float]] = [
+            (0.0, float(side) * (C.THIGH_OFFSET_Y + params.stance_width_m), -params.leg_height_m)
+            for side in LEG_SIDE
+        ]
+        self.offsets: list[float] = [float(o) for o in TROT_OFFSETS]
         self.reset()
 
     def reset(self) -> None:
@@ -50,13 +58,13 @@ class TrotGait:
         self.phase = 0.0
         self.walking = False
         self.stop_requested = False
-        self.pos = self.nominal.copy()
-        self.liftoff = self.nominal.copy()
-        self.stance = np.ones(4, dtype=bool)
+        self.pos: list[list[float]] = [list(n) for n in self.nominal]
+        self.liftoff: list[list[float]] = [list(n) for n in self.nominal]
+        self.stance: list[bool] = [True] * 4
 
-    def leg_phases(self) -> np.ndarray:
+    def leg_phases(self) -> list[float]:
         """Per-leg phase in [0, 1): stance while < duty."""
-        return (self.phase + TROT_OFFSETS) % 1.0
+        return [(self.phase + o) % 1.0 for o in self.offsets]
 
     def start(self) -> None:
         """Start (or keep) trotting; cancels a pending stop."""
@@ -68,57 +76,53 @@ class TrotGait:
         if self.walking:
             self.stop_requested = True
 
-    def step(self, dt: float, cmd: np.ndarray, v_meas_xy: np.ndarray) -> np.ndarray:
-        """Advance by dt [s]; return the (4, 3) foot targets at the end of the step.
+    def step(
+        self, dt: float, cmd: Sequence[float], v_meas_xy: Sequence[float]
+    ) -> list[list[float]]:
+        """Advance by dt [s]; return the four foot targets [x, y, z] at the end of the step.
 
         cmd: body velocity command (vx, vy [m/s], yaw rate [rad/s]), trunk frame.
         v_meas_xy: measured trunk velocity (vx, vy) [m/s], trunk frame (Raibert feedback).
         """
         p = self.params
         vx, vy, wz = float(cmd[0]), float(cmd[1]), float(cmd[2])
-        pos = self.pos
-        # Stance sweep: feet move opposite to the commanded body twist (rigid-ground contact).
-        st = self.stance
-        if st.any():
-            dx = -(vx - wz * pos[st, 1]) * dt
-            dy = -(vy + wz * pos[st, 0]) * dt
-            pos[st, 0] += dx
-            pos[st, 1] += dy
-            pos[st, 2] = self.nominal[st, 2]
-        if not self.walking:
-            return pos.copy()
-
-        old_phases = self.leg_phases()
-        self.phase = (self.phase + dt / p.period_s) % 1.0
-        phases = self.leg_phases()
-        stance_now = phases < p.duty
-        lifted = self.stance & ~stance_now
-        self.liftoff[lifted] = pos[lifted]
-        touched = ~self.stance & stance_now
-        # Touchdown wrap detection also covers a phase that jumped across the boundary.
-        touched |= ~self.stance & (phases < old_phases)
-        self.stance = stance_now
-
-        swing = ~stance_now
-        if swing.any():
-            t_stance = p.duty * p.period_s
-            s = (phases[swing] - p.duty) / (1.0 - p.duty)
-            nom = self.nominal[swing]
-            td_x = nom[:, 0] + 0.5 * t_stance * (vx - wz * nom[:, 1])
-            td_y = nom[:, 1] + 0.5 * t_stance * (vy + wz * nom[:, 0])
-            td_x += p.raibert_gain_s * (float(v_meas_xy[0]) - vx)
-            td_y += p.raibert_gain_s * (float(v_meas_xy[1]) - vy)
-            blend = 0.5 - 0.5 * np.cos(math.pi * np.minimum(1.0, 1.2 * s))
-            lo = self.liftoff[swing]
-            pos[swing, 0] = lo[:, 0] + (td_x - lo[:, 0]) * blend
-            pos[swing, 1] = lo[:, 1] + (td_y - lo[:, 1]) * blend
-            pos[swing, 2] = nom[:, 2] + p.swing_height_m * 0.5 * (1.0 - np.cos(2 * math.pi * s))
-        if touched.any():
-            pos[touched, 2] = self.nominal[touched, 2]
-            if self.stop_requested:
-                self.walking = False
-                self.stop_requested = False
-                self.stance[:] = True
-                # Snap the phase to the boundary so a restart begins with a clean swing.
-                self.phase = round(self.phase * 2.0) / 2.0 % 1.0
-        return pos.copy()
+        if self.walking:
+            self.phase = (self.phase + dt / p.period_s) % 1.0
+        t_stance = p.duty * p.period_s
+        ex = p.raibert_gain_s * (float(v_meas_xy[0]) - vx)
+        ey = p.raibert_gain_s * (float(v_meas_xy[1]) - vy)
+        touched = False
+        for i in range(4):
+            pos, nom = self.pos[i], self.nominal[i]
+            ph = (self.phase + self.offsets[i]) % 1.0
+            in_stance = (ph < p.duty) or not self.walking
+            if in_stance:
+                if not self.stance[i]:
+                    touched = True
+                    self.stance[i] = True
+                # Stance sweep: the foot moves opposite to the commanded body twist.
+                px, py = pos[0], pos[1]
+                pos[0] = px - (vx - wz * py) * dt
+                pos[1] = py - (vy + wz * px) * dt
+                pos[2] = nom[2]
+                continue
+            if self.stance[i]:
+                self.stance[i] = False
+                self.liftoff[i][:] = pos
+            s = (ph - p.duty) / (1.0 - p.duty)
+            td_x = nom[0] + 0.5 * t_stance * (vx - wz * nom[1]) + ex
+            td_y = nom[1] + 0.5 * t_stance * (vy + wz * nom[0]) + ey
+            blend = 0.5 - 0.5 * math.cos(math.pi * min(1.0, 1.2 * s))
+            lo = self.liftoff[i]
+            pos[0] = lo[0] + (td_x - lo[0]) * blend
+            pos[1] = lo[1] + (td_y - lo[1]) * blend
+            pos[2] = nom[2] + p.swing_height_m * 0.5 * (1.0 - math.cos(2.0 * math.pi * s))
+        if touched and self.stop_requested:
+            self.walking = False
+            self.stop_requested = False
+            self.stance = [True] * 4
+            for i in range(4):
+                self.pos[i][2] = self.nominal[i][2]
+            # Snap the phase to the boundary so a restart begins with a clean swing.
+            self.phase = round(self.phase * 2.0) / 2.0 % 1.0
+        return [list(q) for q in self.pos]

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from sim import go1_constants as C
@@ -66,3 +68,36 @@ def inverse(p: np.ndarray, l1: np.ndarray) -> np.ndarray:
     q2 = np.arctan2(u, w) - np.arctan2(L_CALF * np.sin(q3), L_THIGH + L_CALF * np.cos(q3))
     q1 = (q1 + np.pi) % (2.0 * np.pi) - np.pi
     return np.stack([q1, q2, q3], axis=1)
+
+
+def inverse_leg(px: float, py: float, pz: float, l1: float) -> tuple[float, float, float]:
+    """Scalar inverse() for one leg (fast path for the controller); same frames and units."""
+    d2 = py * py + pz * pz - l1 * l1
+    if d2 < 1e-6:
+        d2 = 1e-6
+    zp = -math.sqrt(d2)
+    q1 = math.atan2(pz, py) - math.atan2(zp, l1)
+    r = math.sqrt(px * px + d2)
+    scale = _MAX_REACH / r if r > _MAX_REACH else 1.0
+    u, w = -px * scale, -zp * scale
+    cos3 = (u * u + w * w - L_THIGH * L_THIGH - L_CALF * L_CALF) / (2.0 * L_THIGH * L_CALF)
+    q3 = -math.acos(max(-1.0, min(1.0, cos3)))
+    q2 = math.atan2(u, w) - math.atan2(L_CALF * math.sin(q3), L_THIGH + L_CALF * math.cos(q3))
+    q1 = (q1 + math.pi) % (2.0 * math.pi) - math.pi
+    return q1, q2, q3
+
+
+def foot_force_torque(
+    q1: float, q2: float, q3: float, l1: float, fx: float, fy: float, fz: float
+) -> tuple[float, float, float]:
+    """Joint torques [N m] J^T f for a force f [N] at the foot, trunk frame (one leg)."""
+    s1, c1 = math.sin(q1), math.cos(q1)
+    s2, c2 = math.sin(q2), math.cos(q2)
+    s23, c23 = math.sin(q2 + q3), math.cos(q2 + q3)
+    zp = -L_THIGH * c2 - L_CALF * c23
+    dzp2 = L_THIGH * s2 + L_CALF * s23
+    dzp3 = L_CALF * s23
+    t1 = fy * (-l1 * s1 - zp * c1) + fz * (l1 * c1 - zp * s1)
+    t2 = fx * (-L_THIGH * c2 - L_CALF * c23) + (fz * c1 - fy * s1) * dzp2
+    t3 = fx * (-L_CALF * c23) + (fz * c1 - fy * s1) * dzp3
+    return t1, t2, t3

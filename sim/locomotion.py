@@ -125,9 +125,7 @@ class Walker:
             self._init_legged()
         elif mode == "planar":
             self.planar_act = np.array([model.actuator(prefix + n).id for n in C.PLANAR_ACTUATORS])
-            self.planar_dof = np.array(
-                [model.joint(prefix + n).dofadr[0] for n in C.PLANAR_JOINTS]
-            )
+            self.planar_dof = np.array([model.joint(prefix + n).dofadr[0] for n in C.PLANAR_JOINTS])
         else:
             raise ValueError(f"unknown mode {mode!r}")
 
@@ -138,22 +136,25 @@ class Walker:
         self.qadr = np.array([j.qposadr[0] for j in joints])
         self.dadr = np.array([j.dofadr[0] for j in joints])
         self.act = np.array([m.actuator(p + n).id for n in C.ACTUATOR_NAMES])
-        self.qlo = np.array([j.range[0] for j in joints])
-        self.qhi = np.array([j.range[1] for j in joints])
+        self.qlo = [float(j.range[0]) for j in joints]
+        self.qhi = [float(j.range[1]) for j in joints]
         for a in self.act:  # single source of truth for the PD gains: the config
             m.actuator_gainprm[a, 0] = cfg.kp
             m.actuator_biasprm[a, 0:3] = [0.0, -cfg.kp, -cfg.kd]
-        self.l1 = leg_ik.LEG_SIDE * C.THIGH_OFFSET_Y
+        self.l1 = [float(v) for v in leg_ik.LEG_SIDE * C.THIGH_OFFSET_Y]
+        self.hip_xy = [(float(h[0]), float(h[1])) for h in leg_ik.HIP_POS]
         self.mass = float(m.body_subtreemass[self.trunk_id])
         adr = {n: m.sensor(p + n).adr[0] for n in (C.SENSOR_QUAT, C.SENSOR_GYRO, C.SENSOR_VEL)}
-        self.s_quat, self.s_gyro, self.s_vel = adr[C.SENSOR_QUAT], adr[C.SENSOR_GYRO], adr[
-            C.SENSOR_VEL
-        ]
+        self.s_quat, self.s_gyro, self.s_vel = (
+            adr[C.SENSOR_QUAT],
+            adr[C.SENSOR_GYRO],
+            adr[C.SENSOR_VEL],
+        )
         root = m.joint(p + C.ROOT_JOINT)
         self.root_q = int(root.qposadr[0])
         self.gait = TrotGait(cfg.gait)
-        self.q_prev: np.ndarray | None = None
-        self.v_filt = np.zeros(2)
+        self.q_prev: list[float] | None = None
+        self.v_filt = [0.0, 0.0]
 
     def reset_controller(self) -> None:
         """Forget gait state: stand on nominal footholds (call after place_robot)."""
@@ -161,40 +162,60 @@ class Walker:
         if self.mode == "legged":
             self.gait.reset()
             self.q_prev = None
-            self.v_filt[:] = 0.0
+            self.v_filt = [0.0, 0.0]
 
     def _legged_control(self, cmd: np.ndarray) -> None:
         d, cfg = self.data, self.cfg
         sd = d.sensordata
-        rot = _quat_to_mat(sd[self.s_quat : self.s_quat + 4])
-        v_body = sd[self.s_vel : self.s_vel + 3]
-        self.v_filt += 0.3 * (v_body[:2] - self.v_filt)
+        qw, qx, qy, qz = sd[self.s_quat : self.s_quat + 4].tolist()
+        vbx, vby, _ = sd[self.s_vel : self.s_vel + 3].tolist()
+        self.v_filt[0] += 0.3 * (vbx - self.v_filt[0])
+        self.v_filt[1] += 0.3 * (vby - self.v_filt[1])
         feet = self.gait.step(self.dt, cmd, self.v_filt)
-        # Roll/pitch of the trunk: level-ground stance heights, extra correction on top.
-        roll = math.atan2(rot[2, 1], rot[2, 2])
-        pitch = -math.asin(max(-1.0, min(1.0, rot[2, 0])))
+        # World z axis in the trunk frame (third row of world-from-trunk R): gravity direction.
+        gx = 2.0 * (qx * qz - qw * qy)
+        gy = 2.0 * (qy * qz + qw * qx)
+        gz = 1.0 - 2.0 * (qx * qx + qy * qy)
         k = cfg.attitude_gain
-        hip = leg_ik.HIP_POS
-        feet[:, 2] += k * (-hip[:, 0] * math.sin(pitch) + hip[:, 1] * math.sin(roll))
-        q_next = leg_ik.inverse(feet, self.l1).ravel()
-        q_prev = q_next if self.q_prev is None else self.q_prev
-        qd_des = (q_next - q_prev) / self.dt
-        q_mid = 0.5 * (q_next + q_prev)
-        self.q_prev = q_next
-        # Feed-forward: stance legs carry the weight (world-vertical force, trunk frame).
         stance = self.gait.stance
-        n_st = int(stance.sum())
-        q_now = d.qpos[self.qadr]
-        tau_ff = d.qfrc_bias[self.dadr].copy()
-        if n_st:
-            f_world = np.array([0.0, 0.0, self.mass * GRAVITY / n_st])
-            f_body = rot.T @ f_world
-            jac = leg_ik.jacobian(q_now.reshape(4, 3), self.l1)
-            tau_leg = -np.einsum("nij,i->nj", jac, f_body)
-            tau_ff3 = tau_ff.reshape(4, 3)
-            tau_ff3[stance] = tau_leg[stance]
-        target = np.clip(q_mid, self.qlo, self.qhi) + (tau_ff + cfg.kd * qd_des) / cfg.kp
-        d.ctrl[self.act] = target
+        n_st = sum(stance)
+        fmag = self.mass * GRAVITY / n_st if n_st else 0.0
+        q_now = d.qpos[self.qadr].tolist()
+        bias = d.qfrc_bias[self.dadr].tolist()
+        q_prev = self.q_prev
+        dt, kp, kd = self.dt, cfg.kp, cfg.kd
+        lo, hi = self.qlo, self.qhi
+        out = [0.0] * 12
+        q_next: list[float] = [0.0] * 12
+        for i in range(4):
+            fx, fy, fz = feet[i]
+            hx, hy = self.hip_xy[i]
+            # Level the trunk: z offset = height error of this hip due to roll/pitch, times k.
+            fz += k * (hx * gx + hy * gy)
+            l1 = self.l1[i]
+            qn = leg_ik.inverse_leg(fx, fy, fz, l1)
+            j = 3 * i
+            if stance[i]:
+                tau = leg_ik.foot_force_torque(
+                    q_now[j],
+                    q_now[j + 1],
+                    q_now[j + 2],
+                    l1,
+                    -fmag * gx,
+                    -fmag * gy,
+                    -fmag * gz,
+                )
+            else:
+                tau = bias[j : j + 3]
+            for a in range(3):
+                qa = qn[a]
+                q_next[j + a] = qa
+                qp = qa if q_prev is None else q_prev[j + a]
+                qm = 0.5 * (qa + qp)
+                qm = lo[j + a] if qm < lo[j + a] else hi[j + a] if qm > hi[j + a] else qm
+                out[j + a] = qm + (tau[a] + kd * (qa - qp) / dt) / kp
+        self.q_prev = q_next
+        d.ctrl[self.act] = out
 
     # ------------------------------------------------------------------ planar controller
     def _planar_control(self, cmd: np.ndarray) -> None:
