@@ -36,6 +36,12 @@ FALL_MIN_TRUNK_HEIGHT_M: float = 0.14  # trunk origin below this height above z=
 FALL_MAX_TILT_RAD: float = 0.8  # angle between trunk z axis and world z above this -> fell
 GRAVITY: float = 9.81  # m/s^2
 
+_DIVERGENCE_WARNINGS = (
+    mujoco.mjtWarning.mjWARN_BADQPOS,
+    mujoco.mjtWarning.mjWARN_BADQVEL,
+    mujoco.mjtWarning.mjWARN_BADQACC,
+)
+
 MoveStatus = Literal["arrived", "timeout", "fell"]
 
 
@@ -43,17 +49,20 @@ MoveStatus = Literal["arrived", "timeout", "fell"]
 class WalkerConfig:
     """Walker settings (units in names; frames: commands in the trunk frame, targets in world).
 
-    control_dt_s: controller period (physics substeps = control_dt_s / model timestep).
+    control_dt_s: legged controller period (physics substeps = control_dt_s / model timestep);
+    planar_control_dt_s: the same in planar mode.
     kp / kd: joint PD gains [N m/rad, N m s/rad] written into the actuators.
     max_speed_mps: cap on the commanded planar speed; pos_gain: P gain [1/s] from position
     error to velocity; max_accel_mps2: command slew limit; yaw_gain / max_yaw_rate: heading hold
     (the heading at the start of a move is held; moves are walked sideways / diagonally).
     arrive_tol_m: final-target tolerance; settle_speed_mps: trunk speed below which the robot
-    counts as settled; pass_tol_m: distance at which an intermediate target counts as passed.
+    counts as settled; pass_tol_m: distance at which an intermediate target counts as passed;
+    stop_radius_m: distance to the final target at which the trot stops (feet down).
     attitude_gain: extra stance-height correction per rad of roll/pitch error [m/(m rad)].
     """
 
     control_dt_s: float = 0.02
+    planar_control_dt_s: float = 0.04
     kp: float = 60.0
     kd: float = 2.0
     gait: GaitParams = field(default_factory=GaitParams)
@@ -65,6 +74,7 @@ class WalkerConfig:
     arrive_tol_m: float = 0.08
     settle_speed_mps: float = 0.1
     pass_tol_m: float = 0.2
+    stop_radius_m: float = 0.04
     attitude_gain: float = 1.0
     planar_speed_scale: float = 1.0
 
@@ -117,10 +127,13 @@ class Walker:
         self.model, self.data, self.mode = model, data, mode
         self.cfg = config or WalkerConfig()
         self.prefix = prefix
-        self.n_sub = max(1, round(self.cfg.control_dt_s / model.opt.timestep))
+        ctrl_dt = self.cfg.control_dt_s if mode == "legged" else self.cfg.planar_control_dt_s
+        self.n_sub = max(1, round(ctrl_dt / model.opt.timestep))
         self.dt = self.n_sub * model.opt.timestep
         self.trunk_id = model.body(prefix + C.TRUNK_BODY).id
         self.cmd = np.zeros(3)
+        self.yaw_ref: float | None = None
+        self._warn0 = self._bad_warnings()
         if mode == "legged":
             self._init_legged()
         elif mode == "planar":
@@ -152,6 +165,7 @@ class Walker:
         )
         root = m.joint(p + C.ROOT_JOINT)
         self.root_q = int(root.qposadr[0])
+        self.root_d = int(root.dofadr[0])
         self.gait = TrotGait(cfg.gait)
         self.q_prev: list[float] | None = None
         self.v_filt = [0.0, 0.0]
@@ -159,6 +173,8 @@ class Walker:
     def reset_controller(self) -> None:
         """Forget gait state: stand on nominal footholds (call after place_robot)."""
         self.cmd[:] = 0.0
+        self.yaw_ref = None
+        self._warn0 = self._bad_warnings()
         if self.mode == "legged":
             self.gait.reset()
             self.q_prev = None
@@ -227,24 +243,30 @@ class Walker:
     # ------------------------------------------------------------------ state and stepping
     def pose(self) -> tuple[float, float, float]:
         """Trunk world pose (x [m], y [m], yaw [rad])."""
-        body = self.data.body(self.trunk_id)
-        mat = body.xmat
-        return float(body.xpos[0]), float(body.xpos[1]), math.atan2(mat[3], mat[0])
+        d, t = self.data, self.trunk_id
+        x, y, _ = d.xpos[t].tolist()
+        mat = d.xmat[t]
+        return x, y, math.atan2(float(mat[3]), float(mat[0]))
 
     def planar_speed(self) -> float:
-        """Trunk horizontal speed [m/s], world frame."""
-        body_vel = np.zeros(6)
-        mujoco.mj_objectVelocity(
-            self.model, self.data, mujoco.mjtObj.mjOBJ_BODY, self.trunk_id, body_vel, 0
-        )
-        return float(math.hypot(body_vel[3], body_vel[4]))
+        """Trunk horizontal speed [m/s], world frame (origin of the trunk frame)."""
+        if self.mode == "planar":
+            vx, vy, _ = self.data.qvel[self.planar_dof].tolist()
+            return math.hypot(vx, vy)
+        v = self.data.qvel[self.root_d : self.root_d + 2].tolist()  # freejoint: world linear
+        return math.hypot(v[0], v[1])
+
+    def _bad_warnings(self) -> int:
+        """Count of MuJoCo bad-qpos/qvel/qacc warnings (MuJoCo resets the state on each)."""
+        w = self.data.warning
+        return sum(int(w[k].number) for k in _DIVERGENCE_WARNINGS)
 
     def fall_reason(self) -> str | None:
         """None while upright; otherwise why the robot counts as fallen / diverged."""
         d = self.data
-        if not np.all(np.isfinite(d.qpos)) or not np.all(np.isfinite(d.qvel)):
+        if not (math.isfinite(float(d.qpos.sum())) and math.isfinite(float(d.qvel.sum()))):
             return "physics diverged"
-        if d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0:
+        if self._bad_warnings() > self._warn0:
             return "physics diverged"
         if self.mode == "planar":
             return None
@@ -286,77 +308,92 @@ class Walker:
         targets_xy: Sequence[Sequence[float] | np.ndarray],
         timeout_s: float,
         on_control_step: Callable[[], None] | None = None,
+        heading_rad: float | None = None,
     ) -> MoveResult:
         """Walk through world-frame xy targets [m] in order, settling at the last one.
 
         Intermediate targets are passed within pass_tol_m without stopping; arrival needs the
         last target within arrive_tol_m and trunk speed below settle_speed_mps. The heading at
         the start is held. Ends with "arrived", "timeout" (sim time > timeout_s) or "fell".
+        Heading: held at heading_rad [rad, world] if given, else at the heading kept from the
+        previous move (the first move's start heading); the robot walks sideways/diagonally.
         """
         cfg = self.cfg
-        targets = [np.asarray(t, dtype=float).reshape(2) for t in targets_xy]
+        targets = [
+            tuple(float(v) for v in np.asarray(t, dtype=float).reshape(2)) for t in targets_xy
+        ]
         if not targets:
             raise ValueError("walk_to needs at least one target")
         x, y, yaw0 = self.pose()
+        if heading_rad is not None:
+            self.yaw_ref = float(heading_rad)
+        elif self.yaw_ref is None:
+            self.yaw_ref = yaw0
+        yaw_ref = self.yaw_ref
+        legged = self.mode == "legged"
         t0 = float(self.data.time)
         dist = 0.0
         idx = 0
-        last_xy = np.array([x, y])
-        vmax = cfg.max_speed_mps * (cfg.planar_speed_scale if self.mode == "planar" else 1.0)
-        dv_max = cfg.max_accel_mps2 * self.dt * (10.0 if self.mode == "planar" else 1.0)
-        if self.mode == "legged":
+        last_x, last_y = x, y
+        vmax = cfg.max_speed_mps * (1.0 if legged else cfg.planar_speed_scale)
+        dv_max = cfg.max_accel_mps2 * self.dt * (1.0 if legged else 10.0)
+        if legged:
             self.gait.start()
         status: MoveStatus = "timeout"
         reason = f"not within {cfg.arrive_tol_m} m after {timeout_s} s"
+        cmd = self.cmd
         while True:
             x, y, yaw = self.pose()
-            pos = np.array([x, y])
-            err = targets[idx] - pos
+            tx, ty = targets[idx]
+            ex, ey = tx - x, ty - y
             final = idx == len(targets) - 1
-            e_norm = float(np.hypot(err[0], err[1]))
+            e_norm = math.hypot(ex, ey)
             if not final and e_norm < cfg.pass_tol_m:
                 idx += 1
                 continue
             if final and e_norm < cfg.arrive_tol_m:
                 settled = self.planar_speed() < cfg.settle_speed_mps
-                if self.mode == "legged":
-                    self.gait.request_stop()
+                if legged:
+                    if e_norm < cfg.stop_radius_m:
+                        self.gait.request_stop()
                     settled = settled and not self.gait.walking
                 if settled:
                     status, reason = "arrived", f"within {e_norm:.3f} m"
                     break
-            elif self.mode == "legged" and (not self.gait.walking or self.gait.stop_requested):
+            elif legged and (not self.gait.walking or self.gait.stop_requested):
                 self.gait.start()
             if float(self.data.time) - t0 > timeout_s:
                 break
             # P-controller (full speed toward intermediate targets), capped and slew-limited.
-            v_world = err * cfg.pos_gain if final else err / max(e_norm, 1e-9) * vmax
-            v_norm = float(np.hypot(v_world[0], v_world[1]))
+            gain = cfg.pos_gain if final else vmax / max(e_norm, 1e-9)
+            vwx, vwy = ex * gain, ey * gain
+            v_norm = math.hypot(vwx, vwy)
             if v_norm > vmax:
-                v_world *= vmax / v_norm
+                vwx, vwy = vwx * vmax / v_norm, vwy * vmax / v_norm
             c, s = math.cos(yaw), math.sin(yaw)
-            v_body = np.array([c * v_world[0] + s * v_world[1], -s * v_world[0] + c * v_world[1]])
-            wz = max(-cfg.max_yaw_rate, min(cfg.max_yaw_rate, cfg.yaw_gain * _wrap(yaw0 - yaw)))
-            new = np.array([v_body[0], v_body[1], wz])
-            delta = new[:2] - self.cmd[:2]
-            dn = float(np.hypot(delta[0], delta[1]))
+            dx = c * vwx + s * vwy - cmd[0]
+            dy = -s * vwx + c * vwy - cmd[1]
+            dn = math.hypot(dx, dy)
             if dn > dv_max:
-                delta *= dv_max / dn
-            self.cmd[:2] += delta
-            self.cmd[2] = wz
-            self.control_step(self.cmd)
+                dx, dy = dx * dv_max / dn, dy * dv_max / dn
+            cmd[0] += dx
+            cmd[1] += dy
+            cmd[2] = max(
+                -cfg.max_yaw_rate, min(cfg.max_yaw_rate, cfg.yaw_gain * _wrap(yaw_ref - yaw))
+            )
+            self.control_step(cmd)
             if on_control_step is not None:
                 on_control_step()
             x, y, _ = self.pose()
-            dist += float(np.hypot(x - last_xy[0], y - last_xy[1]))
-            last_xy[:] = (x, y)
+            dist += math.hypot(x - last_x, y - last_y)
+            last_x, last_y = x, y
             fell = self.fall_reason()
             if fell is not None:
                 status, reason = "fell", fell
                 break
         x, y, yaw = self.pose()
         if status == "arrived":
-            self.cmd[:] = 0.0
+            cmd[:] = 0.0
         return MoveResult(
             status=status,
             reason=reason,
