@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from sim import go1_constants as C
-from sim.leg_ik import LEG_SIDE
+from sim.leg_ik import HIP_POS, LEG_SIDE
 
 # Leg phase offsets (FR, FL, RR, RL): diagonal pairs FR+RL and FL+RR alternate.
 TROT_OFFSETS: np.ndarray = np.array([0.0, 0.5, 0.5, 0.0])
@@ -51,6 +51,7 @@ class TrotGait:
             for side in LEG_SIDE
         ]
         self.offsets: list[float] = [float(o) for o in TROT_OFFSETS]
+        self.hips: list[tuple[float, float]] = [(float(h[0]), float(h[1])) for h in HIP_POS]
         self.reset()
 
     def reset(self) -> None:
@@ -94,24 +95,26 @@ class TrotGait:
         touched = False
         for i in range(4):
             pos, nom = self.pos[i], self.nominal[i]
+            hx, hy = self.hips[i]
             ph = (self.phase + self.offsets[i]) % 1.0
             in_stance = (ph < p.duty) or not self.walking
             if in_stance:
                 if not self.stance[i]:
                     touched = True
                     self.stance[i] = True
-                # Stance sweep: the foot moves opposite to the commanded body twist.
-                px, py = pos[0], pos[1]
-                pos[0] = px - (vx - wz * py) * dt
-                pos[1] = py - (vy + wz * px) * dt
+                # Stance sweep: the foot moves opposite to the commanded body twist (the yaw
+                # rate acts about the trunk origin, i.e. on hip offset + foot position).
+                px, py = pos[0] + hx, pos[1] + hy
+                pos[0] -= (vx - wz * py) * dt
+                pos[1] -= (vy + wz * px) * dt
                 pos[2] = nom[2]
                 continue
             if self.stance[i]:
                 self.stance[i] = False
                 self.liftoff[i][:] = pos
             s = (ph - p.duty) / (1.0 - p.duty)
-            td_x = nom[0] + 0.5 * t_stance * (vx - wz * nom[1]) + ex
-            td_y = nom[1] + 0.5 * t_stance * (vy + wz * nom[0]) + ey
+            td_x = nom[0] + 0.5 * t_stance * (vx - wz * (nom[1] + hy)) + ex
+            td_y = nom[1] + 0.5 * t_stance * (vy + wz * (nom[0] + hx)) + ey
             blend = 0.5 - 0.5 * math.cos(math.pi * min(1.0, 1.2 * s))
             lo = self.liftoff[i]
             pos[0] = lo[0] + (td_x - lo[0]) * blend

@@ -59,6 +59,8 @@ class WalkerConfig:
     counts as settled; pass_tol_m: distance at which an intermediate target counts as passed;
     stop_radius_m: distance to the final target at which the trot stops (feet down).
     attitude_gain: extra stance-height correction per rad of roll/pitch error [m/(m rad)].
+    velocity_ki [1/s], velocity_int_limit [m/s; x2.5 in rad/s for yaw]: integral correction of
+    the stance sweep so the measured body twist (velocimeter, gyro) matches the command.
     """
 
     control_dt_s: float = 0.02
@@ -76,6 +78,8 @@ class WalkerConfig:
     pass_tol_m: float = 0.2
     stop_radius_m: float = 0.04
     attitude_gain: float = 1.0
+    velocity_ki: float = 3.0
+    velocity_int_limit: float = 0.2
     planar_speed_scale: float = 1.0
 
 
@@ -168,7 +172,8 @@ class Walker:
         self.root_d = int(root.dofadr[0])
         self.gait = TrotGait(cfg.gait)
         self.q_prev: list[float] | None = None
-        self.v_filt = [0.0, 0.0]
+        self.v_filt = [0.0, 0.0, 0.0]
+        self.v_int = [0.0, 0.0, 0.0]
 
     def reset_controller(self) -> None:
         """Forget gait state: stand on nominal footholds (call after place_robot)."""
@@ -178,16 +183,30 @@ class Walker:
         if self.mode == "legged":
             self.gait.reset()
             self.q_prev = None
-            self.v_filt = [0.0, 0.0]
+            self.v_filt = [0.0, 0.0, 0.0]
+        self.v_int = [0.0, 0.0, 0.0]
 
     def _legged_control(self, cmd: np.ndarray) -> None:
         d, cfg = self.data, self.cfg
         sd = d.sensordata
         qw, qx, qy, qz = sd[self.s_quat : self.s_quat + 4].tolist()
         vbx, vby, _ = sd[self.s_vel : self.s_vel + 3].tolist()
-        self.v_filt[0] += 0.3 * (vbx - self.v_filt[0])
-        self.v_filt[1] += 0.3 * (vby - self.v_filt[1])
-        feet = self.gait.step(self.dt, cmd, self.v_filt)
+        wz_meas = float(sd[self.s_gyro + 2])
+        vf, vi = self.v_filt, self.v_int
+        vf[0] += 0.3 * (vbx - vf[0])
+        vf[1] += 0.3 * (vby - vf[1])
+        vf[2] += 0.3 * (wz_meas - vf[2])
+        cx, cy, cw = float(cmd[0]), float(cmd[1]), float(cmd[2])
+        if self.gait.walking:
+            # Integral velocity correction of the stance sweep (foot rolling, compliance).
+            ki, lim = cfg.velocity_ki * self.dt, cfg.velocity_int_limit
+            for a, c in enumerate((cx, cy, cw)):
+                lim_a = lim * (2.5 if a == 2 else 1.0)
+                vi[a] = max(-lim_a, min(lim_a, vi[a] - ki * (vf[a] - c)))
+        sweep = (cx + vi[0], cy + vi[1], cw + vi[2])
+        # Raibert feedback compares the measured velocity with the command, not the sweep.
+        v_rel = (vf[0] - cx + sweep[0], vf[1] - cy + sweep[1])
+        feet = self.gait.step(self.dt, sweep, v_rel)
         # World z axis in the trunk frame (third row of world-from-trunk R): gravity direction.
         gx = 2.0 * (qx * qz - qw * qy)
         gy = 2.0 * (qy * qz + qw * qx)

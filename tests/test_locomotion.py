@@ -1,0 +1,150 @@
+"""Closed-loop tests of the trot controller and the Walker waypoint follower (real physics)."""
+
+from __future__ import annotations
+
+import math
+import warnings
+
+import mujoco
+import numpy as np
+import pytest
+
+from sim.locomotion import MoveResult, Walker, WalkerConfig
+from sim.robot import RobotMode, flat_world_spec, place_robot
+
+NEIGHBOURS = [(1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1)]
+
+
+def _setup(
+    mode: RobotMode = "legged", prefix: str = ""
+) -> tuple[mujoco.MjModel, mujoco.MjData, Walker]:
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # MuJoCo warns about an empty attach prefix
+        model = flat_world_spec(mode, prefix).compile()
+    data = mujoco.MjData(model)
+    place_robot(model, data, 0.0, 0.0, 0.0, prefix)
+    walker = Walker(model, data, mode, WalkerConfig(), prefix=prefix)
+    return model, data, walker
+
+
+def _drive(walker: Walker, cmd: tuple[float, float, float], seconds: float) -> np.ndarray:
+    """Trot with a fixed body command; return (t, x, y, unwrapped yaw) per control step."""
+    walker.gait.start()
+    out = []
+    yaw_prev, yaw_acc = walker.pose()[2], 0.0
+    for _ in range(round(seconds / walker.dt)):
+        walker.control_step(np.array(cmd))
+        assert walker.fall_reason() is None
+        x, y, yaw = walker.pose()
+        yaw_acc += (yaw - yaw_prev + math.pi) % (2 * math.pi) - math.pi
+        yaw_prev = yaw
+        out.append((walker.data.time, x, y, yaw_acc))
+    return np.array(out)
+
+
+def test_trots_forward_at_half_a_metre_per_second() -> None:
+    _, _, walker = _setup()
+    walker.stand(0.3)
+    traj = _drive(walker, (0.6, 0.0, 0.0), 4.0)
+    k = round(1.0 / walker.dt)  # skip the acceleration phase
+    span = traj[-1] - traj[k]
+    speed = span[1] / span[0]
+    assert speed >= 0.5
+    assert abs(span[2]) / span[0] < 0.1  # little lateral drift
+
+
+def test_velocity_tracking_sideways_and_backwards() -> None:
+    for cmd in ((0.0, 0.4, 0.0), (-0.4, 0.0, 0.0)):
+        _, _, walker = _setup()
+        traj = _drive(walker, cmd, 3.0)
+        k = round(1.0 / walker.dt)
+        span = traj[-1] - traj[k]
+        v = np.array([span[1], span[2]]) / span[0]
+        assert np.linalg.norm(v - np.array(cmd[:2])) < 0.1
+
+
+def test_turns_in_place() -> None:
+    _, _, walker = _setup()
+    traj = _drive(walker, (0.0, 0.0, 1.0), 3.0)
+    assert traj[-1, 3] > 1.5  # rad
+    assert math.hypot(traj[-1, 1], traj[-1, 2]) < 0.25
+
+
+@pytest.mark.parametrize("target", [(1.0, 0.0), (0.0, -1.0), (1.0, 1.0), (-1.0, 1.0)])
+def test_reaches_neighbour_cell(target: tuple[float, float]) -> None:
+    _, data, walker = _setup()
+    calls = []
+    res = walker.walk_to([target], timeout_s=8.0, on_control_step=lambda: calls.append(1))
+    assert isinstance(res, MoveResult)
+    assert res.status == "arrived", res
+    assert math.dist(res.xy, target) <= 0.10
+    assert abs(res.yaw) < 0.1  # heading held
+    assert res.elapsed_s == pytest.approx(data.time)
+    assert len(calls) == round(res.elapsed_s / walker.dt)
+    assert res.distance_m >= math.hypot(*target) - 0.1
+
+
+def test_no_fall_in_consecutive_random_neighbour_moves() -> None:
+    _, _, walker = _setup(prefix="go1/")
+    rng = np.random.default_rng(20240611)
+    cell = np.zeros(2)
+    errors = []
+    for _ in range(20):
+        cell = cell + NEIGHBOURS[int(rng.integers(len(NEIGHBOURS)))]
+        res = walker.walk_to([cell], timeout_s=8.0)
+        assert res.status == "arrived", res
+        errors.append(math.dist(res.xy, cell))
+    assert max(errors) <= 0.10
+
+
+def test_passes_intermediate_targets_without_stopping() -> None:
+    _, _, walker = _setup()
+    res = walker.walk_to([(1.0, 0.0), (2.0, 0.0)], timeout_s=10.0)
+    assert res.status == "arrived"
+    assert math.dist(res.xy, (2.0, 0.0)) <= 0.10
+    # Two separate 1 m moves take ~2 x 2.4 s; passing through is faster than 2 m at 0.5 m/s + 1.2 s.
+    assert res.elapsed_s < 5.2
+
+
+def test_timeout_is_reported() -> None:
+    _, data, walker = _setup()
+    res = walker.walk_to([(5.0, 0.0)], timeout_s=1.0)
+    assert res.status == "timeout"
+    assert 1.0 <= res.elapsed_s <= 1.0 + 2 * walker.dt
+    assert 0.1 < res.xy[0] < 1.0
+
+
+def test_fall_is_reported_not_raised() -> None:
+    _, data, walker = _setup()
+    trunk = walker.trunk_id
+
+    def shove() -> None:
+        data.xfrc_applied[trunk, 1] = 400.0  # N, sideways
+        data.xfrc_applied[trunk, 3] = 60.0  # N m, roll
+
+    res = walker.walk_to([(1.0, 0.0)], timeout_s=5.0, on_control_step=shove)
+    assert res.status == "fell"
+    assert "tilt" in res.reason or "height" in res.reason
+
+
+def test_diverged_physics_is_reported_as_fell() -> None:
+    _, data, walker = _setup()
+
+    def poison() -> None:
+        data.qvel[0] = float("nan")
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        res = walker.walk_to([(1.0, 0.0)], timeout_s=2.0, on_control_step=poison)
+    assert res.status == "fell"
+    assert res.reason == "physics diverged"
+
+
+def test_planar_mode_moves_quickly() -> None:
+    _, data, walker = _setup("planar", prefix="p/")
+    res = walker.walk_to([(1.0, 1.0)], timeout_s=5.0)
+    assert res.status == "arrived"
+    assert math.dist(res.xy, (1.0, 1.0)) <= 0.08
+    assert res.elapsed_s < 4.0
+    assert abs(res.yaw) < 1e-3
+    assert walker.walk_to([(3.0, 1.0)], timeout_s=0.5).status == "timeout"
