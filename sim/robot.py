@@ -98,6 +98,8 @@ def robot_spec(mode: RobotMode = "legged") -> mujoco.MjSpec:
         a.biasprm[0:3] = [0.0, 0.0, -kv]
         a.forcelimited = 1
         a.forcerange = [-lim, lim]
+    # The frozen legs become frames of the trunk: one body, cheaper collision broad-phase.
+    spec.fuse_static()
     return spec
 
 
