@@ -118,7 +118,11 @@ def _wrap(a: float) -> float:
 
 
 class Walker:
-    """Waypoint follower over a body-velocity controller, for either robot mode."""
+    """Waypoint follower over a body-velocity controller, for either robot mode.
+
+    Owns the robot's actuator ctrl (and, legged, its PD gains). Call reset_controller() after
+    teleporting the robot with sim.robot.place_robot. One Walker per (model, data, prefix).
+    """
 
     def __init__(
         self,
@@ -307,7 +311,11 @@ class Walker:
         mujoco.mj_step(self.model, self.data, nstep=self.n_sub)
 
     def stand(self, duration_s: float, on_control_step: Callable[[], None] | None = None) -> str:
-        """Hold the home stance for duration_s [s] sim time; returns "ok" or a fall reason."""
+        """Stand still for duration_s [s] sim time; returns "ok" or a fall reason.
+
+        Legged: a running trot stops at the next touchdown, then all four feet hold their
+        footholds at the nominal stance height (the home pose from place_robot).
+        """
         if self.mode == "legged":
             self.gait.request_stop()
         steps = max(1, round(duration_s / self.dt))

@@ -148,3 +148,13 @@ def test_planar_mode_moves_quickly() -> None:
     assert res.elapsed_s < 4.0
     assert abs(res.yaw) < 1e-3
     assert walker.walk_to([(3.0, 1.0)], timeout_s=0.5).status == "timeout"
+
+
+def test_rotated_start_heading_is_held_while_walking_sideways() -> None:
+    _, data, walker = _setup(prefix="go1/")
+    place_robot(walker.model, data, 2.0, -1.0, 0.7, "go1/")
+    walker.reset_controller()
+    res = walker.walk_to([(3.0, -1.0)], timeout_s=8.0)
+    assert res.status == "arrived", res
+    assert math.dist(res.xy, (3.0, -1.0)) <= 0.10
+    assert abs(res.yaw - 0.7) < 0.1
