@@ -15,6 +15,7 @@ it. Geom names: ``cylinder_{k}`` / ``box_{k}`` (k = row in ``World.circles`` / `
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass, field
 from typing import NamedTuple
 
@@ -391,7 +392,9 @@ def build_world(
     attach_robot(spec, mode, x, y, start_yaw, prefix)
     if rangefinder_beams > 0:
         add_rangefinder_ring(spec, rangefinder_beams, lidar_range, prefix + C.LIDAR_SITE)
-    model = spec.compile()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # MuJoCo warns about the empty attach prefix
+        model = spec.compile()
     if rangefinder_beams > 0:  # parked until a scan asks for them (sim/lidar.py)
         park_rangefinders(model, ring_sensor_ids(model, prefix + C.LIDAR_SITE))
     data = mujoco.MjData(model)
