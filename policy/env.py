@@ -17,7 +17,7 @@ from gymnasium import spaces
 
 from policy.actions import ACTIONS, N_ACTIONS, NULL_ACTION
 from policy.explorers import AgentView
-from policy.frontiers import coverage
+from policy.frontiers import WindowCounts, coverage
 from policy.graph import GraphBuilder, MapContext
 from policy.grid_lidar import GridLidar
 from policy.occupancy import OccupancyMap
@@ -65,7 +65,9 @@ def make_graph_builder(cfg: GridEnvConfig) -> GraphBuilder:
         from policy.graph_ext import ExtendedGraphBuilder
 
         return ExtendedGraphBuilder(cfg.max_frontiers, cfg.k)
-    raise ValueError(f"observation must be one of {', '.join(OBSERVATIONS)}; got {cfg.observation!r}")
+    raise ValueError(
+        f"observation must be one of {', '.join(OBSERVATIONS)}; got {cfg.observation!r}"
+    )
 
 
 def observation_space(builder: GraphBuilder) -> spaces.Dict:
@@ -111,18 +113,27 @@ class GridExploreEnv(gym.Env):
         self.cell = tuple(start) if start is not None else random_start(self.world, self.np_random)
         self.map = OccupancyMap(self.world.grid, self.cfg.lidar_range + 1)
         self.visits = np.zeros(self.world.grid.shape, dtype=np.int32)
+        self._scanned = np.zeros(self.world.grid.shape, dtype=bool)
         self.steps = 0
         self.interventions = 0
         self._scan()
         self.visits[self.cell] += 1
-        self._ctx = MapContext.build(self.map.state, self.cell, self.cfg.k)
+        self._counts = WindowCounts(self.map.state, self.cfg.k)
+        self._ctx = MapContext.build(self.map.state, self.cell, self.cfg.k, self._counts)
         self._potential = self._ctx.potential()
         self.coverage = coverage(self.map.state, self.world.occupied)
         return self._obs(), self._info(0, {"reward_unsafe": 0.0, "reward_exp": 0.0,
                                             "reward_step": 0.0}, NULL_ACTION, NULL_ACTION)
 
     def _scan(self) -> int:
-        origin = self.world.grid.cell_center(*self.cell)
+        # A scan from a cell already scanned from is the same scan again, and integrating a
+        # scan twice changes nothing: skip it (exact in the grid world).
+        if self._scanned[self.cell]:
+            return 0
+        self._scanned[self.cell] = True
+        g = self.world.grid
+        origin = np.array([g.origin[0] + (self.cell[1] + 0.5) * g.resolution,
+                           g.origin[1] + (self.cell[0] + 0.5) * g.resolution])
         return self.map.integrate(self.lidar.scan(self.world.occupied, self.world.grid, origin))
 
     def view(self) -> AgentView:
@@ -141,7 +152,11 @@ class GridExploreEnv(gym.Env):
             di, dj = ACTIONS[a_sigma]
             self.cell = (self.cell[0] + int(di), self.cell[1] + int(dj))
             n_d = self._scan()
-            self._ctx = MapContext.build(self.map.state, self.cell, self.cfg.k)
+            if n_d:
+                self._counts.update(self.map.state, self.map.dirty)
+            self._ctx = MapContext.build(
+                self.map.state, self.cell, self.cfg.k, self._counts, reuse=prev_ctx
+            )
             self._potential = self._ctx.potential()
             if n_d:
                 self.coverage = coverage(self.map.state, self.world.occupied)
@@ -159,8 +174,14 @@ class GridExploreEnv(gym.Env):
             frontiers=len(self._ctx.frontier_cells),
         )
         terms = reward_terms(self.reward_cfg, outcome)
+        if a_sigma == NULL_ACTION:
+            self._ctx = MapContext.build(  # visits changed; the map did not
+                self.map.state, self.cell, self.cfg.k, self._counts, reuse=prev_ctx
+            )
         r = float(sum(terms.values()))
-        terminated = bool(self.cfg.terminate_on_coverage and self.coverage >= self.cfg.target_coverage)
+        terminated = bool(
+            self.cfg.terminate_on_coverage and self.coverage >= self.cfg.target_coverage
+        )
         truncated = bool(not terminated and self.steps >= self.cfg.max_steps)
         return self._obs(), r, terminated, truncated, self._info(n_d, terms, a_pi, a_sigma)
 

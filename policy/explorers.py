@@ -74,11 +74,11 @@ class FrontierExplorer(Explorer):
     """Nearest frontier by breadth-first search over known-free cells, same move rules.
 
     Path length counts moves (a diagonal is one move, as one decision). The first move of a
-    shortest path is taken; ties prefer an axial move, then the lowest action index. A frontier cell the agent has
-    already scanned from stays a frontier only because its unknown neighbours cannot be seen
-    from it, so visited frontiers are not targets: that keeps the planner out of loops. With
-    no reachable target left the planner falls back to the nearest unvisited frontier of any
-    kind, then to the null move.
+    shortest path is taken; ties prefer an axial move, then the lowest action index. A
+    frontier cell the agent has already scanned from stays a frontier only because its unknown
+    neighbours cannot be seen from it, so visited frontiers are not targets: that keeps the
+    planner out of loops. With no unvisited frontier reachable it falls back to any frontier,
+    then to the null move.
     """
 
     name = "frontier"

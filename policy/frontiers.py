@@ -8,20 +8,28 @@ from __future__ import annotations
 
 import numpy as np
 
-from policy.grid import FREE, OCCUPIED, UNKNOWN
+from policy.grid import FREE, UNKNOWN
 
 
-def frontier_mask(state: np.ndarray) -> np.ndarray:
+def frontier_mask(
+    state: np.ndarray, full: np.ndarray | None = None, offset: tuple[int, int] = (0, 0)
+) -> np.ndarray:
     """Bool mask of free cells with at least one unknown cell among their 8 neighbours.
 
-    Cells outside the map are not unknown: the map border is not a frontier.
+    Cells outside the map are not unknown: the map border is not a frontier. With ``full``
+    given, ``state`` is the block of ``full`` starting at ``offset`` and neighbours are read
+    from ``full`` (used to refresh only the part of the mask a scan changed).
     """
-    unk = np.pad(state == UNKNOWN, 1, constant_values=False)
-    near = (
-        unk[:-2, :-2] | unk[:-2, 1:-1] | unk[:-2, 2:]
-        | unk[1:-1, :-2] | unk[1:-1, 2:]
-        | unk[2:, :-2] | unk[2:, 1:-1] | unk[2:, 2:]
-    )
+    if full is None:
+        full, offset = state, (0, 0)
+    i0, j0 = offset
+    h, w = state.shape
+    rows, cols = full.shape
+    a0, a1, b0, b1 = max(i0 - 1, 0), min(i0 + h + 1, rows), max(j0 - 1, 0), min(j0 + w + 1, cols)
+    unk = np.zeros((h + 2, w + 2), dtype=bool)
+    unk[a0 - i0 + 1 : a1 - i0 + 1, b0 - j0 + 1 : b1 - j0 + 1] = full[a0:a1, b0:b1] == UNKNOWN
+    rowor = unk[:, :-2] | unk[:, 1:-1] | unk[:, 2:]
+    near = rowor[:-2] | rowor[1:-1] | rowor[2:]
     return near & (state == FREE)
 
 
@@ -35,38 +43,89 @@ def coverage(state: np.ndarray, gt_occupied: np.ndarray) -> float:
 
 
 class WindowCounts:
-    """Gamma_type counts in the (2k+1)^2 window around any cell, via integral images.
+    """Gamma_type counts in the (2k+1)^2 window around every cell, kept up to date.
 
-    Channels: 0 free (traversable), 1 unknown, 2 occupied (non-traversable), 3 frontier.
-    Cells outside the map count as occupied: the arena is walled (a documented reading of
-    Eq. (gamma), which does not say what lies past the border).
+    Channels of ``counts``: 0 free (traversable), 1 unknown, 2 occupied (non-traversable),
+    3 frontier. Cells outside the map count as occupied: the arena is walled (a documented
+    reading of Eq. (gamma), which does not say what lies past the border). Counts are stored
+    for every cell and for a ring of cells one step outside the map (a waypoint may lie
+    there), and ``update`` recomputes only the part a scan can have changed.
     """
 
-    def __init__(self, state: np.ndarray, frontier: np.ndarray, k: int = 3) -> None:
-        self.k = k
+    def __init__(self, state: np.ndarray, k: int = 3, frontier: np.ndarray | None = None):
+        self.k = int(k)
+        self.win = (2 * self.k + 1) ** 2
         rows, cols = state.shape
-        p = k + 1  # one extra so that the window around an out-of-map waypoint is defined
-        chans = np.zeros((4, rows + 2 * p, cols + 2 * p), dtype=np.int32)
-        chans[2] = 1
-        inner = (slice(None), slice(p, p + rows), slice(p, p + cols))
-        chans[inner] = np.stack(
-            [state == FREE, state == UNKNOWN, state == OCCUPIED, frontier]
-        ).astype(np.int32)
-        ii = np.zeros((4, rows + 2 * p + 1, cols + 2 * p + 1), dtype=np.int32)
-        np.cumsum(np.cumsum(chans, axis=1), axis=2, out=ii[:, 1:, 1:])
-        self._ii = ii
+        self.shape = (rows, cols)
+        self.frontier = frontier_mask(state) if frontier is None else frontier
+        # One-hot channels (free, unknown, frontier), padded by k + 1 cells of "occupied".
+        p = self.k + 1
         self._p = p
+        self._onehot = np.zeros((3, rows + 2 * p, cols + 2 * p), dtype=np.int16)
+        # Window sums for cells -1..rows and -1..cols (index = cell + 1).
+        self._sums = np.zeros((3, rows + 2, cols + 2), dtype=np.int16)
+        self.version = 0
+        """Bumped by every ``update``."""
+        self.update(state, (0, rows, 0, cols), frontier_known=frontier is not None)
+
+    def update(
+        self, state: np.ndarray, box: tuple[int, int, int, int], frontier_known: bool = False
+    ) -> None:
+        """Refresh after the cells in ``box`` = (i0, i1, j0, j1) (half-open) changed."""
+        rows, cols = self.shape
+        i0, i1, j0, j1 = box
+        k, p = self.k, self._p
+        if not frontier_known:
+            # Frontier status can change one cell around the changed box.
+            a0, a1, b0, b1 = max(i0 - 1, 0), min(i1 + 1, rows), max(j0 - 1, 0), min(j1 + 1, cols)
+            self.frontier[a0:a1, b0:b1] = frontier_mask(state[a0:a1, b0:b1], state, (a0, b0))
+            i0, i1, j0, j1 = a0, a1, b0, b1
+        # One-hot channels of the changed cells.
+        sub = state[i0:i1, j0:j1]
+        oh = self._onehot[:, p + i0 : p + i1, p + j0 : p + j1]
+        oh[0] = sub == FREE
+        oh[1] = sub == UNKNOWN
+        oh[2] = self.frontier[i0:i1, j0:j1]
+        # Window sums of cells within k of the changed box (cells -1..rows, -1..cols).
+        c0, c1 = max(i0 - k, -1), min(i1 + k, rows + 1)
+        d0, d1 = max(j0 - k, -1), min(j1 + k, cols + 1)
+        src = self._onehot[:, p + c0 - k : p + c1 + k, p + d0 - k : p + d1 + k]
+        w = 2 * k + 1
+        acc = src[:, :, 0 : d1 - d0].astype(np.int16)
+        for t in range(1, w):
+            acc = acc + src[:, :, t : t + d1 - d0]
+        out = acc[:, 0 : c1 - c0]
+        for t in range(1, w):
+            out = out + acc[:, t : t + c1 - c0]
+        self._sums[:, c0 + 1 : c1 + 1, d0 + 1 : d1 + 1] = out
+        self.version += 1
+
+    def counts_around(self, cell: tuple[int, int]) -> np.ndarray:
+        """(9, 4) counts of the 3 x 3 block of cells centred on ``cell`` (row-major: action
+        order), which may reach one cell outside the map."""
+        i, j = int(cell[0]) + 1, int(cell[1]) + 1
+        s = self._sums[:, i - 1 : i + 2, j - 1 : j + 2].reshape(3, 9)
+        out = np.empty((9, 4), dtype=np.int32)
+        out[:, 0] = s[0]
+        out[:, 1] = s[1]
+        out[:, 2] = self.win - s[0] - s[1]
+        out[:, 3] = s[2]
+        return out
 
     def counts(self, cells: np.ndarray) -> np.ndarray:
-        """(n, 4) int counts for (n, 2) cells (which may lie one cell outside the map)."""
-        i = cells[:, 0] + self._p
-        j = cells[:, 1] + self._p
-        k = self.k
-        ii = self._ii
-        return (
-            ii[:, i + k + 1, j + k + 1] - ii[:, i - k, j + k + 1]
-            - ii[:, i + k + 1, j - k] + ii[:, i - k, j - k]
-        ).T
+        """(n, 4) int counts (free, unknown, occupied, frontier) for (n, 2) cells.
+
+        Cells may lie at most one cell outside the map.
+        """
+        i = np.asarray(cells[:, 0]) + 1
+        j = np.asarray(cells[:, 1]) + 1
+        s = self._sums[:, i, j]
+        out = np.empty((len(i), 4), dtype=np.int32)
+        out[:, 0] = s[0]
+        out[:, 1] = s[1]
+        out[:, 2] = self.win - s[0] - s[1]
+        out[:, 3] = s[2]
+        return out
 
 
 def potential(

@@ -6,7 +6,7 @@ traversable waypoint, non-traversable waypoint, frontier), Gamma counts of free,
 occupied, frontier cells in the (2k+1)^2 window / (2k+1)^2].
 
 Edges: both directions between every pair of waypoints (72), and one edge from each frontier
-to its nearest waypoint (Eq. closest_nav; ties go to the lowest waypoint index). Edge
+to its nearest waypoint (Eq. closest_nav; the nearest is unique on a grid). Edge
 attribute: Euclidean distance between the cell centres in cell units.
 
 Readings of the paper fixed here:
@@ -21,12 +21,12 @@ Readings of the paper fixed here:
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from policy.actions import ACTIONS, N_ACTIONS, NULL_ACTION
-from policy.frontiers import WindowCounts, frontier_mask, potential
+from policy.frontiers import WindowCounts, potential
 from policy.safety_filter import feasible_actions
 
 N_CLASSES = 4
@@ -52,23 +52,57 @@ class MapContext:
     """Bool (9,) feasible moves."""
     counts: WindowCounts
 
+    counts_version: int = -1
+    """``counts.version`` when this context was built: per-map caches are valid while equal."""
+    cache: dict = field(default_factory=dict)
+    """Per-map derived arrays (frontier counts, builders' frontier features), shared with
+    later contexts of the same map version."""
+
     @classmethod
-    def build(cls, state: np.ndarray, cell: tuple[int, int], k: int = 3) -> MapContext:
-        fr = frontier_mask(state)
+    def build(
+        cls,
+        state: np.ndarray,
+        cell: tuple[int, int],
+        k: int = 3,
+        counts: WindowCounts | None = None,
+        reuse: MapContext | None = None,
+    ) -> MapContext:
+        """Context of ``state`` seen from ``cell``.
+
+        Pass ``counts`` kept up to date by the caller to avoid recomputing it, and ``reuse``,
+        the previous context, to share its per-map caches while the map has not changed.
+        A context is valid until the map changes.
+        """
+        counts = WindowCounts(state, k) if counts is None else counts
+        if reuse is not None and reuse.counts is counts and reuse.counts_version == counts.version:
+            frontier_cells, cache = reuse.frontier_cells, reuse.cache
+        else:
+            flat = np.flatnonzero(counts.frontier)
+            cols = state.shape[1]
+            frontier_cells = np.stack([flat // cols, flat % cols], axis=1)
+            cache = {}
         return cls(
             state=state,
             cell=(int(cell[0]), int(cell[1])),
-            frontier=fr,
-            frontier_cells=np.argwhere(fr),
+            frontier=counts.frontier,
+            frontier_cells=frontier_cells,
             feasible=feasible_actions(state, cell),
-            counts=WindowCounts(state, fr, k),
+            counts=counts,
+            counts_version=counts.version,
+            cache=cache,
         )
+
+    @property
+    def frontier_counts(self) -> np.ndarray:
+        """(F, 4) window counts of every frontier cell (computed once)."""
+        fc = self.cache.get("frontier_counts")
+        if fc is None:
+            fc = self.cache["frontier_counts"] = self.counts.counts(self.frontier_cells)
+        return fc
 
     def potential(self) -> float:
         """Phi_t of Eq. (potential_field) for this map and agent cell."""
-        fc = self.frontier_cells
-        unk = self.counts.counts(fc)[:, 1] if len(fc) else np.zeros(0)
-        return potential(fc, unk, self.cell)
+        return potential(self.frontier_cells, self.frontier_counts[:, 1], self.cell)
 
 
 class GraphBuilder:
@@ -86,54 +120,64 @@ class GraphBuilder:
         self.max_edges = N_WAYPOINT_EDGES + self.max_frontiers
         self.edge_dim = 1
 
-    def select_frontiers(self, ctx: MapContext) -> tuple[np.ndarray, bool]:
-        """Frontier cells kept as nodes (nearest first when capped) and whether capped."""
+    def _edge_templates(self) -> tuple[np.ndarray, np.ndarray]:
+        """Copies of the edge arrays with the 72 fixed waypoint edges already in place."""
+        tpl = getattr(self, "_tpl", None)
+        if tpl is None or tpl[0].shape[1] != self.max_edges:
+            tpl = self._tpl = _waypoint_edge_templates(self.max_edges, self.edge_dim)
+        return tpl[0].copy(), tpl[1].copy()
+
+    def select_frontiers(self, ctx: MapContext) -> np.ndarray:
+        """Indices into ``ctx.frontier_cells`` of the frontier nodes (nearest kept if capped)."""
         fc = ctx.frontier_cells
         if len(fc) <= self.max_frontiers:
-            return fc, False
+            return np.arange(len(fc))
         d2 = (fc[:, 0] - ctx.cell[0]) ** 2 + (fc[:, 1] - ctx.cell[1]) ** 2
-        keep = np.sort(np.argsort(d2, kind="stable")[: self.max_frontiers])
-        return fc[keep], True
+        return np.sort(np.argsort(d2, kind="stable")[: self.max_frontiers])
 
-    def node_features(self, ctx: MapContext, frontiers: np.ndarray) -> np.ndarray:
-        """(9 + F, 8) float32 features of the waypoint nodes then the frontier nodes."""
-        wp = np.asarray(ctx.cell)[None, :] + ACTIONS
-        cells = np.concatenate([wp, frontiers], axis=0)
-        n = len(cells)
+    def node_features(self, ctx: MapContext, keep: np.ndarray) -> np.ndarray:
+        """(9 + F, 8) float32 features of the waypoint nodes then the kept frontier nodes."""
+        n = N_ACTIONS + len(keep)
         x = np.zeros((n, self.n_features), dtype=np.float32)
         cls = np.where(ctx.feasible, TRAVERSABLE, BLOCKED)
         cls[NULL_ACTION] = AGENT
         x[np.arange(N_ACTIONS), cls] = 1.0
-        x[N_ACTIONS:, FRONTIER] = 1.0
-        win = (2 * self.k + 1) ** 2
-        x[:, 4:8] = ctx.counts.counts(cells) / win
+        inv = 1.0 / (2 * self.k + 1) ** 2
+        x[:N_ACTIONS, 4:8] = ctx.counts.counts_around(ctx.cell) * inv
+        fx = ctx.cache.get("paper_frontier_x")
+        if fx is None:
+            fx = np.zeros((len(ctx.frontier_cells), PAPER_FEATURES), dtype=np.float32)
+            fx[:, FRONTIER] = 1.0
+            fx[:, 4:8] = ctx.frontier_counts * inv
+            ctx.cache["paper_frontier_x"] = fx
+        x[N_ACTIONS:, :PAPER_FEATURES] = fx[keep]
         return x
 
     def frontier_edges(
         self, ctx: MapContext, frontiers: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray]:
         """(target waypoint per frontier, distance) for the frontier -> waypoint edges."""
-        wp = np.asarray(ctx.cell)[None, :] + ACTIONS
-        diff = frontiers[:, None, :] - wp[None, :, :]
-        d = np.hypot(diff[..., 0], diff[..., 1])
-        target = np.argmin(d, axis=1)
-        return target, d[np.arange(len(frontiers)), target]
+        # The waypoints form a 3 x 3 block, so the nearest one to an integer cell is the
+        # per-axis clamp of its offset (unique: integer offsets never tie).
+        di = frontiers[:, 0] - ctx.cell[0]
+        dj = frontiers[:, 1] - ctx.cell[1]
+        ci = np.clip(di, -1, 1)
+        cj = np.clip(dj, -1, 1)
+        target = 3 * (ci + 1) + (cj + 1)
+        return target, np.hypot(di - ci, dj - cj)
 
     def build(self, ctx: MapContext, visits: np.ndarray | None = None) -> dict[str, np.ndarray]:
         """The padded observation dict (see ``observation_space`` in ``policy.env``)."""
-        frontiers, _ = self.select_frontiers(ctx)
+        keep = self.select_frontiers(ctx)
+        frontiers = ctx.frontier_cells[keep]
         nf = len(frontiers)
         x = np.zeros((self.max_nodes, self.n_features), dtype=np.float32)
-        x[: N_ACTIONS + nf] = self.node_features(ctx, frontiers)
+        x[: N_ACTIONS + nf] = self.node_features(ctx, keep)
         node_mask = np.zeros(self.max_nodes, dtype=np.float32)
         node_mask[: N_ACTIONS + nf] = 1.0
-        edge_index = np.zeros((2, self.max_edges), dtype=np.int64)
-        edge_attr = np.zeros((self.max_edges, 1), dtype=np.float32)
+        edge_index, edge_attr = self._edge_templates()
         edge_mask = np.zeros(self.max_edges, dtype=np.float32)
         ne = N_WAYPOINT_EDGES
-        edge_index[0, :ne] = _WP_SRC
-        edge_index[1, :ne] = _WP_DST
-        edge_attr[:ne, 0] = _WP_DIST
         if nf:
             target, dist = self.frontier_edges(ctx, frontiers)
             edge_index[0, ne : ne + nf] = N_ACTIONS + np.arange(nf)
@@ -148,6 +192,16 @@ class GraphBuilder:
             "edge_mask": edge_mask,
             "action_mask": ctx.feasible.astype(np.float32),
         }
+
+
+def _waypoint_edge_templates(max_edges: int, edge_dim: int) -> tuple[np.ndarray, np.ndarray]:
+    """Fresh edge arrays with the fixed waypoint <-> waypoint edges filled in."""
+    edge_index = np.zeros((2, max_edges), dtype=np.int64)
+    edge_attr = np.zeros((max_edges, edge_dim), dtype=np.float32)
+    edge_index[0, :N_WAYPOINT_EDGES] = _WP_SRC
+    edge_index[1, :N_WAYPOINT_EDGES] = _WP_DST
+    edge_attr[:N_WAYPOINT_EDGES, 0] = _WP_DIST
+    return edge_index, edge_attr
 
 
 def to_pyg(obs: dict[str, np.ndarray]):

@@ -33,7 +33,9 @@ class GridSpec:
 
     def __post_init__(self) -> None:
         if int(self.rows) < 1 or int(self.cols) < 1:
-            raise ValueError(f"grid size must be at least 1 x 1 cells, got {self.rows} x {self.cols}")
+            raise ValueError(
+                f"grid size must be at least 1 x 1 cells, got {self.rows} x {self.cols}"
+            )
         if not self.resolution > 0:
             raise ValueError(f"grid resolution must be > 0 m, got {self.resolution}")
 

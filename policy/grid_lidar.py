@@ -41,7 +41,7 @@ class GridLidar:
             self._occ_pad = np.pad(np.asarray(occupied, bool), pad, constant_values=True)
         occ = self._occ_pad
         width = occ.shape[1]
-        t_enter, flat, valid = self._template(round(fx, 9), round(fy, 9), res, width)
+        t_enter, flat, valid = self._template(int(fx * 1e9 + 0.5), int(fy * 1e9 + 0.5), res, width)
         if not (0 <= ci < grid.rows and 0 <= cj < grid.cols):
             raise ValueError(f"lidar origin {origin.tolist()} is outside the grid")
         blocked = occ.ravel()[flat + ((ci + pad) * width + cj + pad)]
@@ -57,16 +57,19 @@ class GridLidar:
     def _pad_width(self, res: float) -> int:
         return int(np.ceil(self.max_range / res)) + 3
 
-    def _template(self, fx: float, fy: float, res: float, width: int) -> tuple[np.ndarray, ...]:
-        """Per beam: entry ranges, flat offsets (row length ``width``) of the cells crossed."""
+    def _template(self, qx: int, qy: int, res: float, width: int) -> tuple[np.ndarray, ...]:
+        """Per beam: entry ranges, flat offsets (row length ``width``) of the cells crossed.
+
+        (qx, qy) is the origin's fractional position in its cell, in units of 1e-9 cells.
+        """
         if not hasattr(self, "_templates"):
             self._templates: dict[tuple, tuple[np.ndarray, ...]] = {}
-        key = (fx, fy, res, width)
+        key = (qx, qy, res, width)
         out = self._templates.get(key)
         if out is None:
             if len(self._templates) > 256:
                 self._templates.clear()
-            t, di, dj, valid = _ray_template(fx, fy, res, self._dir, self.max_range)
+            t, di, dj, valid = _ray_template(qx * 1e-9, qy * 1e-9, res, self._dir, self.max_range)
             out = (t, di * width + dj, valid)
             self._templates[key] = out
         return out

@@ -81,6 +81,8 @@ class OccupancyMap:
         self._alloc(int(np.ceil(max_range_hint / grid.resolution)) + 3)
         self.version = 0
         """Bumped on every change; caches keyed on it stay valid until the map changes."""
+        self.dirty: tuple[int, int, int, int] = (0, grid.rows, 0, grid.cols)
+        """Half-open box (i0, i1, j0, j1) of the cells the last update may have changed."""
 
     def _alloc(self, pad: int, old: OccupancyMap | None = None) -> None:
         rows, cols = self.grid.shape
@@ -103,6 +105,7 @@ class OccupancyMap:
         out.grid = self.grid
         out._alloc(self.pad, self)
         out.version = self.version
+        out.dirty = self.dirty
         return out
 
     @property
@@ -127,6 +130,9 @@ class OccupancyMap:
         self._seen_free[cells[:, 0], cells[:, 1]] = True
         self.state[cells[:, 0], cells[:, 1]] = FREE
         self.version += 1
+        if len(cells):
+            lo, hi = cells.min(axis=0), cells.max(axis=0) + 1
+            self.dirty = (int(lo[0]), int(hi[0]), int(lo[1]), int(hi[1]))
         return int(np.count_nonzero(before))
 
     def integrate(self, scan: Scan) -> int:
@@ -148,7 +154,11 @@ class OccupancyMap:
         fy = (oy - g.origin[1]) / res - ci
         width = self._state.shape[1]
         flat_off, dist, beam, cos, sin = _window(fx, fy, res, L, angles, width)
-        known_before = self.known_count()
+        rows, cols = g.shape
+        box = (max(ci - reach, 0), min(ci + reach + 1, rows), max(cj - reach, 0),
+               min(cj + reach + 1, cols))
+        win = self.state[box[0] : box[1], box[2] : box[3]]
+        unknown_before = int(np.count_nonzero(win == UNKNOWN))
         base = (ci + self.pad) * width + (cj + self.pad)
         free_idx = base + flat_off[dist < ranges[beam]]
         self._free.ravel()[free_idx] = True
@@ -163,7 +173,8 @@ class OccupancyMap:
             keep = hit_idx[~self._free.ravel()[hit_idx]]
             self._state.ravel()[keep] = OCCUPIED
         self.version += 1
-        return self.known_count() - known_before
+        self.dirty = box
+        return unknown_before - int(np.count_nonzero(win == UNKNOWN))
 
 
 _WINDOW_CACHE: dict[tuple, tuple[np.ndarray, ...]] = {}
@@ -179,8 +190,8 @@ def _window(
     beam nearest to its direction, and the beams' cosines and sines. Cached: in the grid
     world every scan starts at a cell centre, so this is computed once per map shape.
     """
-    key = (round(fx, 9), round(fy, 9), res, L, len(angles), float(angles[0]), float(angles[-1]),
-           width)
+    key = (int(fx * 1e9 + 0.5), int(fy * 1e9 + 0.5), res, L, len(angles), float(angles[0]),
+           float(angles[-1]), width)
     out = _WINDOW_CACHE.get(key)
     if out is not None:
         return out

@@ -16,25 +16,26 @@ from __future__ import annotations
 
 import numpy as np
 
-from policy.actions import ACTIONS, COSINE, DIAGONAL, NULL_ACTION
+from policy.actions import COSINE, NULL_ACTION
 from policy.grid import FREE
 
 
 def feasible_actions(state: np.ndarray, cell: tuple[int, int]) -> np.ndarray:
     """Bool (9,) mask of feasible moves from ``cell`` on the tri-state map ``state``."""
     rows, cols = state.shape
-    i, j = cell
-    ti = i + ACTIONS[:, 0]
-    tj = j + ACTIONS[:, 1]
-    inside = (ti >= 0) & (ti < rows) & (tj >= 0) & (tj < cols)
-    free = np.zeros(9, dtype=bool)
-    free[inside] = state[ti[inside], tj[inside]] == FREE
-    # Orthogonal neighbours of each diagonal: (di, 0) is index 3*(di+1)+1, (0, dj) is 3+(dj+1).
-    a = free.reshape(3, 3)
-    axial_i = a[:, 1]  # moves (di, 0)
-    axial_j = a[1, :]  # moves (0, dj)
-    corner_ok = axial_i[:, None] | axial_j[None, :]
-    out = free & np.where(DIAGONAL, corner_ok.ravel(), True)
+    i, j = int(cell[0]), int(cell[1])
+    # Scalar look-ups: nine cells, cheaper than any vectorized form.
+    free = [
+        0 <= i + di < rows and 0 <= j + dj < cols and state[i + di, j + dj] == FREE
+        for di in (-1, 0, 1)
+        for dj in (-1, 0, 1)
+    ]
+    out = np.array(free, dtype=bool)
+    # A diagonal (di, dj) also needs (di, 0) (index 3*(di+1)+1) or (0, dj) (index 3+(dj+1)).
+    out[0] &= free[1] or free[3]
+    out[2] &= free[1] or free[5]
+    out[6] &= free[7] or free[3]
+    out[8] &= free[7] or free[5]
     out[NULL_ACTION] = True
     return out
 

@@ -1,0 +1,73 @@
+"""Throughput of the explorer core: grid env steps per second, decision latency, frontier cap.
+
+Figures for ``trailblaze bench``; every figure is a measurement, never a constant.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from policy.env import GridEnvConfig, GridExploreEnv
+from policy.explorers import FrontierExplorer
+
+
+def grid_env_steps_per_s(steps: int = 5000, observation: str = "paper", seed: int = 0) -> float:
+    """Env steps/s, one core, full graph observation, actions replayed from nearest frontier.
+
+    The action sequence is recorded first (so the planner's own cost is not counted), then
+    replayed on a fresh env of the same seed and timed: a realistic mix of new and revisited
+    cells, unlike uniform random moves that mostly revisit.
+    """
+    cfg = GridEnvConfig(terminate_on_coverage=False, observation=observation, max_steps=10**9)
+    env = GridExploreEnv(cfg)
+    actions: list[int] = []
+    ex = FrontierExplorer()
+    n_ep = 0
+    while len(actions) < steps:
+        env.reset(seed=seed + n_ep)
+        for _ in range(min(2500, steps - len(actions))):
+            a = ex.act(env.view())
+            env.step(a)
+            actions.append(a)
+        n_ep += 1
+    t0 = time.perf_counter()
+    done = 0
+    for e in range(n_ep):
+        env.reset(seed=seed + e)
+        for a in actions[e * 2500 : (e + 1) * 2500]:
+            env.step(a)
+            done += 1
+    return done / (time.perf_counter() - t0)
+
+
+def frontier_cap_rate(episodes: int = 10, cap: int = 256, seed: int = 0) -> dict[str, float]:
+    """How often the nominal world has more frontier cells than the padded graph holds."""
+    env = GridExploreEnv(GridEnvConfig(terminate_on_coverage=False, max_frontiers=cap))
+    ex = FrontierExplorer()
+    counts = []
+    for e in range(episodes):
+        env.reset(seed=seed + e)
+        for _ in range(1000):
+            _, _, _, _, info = env.step(ex.act(env.view()))
+            counts.append(info["frontiers"])
+    c = np.asarray(counts)
+    return {
+        "frontier_cap": cap,
+        "frontier_cap_hit_rate": float(np.mean(c > cap)),
+        "frontiers_max": int(c.max()),
+        "frontiers_p99": float(np.percentile(c, 99)),
+    }
+
+
+def run_all(quick: bool = False) -> dict[str, float]:
+    out: dict[str, float] = {}
+    out["grid_env_steps_per_s"] = grid_env_steps_per_s(2500 if quick else 10000)
+    out.update(frontier_cap_rate(2 if quick else 10))
+    try:
+        from policy.gnn_bench import decision_latency_ms  # the GNN's own figures
+    except ImportError:
+        return out
+    out.update(decision_latency_ms())
+    return out

@@ -1,0 +1,67 @@
+"""``trailblaze bench``: throughput figures of every part that exists, as text or JSON."""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import json
+import os
+import sys
+
+HELP = """Measure throughput on this machine, one core (torch and BLAS set to one thread).
+
+Figures (DESIGN.md names): grid_env_steps_per_s, decision_latency_ms, physics_steps_per_s,
+lidar_scan_ms, real_time_factor_legged, real_time_factor_planar, and more. Record them in
+docs/BENCHMARKS.md with the command that produced them.
+
+examples:
+  trailblaze bench                 all parts, a readable table
+  trailblaze bench --json          one flat JSON object
+  trailblaze bench --only grid     just the grid-world figures
+"""
+
+# (part name, module, function) — a part whose module is missing is skipped.
+PARTS = (
+    ("grid", "policy.benchmarks", "run_all"),
+    ("world", "sim.bench_world", "world_benchmarks"),
+    ("locomotion", "sim.bench_locomotion", "locomotion_benchmarks"),
+)
+
+
+def add_parser(sub) -> argparse.ArgumentParser:
+    p = sub.add_parser("bench", help="throughput figures", description=HELP,
+                       formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument("--only", choices=[n for n, _, _ in PARTS], action="append",
+                   help="run only these parts (repeatable)")
+    p.add_argument("--quick", action="store_true", help="shorter runs, noisier figures")
+    return p
+
+
+def run(args: argparse.Namespace) -> int:
+    os.environ.setdefault("OMP_NUM_THREADS", "1")
+    import torch
+
+    torch.set_num_threads(1)
+    figures: dict[str, float] = {}
+    for name, module, fn in PARTS:
+        if args.only and name not in args.only:
+            continue
+        try:
+            mod = importlib.import_module(module)
+        except ModuleNotFoundError as err:
+            if err.name == module:
+                continue
+            raise
+        func = getattr(mod, fn)
+        if not args.json:
+            print(f"[{name}] measuring ...", file=sys.stderr)
+        kwargs = {"quick": True} if args.quick and "quick" in func.__code__.co_varnames else {}
+        figures.update(func(**kwargs))
+    if args.json:
+        print(json.dumps(figures, indent=2))
+    else:
+        width = max(map(len, figures), default=10)
+        for k, v in figures.items():
+            print(f"{k:<{width}}  {v:.4g}" if isinstance(v, float) else f"{k:<{width}}  {v}")
+    return 0

@@ -1,0 +1,134 @@
+"""``trailblaze eval``: grid-world evaluation of explorers, metrics JSON and Fig. sim plots."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from sim.errors import InputError
+
+HELP = """Evaluate one or more explorers on the same random grid worlds (the paper's
+Gymnasium setting: 50 x 50 cells of 1 m, 45 circles of radius 1-3 m, LiDAR 5 m, 2,500 steps).
+
+Writes OUT/metrics.json (DESIGN.md keys) and OUT/episodes.npz for one explorer; for several
+(comma-separated), OUT/<explorer>/ each plus comparison plots in OUT. Plots: coverage.png
+(median coverage per step, +-1 std), coverage_box.png (coverage after 1,000 steps),
+interventions_box.png (safety-filter intervention rate), fig_sim.png (all three).
+
+examples:
+  trailblaze eval --explorer frontier --episodes 100 --out runs/eval/frontier
+  trailblaze eval --explorer sga,sga-paper,frontier,random --episodes 100 --out runs/eval/nominal
+  trailblaze eval --explorer sga --size 75 75 --obstacles 100 --out runs/eval/large
+  trailblaze eval --plot runs/eval/a runs/eval/b --out runs/eval/compare
+"""
+
+
+def add_parser(sub) -> argparse.ArgumentParser:
+    p = sub.add_parser(
+        "eval", help="grid-world evaluation: metrics JSON + plots", description=HELP,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument("--explorer", default="frontier",
+                   help="sga | sga-paper | frontier | random | a checkpoint path; several "
+                   "comma-separated (default: frontier)")
+    p.add_argument("--episodes", type=int, default=100, help="worlds per explorer (default 100)")
+    p.add_argument("--steps", type=int, default=2500, help="decisions per episode (default 2500)")
+    p.add_argument("--size", type=int, nargs=2, default=(50, 50), metavar=("H", "W"),
+                   help="grid rows and columns (default 50 50)")
+    p.add_argument("--obstacles", type=int, default=45, help="circles per world (default 45)")
+    p.add_argument("--radius", type=float, nargs=2, default=(1.0, 3.0), metavar=("MIN", "MAX"),
+                   help="circle radius range in metres (default 1 3)")
+    p.add_argument("--lidar-range", type=float, default=5.0, help="LiDAR range in m (default 5)")
+    p.add_argument("--seed", type=int, default=1000, help="episode e uses seed + e (default 1000)")
+    p.add_argument("--workers", type=int, default=0, help="worker processes (default: all cores)")
+    p.add_argument("--greedy", action="store_true", help="learned policies take argmax moves")
+    p.add_argument("--out", type=Path, default=None, help="output directory (default runs/eval)")
+    p.add_argument("--plot", type=Path, nargs="+", default=None, metavar="DIR",
+                   help="only plot existing eval directories together into --out")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    return p
+
+
+def _validate(args: argparse.Namespace) -> list[str]:
+    from policy.explorers import BASELINES
+
+    names = [n.strip() for n in str(args.explorer).split(",") if n.strip()]
+    if not names:
+        raise InputError("must name at least one explorer", field="--explorer")
+    for n in names:
+        if n not in (*BASELINES, "sga", "sga-paper") and not Path(n).is_file():
+            raise InputError(
+                f"unknown explorer {n!r}; allowed: sga, sga-paper, frontier, random, or an "
+                "existing checkpoint file", field="--explorer")
+    checks = [
+        (args.episodes >= 1, "--episodes", f"must be >= 1, got {args.episodes}"),
+        (args.steps >= 1, "--steps", f"must be >= 1, got {args.steps}"),
+        (min(args.size) >= 1, "--size",
+         f"must be >= 1 x 1 cells, got {args.size[0]} x {args.size[1]}"),
+        (args.obstacles >= 0, "--obstacles", f"must be >= 0, got {args.obstacles}"),
+        (0 < args.radius[0] <= args.radius[1], "--radius",
+         f"need 0 < MIN <= MAX, got {args.radius[0]} {args.radius[1]}"),
+        (args.lidar_range > 0, "--lidar-range", f"must be > 0 m, got {args.lidar_range}"),
+        (args.workers >= 0, "--workers", f"must be >= 0, got {args.workers}"),
+    ]
+    for ok, name, msg in checks:
+        if not ok:
+            raise InputError(msg, field=name)
+    return names
+
+
+def run(args: argparse.Namespace) -> int:
+    from policy.plots import load_run, plot_sim
+
+    out = args.out or Path("runs/eval")
+    if args.plot:
+        runs = {}
+        for d in args.plot:
+            if not (d / "episodes.npz").is_file():
+                raise InputError("no episodes.npz here (not an eval output directory)",
+                                 file=str(d), field="--plot")
+            name, data = load_run(d)
+            runs[name] = data
+        for p in plot_sim(runs, out):
+            print(p)
+        return 0
+    names = _validate(args)
+    from policy.evaluate import EvalConfig, evaluate, save
+    from policy.worlds import WorldConfig, WorldError, generate_world
+
+    try:  # fail fast, with the option named, if no world of this kind can be drawn
+        import numpy as np
+
+        generate_world(np.random.default_rng(args.seed), WorldConfig(
+            rows=args.size[0], cols=args.size[1], circles=args.obstacles,
+            radius=tuple(args.radius)))
+    except WorldError as err:
+        field = {"obstacles": "--obstacles", "size": "--size", "radius": "--radius"}.get(
+            err.field, f"--{err.field}")
+        raise InputError(str(err).split(": ", 1)[-1], field=field) from None
+    runs = {}
+    for name in names:
+        cfg = EvalConfig(
+            explorer=name, episodes=args.episodes, steps=args.steps, size=tuple(args.size),
+            obstacles=args.obstacles, radius=tuple(args.radius), lidar_range=args.lidar_range,
+            seed=args.seed, workers=args.workers, greedy=args.greedy,
+        )
+        try:
+            results = evaluate(cfg, progress=not args.quiet)
+        except FileNotFoundError as err:
+            raise InputError(str(err), field="--explorer") from None
+        d = out if len(names) == 1 else out / Path(name).stem
+        m = save(d, cfg, results)
+        runs[name] = {"coverage": np.stack([r.coverage for r in results]),
+                      "rate": np.array([r.interventions / max(r.decisions, 1) for r in results])}
+        s95 = m["steps_to_coverage"]["0.95"]
+        print(f"{name}: steps to 95 % median {s95['median']} (never {s95['never']}), "
+              f"coverage@1000 {m['coverage_at_step'].get('1000', float('nan')):.3f}, "
+              f"interventions {m['intervention_rate']['median']:.4f} -> {d / 'metrics.json'}")
+    plot_sim(runs, out)
+    if len(names) > 1:
+        comp = {n: json.loads((out / Path(n).stem / "metrics.json").read_text()) for n in names}
+        (out / "comparison.json").write_text(json.dumps(comp, indent=2) + "\n")
+    print(f"plots: {out / 'fig_sim.png'}")
+    return 0
