@@ -179,3 +179,21 @@ def test_bad_arguments() -> None:
         MujocoLidar(model, site="nope")
     with pytest.raises(ValueError):
         MujocoLidar(model, max_range=0.0)
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_pitched_trunk_reads_horizontal_range_and_ignores_the_floor(method: str) -> None:
+    arena = build_arena(KNOWN, np.random.default_rng(0))
+    model, data, info = build_world(arena, "legged", START, 0.0, rangefinder_beams=360)
+    pitch = math.radians(5.0)  # nose down: forward beams of a body-fixed ring reach the floor
+    root = model.joint(C.ROOT_JOINT)
+    q = int(root.qposadr[0])
+    data.qpos[q + 3 : q + 7] = [math.cos(pitch / 2), 0.0, math.sin(pitch / 2), 0.0]
+    mujoco.mj_forward(model, data)
+    scan = MujocoLidar(model, 360, 5.0, info.lidar_site, method=method).scan(data)
+    origin = data.site(info.lidar_site).xpos
+    expected = 9.0 - origin[0] - 0.5
+    k = _beam(scan, 0.0)
+    assert scan.ranges[k] == pytest.approx(expected, abs=0.01)
+    hits = np.flatnonzero(scan.hits)
+    assert set(hits) <= {(k + d) % 360 for d in range(-12, 13)}  # no floor hits
