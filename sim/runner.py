@@ -110,8 +110,8 @@ class _Stop:
     handlers: dict[int, Any] = field(default_factory=dict)
 
 
-def arena_spec(s: Scenario) -> ArenaSpec:
-    """The sim.arena spec of a scenario's arena."""
+def arena_spec(s: Scenario, rng: np.random.Generator) -> ArenaSpec:
+    """The sim.arena spec of a scenario's arena; cell-snapped boxes are drawn here from rng."""
     a = s.arena
     ob = a.obstacles
     circles = tuple(
@@ -122,12 +122,21 @@ def arena_spec(s: Scenario) -> ArenaSpec:
         (e.center_m[0], e.center_m[1], *(e.half_extent_m or (0.0, 0.0)))
         for e in ob.explicit if e.shape == "box"
     )
+    n_boxes = ob.boxes.count
+    if ob.boxes.snap_to_cells and n_boxes:
+        rows, cols = a.shape
+        flat = rng.choice(rows * cols, size=n_boxes, replace=False)
+        half = rng.uniform(*ob.boxes.half_extent_m, size=(n_boxes, 2))
+        cx = (flat % cols + 0.5) * a.cell_size_m
+        cy = (flat // cols + 0.5) * a.cell_size_m
+        boxes += tuple(tuple(float(v) for v in row) for row in np.column_stack([cx, cy, half]))
+        n_boxes = 0
     return ArenaSpec(
         size=tuple(a.size_m),
         cell=a.cell_size_m,
         cylinders=CylinderSpec(ob.cylinders.count, tuple(ob.cylinders.radius_m),
                                ob.cylinders.height_m),
-        boxes=BoxSpec(ob.boxes.count, tuple(ob.boxes.half_extent_m), ob.boxes.height_m),
+        boxes=BoxSpec(n_boxes, tuple(ob.boxes.half_extent_m), ob.boxes.height_m),
         circles=circles,
         box_list=boxes,
         walls=WallSpec(a.walls.enabled, a.walls.thickness_m, a.walls.height_m),
@@ -298,8 +307,8 @@ def run_scenario(
     rng_arena, rng_start, rng_explorer = (
         np.random.default_rng(s) for s in np.random.SeedSequence(scenario.seed).spawn(3)
     )
-    spec = arena_spec(scenario)
     try:
+        spec = arena_spec(scenario, rng_arena)
         arena = build_arena(spec, rng_arena)
         if scenario.start == "random":
             start = random_start(arena.world, rng_start)
@@ -505,7 +514,7 @@ def _loop(
 def _summary(s: Scenario, file: str, sha: str, explorer: Any, base: Path | None,
              st: _RunState, wall: float) -> dict[str, Any]:
     """The summary dict: DESIGN.md's keys first, then the extras."""
-    explorer_name = s.explorer.name
+    explorer_name = s.explorer.checkpoint or s.explorer.name
     return {
         "scenario": s.name,
         "scenario_sha256": sha,

@@ -62,6 +62,9 @@ class BoxField(_Model):
     """Half-extent range [min, max] per horizontal axis, metres, drawn uniformly."""
     height_m: PosFloat = 0.5
     """Box height, metres."""
+    snap_to_cells: bool = False
+    """Centre each box on a distinct, uniformly drawn cell (blocks laid out on the lab's grid,
+    so free cell centres keep their clearance); half extents must then be <= cell_size_m / 2."""
 
     @model_validator(mode="after")
     def _check(self) -> BoxField:
@@ -138,6 +141,18 @@ class Arena(_Model):
             if abs(n - round(n)) > 1e-6 or round(n) < 1:
                 raise ValueError(
                     f"size_m: {axis} {v} m is not a whole number of {self.cell_size_m} m cells"
+                )
+        bx = self.obstacles.boxes
+        if bx.snap_to_cells:
+            if bx.half_extent_m[1] > self.cell_size_m / 2 + 1e-9:
+                raise ValueError(
+                    f"obstacles.boxes.half_extent_m: with snap_to_cells the max must be <= "
+                    f"cell_size_m / 2 = {self.cell_size_m / 2}, got {bx.half_extent_m[1]}"
+                )
+            if bx.count > self.shape[0] * self.shape[1]:
+                raise ValueError(
+                    f"obstacles.boxes.count: with snap_to_cells at most one box per cell "
+                    f"({self.shape[0] * self.shape[1]}), got {bx.count}"
                 )
         for k, ob in enumerate(self.obstacles.explicit):
             if not ob.inside(self.size_m):
