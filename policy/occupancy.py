@@ -4,8 +4,10 @@ How a scan is read (one rule for both halves, see ``policy.worlds`` for the matc
 rasterization rule):
 
 * **free**: a cell whose centre lies within ``max_range`` of the scan origin and nearer than
-  the range measured by the beam closest in angle to the direction of that centre. The
-  beam passed the centre without hitting anything, so the centre is outside every obstacle.
+  the ranges of both beams whose directions bracket the direction of that centre. The
+  beams passed on both sides of the centre without hitting anything, so the centre is
+  outside every obstacle (a single nearest beam could pass beside a centre that lies a
+  few centimetres inside an obstacle).
 * **occupied**: the cell containing each hit point (range < max_range), nudged 1 mm along
   the beam so that a hit on a cell border lands in the cell that was hit.
 * Free evidence wins over a hit, in a scan and across scans: a hit only says that an
@@ -153,14 +155,14 @@ class OccupancyMap:
         fx = (ox - g.origin[0]) / res - cj
         fy = (oy - g.origin[1]) / res - ci
         width = self._state.shape[1]
-        flat_off, dist, beam, cos, sin = _window(fx, fy, res, L, angles, width)
+        flat_off, dist, beam_lo, beam_hi, cos, sin = _window(fx, fy, res, L, angles, width)
         rows, cols = g.shape
         box = (max(ci - reach, 0), min(ci + reach + 1, rows), max(cj - reach, 0),
                min(cj + reach + 1, cols))
         win = self.state[box[0] : box[1], box[2] : box[3]]
         unknown_before = int(np.count_nonzero(win == UNKNOWN))
         base = (ci + self.pad) * width + (cj + self.pad)
-        free_idx = base + flat_off[dist < ranges[beam]]
+        free_idx = base + flat_off[(dist < ranges[beam_lo]) & (dist < ranges[beam_hi])]
         self._free.ravel()[free_idx] = True
         self._state.ravel()[free_idx] = FREE
         hit = ranges < L
@@ -186,8 +188,9 @@ def _window(
     """Cells within range of an origin at fractional position (fx, fy) inside its cell.
 
     Returns flat offsets of those cells from the origin's cell in a padded array of row
-    length ``width``, the distance from the origin to each centre (metres), the index of the
-    beam nearest to its direction, and the beams' cosines and sines. Cached: in the grid
+    length ``width``, the distance from the origin to each centre (metres), the indices of
+    the two beams whose directions bracket the direction of that centre, and the beams'
+    cosines and sines. Cached: in the grid
     world every scan starts at a cell centre, so this is computed once per map shape.
     """
     key = (int(fx * 1e9 + 0.5), int(fy * 1e9 + 0.5), res, L, len(angles), float(angles[0]),
@@ -205,7 +208,7 @@ def _window(
     out = (
         (di[keep] * width + dj[keep]).astype(np.int64),
         dist[keep],
-        _nearest_beam(np.arctan2(dy[keep], dx[keep]), angles),
+        *_bracketing_beams(np.arctan2(dy[keep], dx[keep]), angles),
         np.cos(angles),
         np.sin(angles),
     )
@@ -215,23 +218,20 @@ def _window(
     return out
 
 
-def _nearest_beam(phi: np.ndarray, angles: np.ndarray) -> np.ndarray:
-    """Index of the beam whose angle is closest to each direction ``phi`` (radians)."""
+def _bracketing_beams(phi: np.ndarray, angles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Indices of the two beams on either side of each direction ``phi`` (radians).
+
+    A centre is free only if both beams passed it: a beam that merely passed beside a
+    centre lying just inside an obstacle (less than the beam spacing away) proves nothing.
+    """
     n = len(angles)
     if n == 1:
-        return np.zeros(phi.shape, dtype=np.int64)
-    step = 2 * np.pi / n
-    d = np.diff(angles)
-    if np.allclose(d, step, atol=1e-9):
-        k = np.rint((phi - angles[0]) / step).astype(np.int64)
-        return np.mod(k, n)
-    # General case: sorted angles with wrap-around.
+        z = np.zeros(phi.shape, dtype=np.int64)
+        return z, z
     wrapped = np.mod(angles, 2 * np.pi)
-    order = np.argsort(wrapped)
+    order = np.argsort(wrapped, kind="stable")
     sa = wrapped[order]
     p = np.mod(phi, 2 * np.pi)
-    hi = np.searchsorted(sa, p) % n
-    lo = (hi - 1) % n
-    dhi = np.abs(np.angle(np.exp(1j * (p - sa[hi]))))
-    dlo = np.abs(np.angle(np.exp(1j * (p - sa[lo]))))
-    return order[np.where(dlo <= dhi, lo, hi)]
+    hi = np.searchsorted(sa, p, side="left") % n
+    lo = np.where(sa[hi] == p, hi, (hi - 1) % n)
+    return order[lo], order[hi]

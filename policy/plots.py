@@ -40,11 +40,10 @@ def plot_sim(runs: dict[str, dict[str, np.ndarray]], out: Path, at_step: int = 1
         ax.legend(loc="lower right", fontsize=8)
 
     def box_cov(ax):
-        data = [r["coverage"][:, min(at_step, r["coverage"].shape[1]) - 1]
-                for r in runs.values()]
-        ax.boxplot(data, tick_labels=names)
-        ax.set_ylabel(f"coverage after {at_step} steps")
-        ax.set_title(f"(b) coverage at step {at_step}")
+        at = min(at_step, min(r["coverage"].shape[1] for r in runs.values()))
+        ax.boxplot([r["coverage"][:, at - 1] for r in runs.values()], tick_labels=names)
+        ax.set_ylabel(f"coverage after {at} steps")
+        ax.set_title(f"(b) coverage at step {at}")
         ax.grid(alpha=0.3, axis="y")
         ax.tick_params(axis="x", labelrotation=30)
 
