@@ -1,0 +1,221 @@
+"""Trailblaze's extended exploration graph: path distances over known-free cells and memory.
+
+Same node layout and keys as ``policy.graph.GraphBuilder`` (node k is action k, then the
+frontier nodes), with obstacles taken into account and a little memory:
+
+* Distances are shortest-path move counts over known-free cells under the safety filter's
+  move rules (a diagonal needs a free orthogonal neighbour): one shortest-path tree from the
+  agent and one multi-source distance field from the target frontiers, both in C
+  (``scipy.sparse.csgraph``).
+* Each frontier is joined to the waypoint where its shortest path from the agent begins
+  (the waypoint with the smallest path distance to it, ties to the lowest action index), not
+  to its Euclidean-nearest waypoint; the edge carries [Euclidean, path] distance / 10.
+  Frontiers the agent cannot reach keep the paper's Euclidean rule and a path attribute of
+  ``UNREACHABLE``.
+* When capped, the frontiers kept are the nearest by path distance.
+* Extra waypoint features: path distance to the nearest target frontier (unvisited ones, as
+  ``FrontierExplorer`` picks them), its change relative to the agent's cell (the sign tells
+  whether the move gets closer), the best gain/distance (unknown cells around a frontier over
+  its path distance + 1) among frontiers reached through it, and how many are attached.
+* Memory: log visit count of the node's cell and the visited share of its (2k+1)^2 window.
+
+All added features lie in [0, 1]; distances are divided by ``DIST_SCALE`` and clipped.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import dijkstra
+
+from policy.actions import ACTIONS, N_ACTIONS, NULL_ACTION
+from policy.graph import _WP_DIST, _WP_DST, _WP_SRC, N_WAYPOINT_EDGES, GraphBuilder, MapContext
+from policy.grid import FREE
+
+DIST_SCALE = 64.0
+"""Path distances (moves) are divided by this and clipped to [0, 1]."""
+EDGE_SCALE = 10.0
+"""Edge attributes are distances in cells divided by this."""
+UNREACHABLE = 2.0 * DIST_SCALE / EDGE_SCALE
+"""Path edge attribute of a frontier that cannot be reached over known-free cells."""
+EXTRA_FEATURES = (
+    "path_to_target",
+    "path_delta",
+    "best_gain",
+    "n_attached",
+    "log_visits",
+    "visited_share",
+    "visited_frontier",
+)
+N_FEATURES = 8 + len(EXTRA_FEATURES)
+# Undirected neighbour offsets: each pair of cells once.
+_HALF = ((0, 1), (1, 0), (1, 1), (1, -1))
+
+
+def free_graph(state: np.ndarray) -> csr_matrix:
+    """Moves between known-free cells (flat indices, both directions), filter move rules."""
+    rows, cols = state.shape
+    free = state == FREE
+    idx = np.arange(rows * cols).reshape(rows, cols)
+    src_list, dst_list = [], []
+    for di, dj in _HALF:
+        r1 = rows - di
+        c0, c1 = max(0, -dj), cols - max(0, dj)
+        ok = free[0:r1, c0:c1] & free[di : r1 + di, c0 + dj : c1 + dj]
+        if di and dj:  # corner rule: (i + di, j) or (i, j + dj) free
+            ok &= free[di : r1 + di, c0:c1] | free[0:r1, c0 + dj : c1 + dj]
+        src_list.append(idx[0:r1, c0:c1][ok])
+        dst_list.append(idx[di : r1 + di, c0 + dj : c1 + dj][ok])
+    src = np.concatenate(src_list + dst_list)
+    dst = np.concatenate(dst_list + src_list)
+    n = rows * cols
+    order = np.argsort(src, kind="stable")
+    indptr = np.zeros(n + 1, dtype=np.int32)
+    np.cumsum(np.bincount(src, minlength=n), out=indptr[1:])
+    data = np.ones(len(src), dtype=np.float64)
+    return csr_matrix((data, dst[order].astype(np.int32), indptr), shape=(n, n))
+
+
+def first_moves(pred: np.ndarray, root: int) -> np.ndarray:
+    """For every node, the first node after ``root`` on its shortest path (-1 if none).
+
+    Pointer jumping over the predecessor tree: O(log depth) vectorized passes.
+    """
+    parent = pred.copy()
+    at_top = (parent == root) | (parent < 0)
+    parent[at_top] = np.flatnonzero(at_top)
+    for _ in range(64):
+        nxt = parent[parent]
+        if np.array_equal(nxt, parent):
+            break
+        parent = nxt
+    out = np.where(pred < 0, -1, parent)
+    out[root] = -1
+    return out
+
+
+class ExtendedGraphBuilder(GraphBuilder):
+    """The ``trailblaze`` observation: the paper's graph plus path distances and memory."""
+
+    observation = "trailblaze"
+
+    def __init__(self, max_frontiers: int = 256, k: int = 3) -> None:
+        super().__init__(max_frontiers, k)
+        self.n_features = N_FEATURES
+        self.edge_dim = 2
+
+    def build(self, ctx: MapContext, visits: np.ndarray | None = None) -> dict[str, np.ndarray]:
+        """The padded observation dict (keys of ``policy.env.observation_space``)."""
+        state = ctx.state
+        rows, cols = state.shape
+        if visits is None:
+            visits = np.zeros(state.shape, dtype=np.int32)
+        wp = np.asarray(ctx.cell)[None, :] + ACTIONS
+        graph = free_graph(state)
+        agent = ctx.cell[0] * cols + ctx.cell[1]
+        d_agent_all, pred = dijkstra(
+            graph, directed=True, indices=agent, unweighted=True, return_predecessors=True
+        )
+        fc = ctx.frontier_cells
+        flat = fc[:, 0] * cols + fc[:, 1]
+        d_agent = d_agent_all[flat]
+        # Frontier cap: nearest by path (unreachable ones last, by Euclidean distance).
+        keep = np.arange(len(fc))
+        if len(fc) > self.max_frontiers:
+            eu = np.hypot(fc[:, 0] - ctx.cell[0], fc[:, 1] - ctx.cell[1])
+            key = np.where(np.isfinite(d_agent), d_agent, 1e6 + eu)
+            keep = np.sort(np.argsort(key, kind="stable")[: self.max_frontiers])
+            fc, flat, d_agent = fc[keep], flat[keep], d_agent[keep]
+        nf = len(fc)
+        visited_all = visits[ctx.frontier_cells[:, 0], ctx.frontier_cells[:, 1]] > 0
+        visited_f = visited_all[keep]
+        # Waypoint -> nearest target frontier (unvisited first, as FrontierExplorer).
+        d_min = np.full(N_ACTIONS, np.inf)
+        if len(ctx.frontier_cells):
+            fresh = ~visited_all
+            targets = ctx.frontier_cells[fresh] if fresh.any() else ctx.frontier_cells
+            d_tgt = dijkstra(graph, directed=True, indices=targets[:, 0] * cols + targets[:, 1],
+                             unweighted=True, min_only=True)
+            inside = (wp[:, 0] >= 0) & (wp[:, 0] < rows) & (wp[:, 1] >= 0) & (wp[:, 1] < cols)
+            d_min[inside] = d_tgt[wp[inside, 0] * cols + wp[inside, 1]]
+            blocked = ~ctx.feasible
+            blocked[NULL_ACTION] = False
+            d_min[blocked] = np.inf  # moves the filter would not keep lead nowhere
+
+        x = np.zeros((self.max_nodes, self.n_features), dtype=np.float32)
+        x[: N_ACTIONS + nf, :8] = self.node_features(ctx, keep)[:, :8]
+        cells = np.concatenate([wp, fc], axis=0)
+        e = 8  # first extra column
+        x[:N_ACTIONS, e] = _scale(d_min)
+        both = np.isfinite(d_min) & np.isfinite(d_min[NULL_ACTION])
+        delta = np.clip(np.where(both, d_min - np.where(both, d_min[NULL_ACTION], 0), 1.0), -1, 1)
+        x[:N_ACTIONS, e + 1] = 0.5 * (delta + 1.0)
+        if nf:
+            x[N_ACTIONS : N_ACTIONS + nf, e] = _scale(d_agent)
+            # Attach each frontier to the first waypoint of its shortest path from the agent.
+            first = first_moves(pred, agent)[flat]
+            reach = np.isfinite(d_agent)
+            fi, fj = np.divmod(np.where(first >= 0, first, agent), cols)
+            att_path = 3 * (fi - ctx.cell[0] + 1) + (fj - ctx.cell[1] + 1)
+            att_path = np.where(d_agent == 0, NULL_ACTION, att_path)
+            eu_target, _ = self.frontier_edges(ctx, fc)
+            att = np.where(reach, att_path, eu_target).astype(np.int64)
+            path = np.where(reach, d_agent, 0.0)
+            eu = np.hypot(*(fc - wp[att]).T)
+            gain = ctx.frontier_counts[keep, 1] / (2 * self.k + 1) ** 2
+            score = np.where(reach & ~visited_f, gain / (path + 1.0), 0.0)
+            best = np.zeros(N_ACTIONS)
+            np.maximum.at(best, att, score)
+            x[:N_ACTIONS, e + 2] = np.clip(best * 4.0, 0.0, 1.0)
+            x[:N_ACTIONS, e + 3] = np.bincount(att, minlength=N_ACTIONS) / self.max_frontiers
+            x[N_ACTIONS : N_ACTIONS + nf, e + 6] = visited_f
+        # Memory around every node.
+        n = N_ACTIONS + nf
+        inside = (cells[:, 0] >= 0) & (cells[:, 0] < rows) & (cells[:, 1] >= 0) & (
+            cells[:, 1] < cols)
+        v = np.zeros(n)
+        v[inside] = visits[cells[inside, 0], cells[inside, 1]]
+        x[:n, e + 4] = np.clip(np.log1p(v) / np.log(64.0), 0.0, 1.0)
+        x[:n, e + 5] = _window_share(visits > 0, cells, self.k)
+
+        node_mask = np.zeros(self.max_nodes, dtype=np.float32)
+        node_mask[:n] = 1.0
+        edge_index = np.zeros((2, self.max_edges), dtype=np.int64)
+        edge_attr = np.zeros((self.max_edges, 2), dtype=np.float32)
+        edge_mask = np.zeros(self.max_edges, dtype=np.float32)
+        ne = N_WAYPOINT_EDGES
+        edge_index[0, :ne] = _WP_SRC
+        edge_index[1, :ne] = _WP_DST
+        edge_attr[:ne, 0] = _WP_DIST / EDGE_SCALE
+        edge_attr[:ne, 1] = _WP_DIST / EDGE_SCALE
+        if nf:
+            edge_index[0, ne : ne + nf] = N_ACTIONS + np.arange(nf)
+            edge_index[1, ne : ne + nf] = att
+            edge_attr[ne : ne + nf, 0] = eu / EDGE_SCALE
+            edge_attr[ne : ne + nf, 1] = np.where(reach, path / EDGE_SCALE, UNREACHABLE)
+        edge_mask[: ne + nf] = 1.0
+        return {
+            "x": x,
+            "node_mask": node_mask,
+            "edge_index": edge_index,
+            "edge_attr": edge_attr,
+            "edge_mask": edge_mask,
+            "action_mask": ctx.feasible.astype(np.float32),
+        }
+
+
+def _scale(d: np.ndarray) -> np.ndarray:
+    """Path distance to [0, 1]; unreachable is 1."""
+    return np.where(np.isfinite(d), np.clip(d / DIST_SCALE, 0.0, 1.0), 1.0)
+
+
+def _window_share(mask: np.ndarray, cells: np.ndarray, k: int) -> np.ndarray:
+    """Share of True cells of ``mask`` in the (2k+1)^2 window around each cell (integral image)."""
+    p = k + 1
+    m = np.pad(mask.astype(np.int32), p)
+    ii = np.zeros((m.shape[0] + 1, m.shape[1] + 1), dtype=np.int32)
+    np.cumsum(np.cumsum(m, axis=0), axis=1, out=ii[1:, 1:])
+    i = cells[:, 0] + p
+    j = cells[:, 1] + p
+    s = ii[i + k + 1, j + k + 1] - ii[i - k, j + k + 1] - ii[i + k + 1, j - k] + ii[i - k, j - k]
+    return s / (2 * k + 1) ** 2
