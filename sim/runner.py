@@ -23,6 +23,7 @@ Bookkeeping readings fixed here:
 from __future__ import annotations
 
 import hashlib
+import json
 import platform
 import signal
 import threading
@@ -290,14 +291,17 @@ def run_scenario(
     *,
     scenario_path: str | Path | None = None,
     rrd_path: str | Path | None = None,
+    summary_path: str | Path | None = None,
     on_progress: Callable[[Progress], None] | None = None,
     handle_signals: bool = True,
 ) -> RunResult:
     """Run one scenario headless; returns the summary (DESIGN.md keys and more).
 
     scenario_path: the YAML file (for its text, sha256 and relative checkpoint paths).
-    rrd_path: recording file (None: no recording). Bad input raises InputError before
-    anything is written; every other failure is reported as status "error" in the summary.
+    rrd_path: recording file (None: no recording); summary_path: summary JSON file (None:
+    not written). Both are written while SIGINT/SIGTERM are still held, so a signal cannot
+    cut them short. Bad input raises InputError before anything is written; every other
+    failure is reported as status "error" in the summary.
     """
     file = str(scenario_path) if scenario_path is not None else "<scenario>"
     base = Path(scenario_path).resolve().parent if scenario_path is not None else None
@@ -326,8 +330,8 @@ def run_scenario(
     state = _RunState(scenario, arena, start)
     error: str | None = None
     tb: str | None = None
-    try:
-        with _SignalGuard(stop) if handle_signals else _NullGuard():
+    with _SignalGuard(stop) if handle_signals else _NullGuard():
+        try:
             try:
                 _loop(scenario, arena, spec, start, explorer, rec, text, state, stop, on_progress)
             except KeyboardInterrupt:
@@ -335,16 +339,20 @@ def run_scenario(
             except Exception as err:  # reported in the summary; the CLI shows it
                 state.status, state.reason = "error", f"{type(err).__name__}: {err}"
                 error, tb = state.reason, traceback.format_exc()
-        if stop.requested and state.status not in ("fell", "error"):
-            state.status = "interrupted"
-            state.reason = f"{stop.signal_name or 'signal'} received"
-        wall = time.perf_counter() - t_wall0
-        summary = _summary(scenario, file, sha, explorer, base, state, wall)
-        if rec is not None:
-            rec.log_summary(summary)
-    finally:
-        if rec is not None:
-            rec.close()
+            if stop.requested and state.status not in ("fell", "error"):
+                state.status = "interrupted"
+                state.reason = f"{stop.signal_name or 'signal'} received"
+            wall = time.perf_counter() - t_wall0
+            summary = _summary(scenario, file, sha, explorer, base, state, wall)
+            if summary_path is not None:
+                out = Path(summary_path)
+                out.parent.mkdir(parents=True, exist_ok=True)
+                out.write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
+            if rec is not None:
+                rec.log_summary(summary)
+        finally:
+            if rec is not None:
+                rec.close()
     return RunResult(summary, Path(rrd_path) if rrd_path is not None else None, error, tb)
 
 

@@ -98,14 +98,12 @@ def run(args: argparse.Namespace) -> int:
     bar = None if args.no_progress else _bar(scenario.limits.max_decisions)
     try:
         result = run_scenario(
-            scenario, scenario_path=args.scenario, rrd_path=rrd,
+            scenario, scenario_path=args.scenario, rrd_path=rrd, summary_path=summary_path,
             on_progress=(lambda p: _update(bar, p)) if bar is not None else None,
         )
     finally:
         if bar is not None:
             bar.close()
-    summary_path.parent.mkdir(parents=True, exist_ok=True)
-    summary_path.write_text(json.dumps(result.summary, indent=2) + "\n", encoding="utf-8")
     s = result.summary
     sys.stderr.write(
         f"{s['status']}: coverage {s['coverage']:.3f}, {s['decisions']} decisions, "

@@ -1,0 +1,85 @@
+"""Recordings: verifiable by rerun, laid out on the frame tree, and ``inspect`` reads them back."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from rerun.chunk import RrdReader
+
+from sim.cli import main
+from sim.recording import Recorder, read_summary
+
+ROOT = Path(__file__).resolve().parent.parent
+QUICK = ROOT / "scenarios" / "quick.yaml"
+RERUN = Path(sys.executable).parent / "rerun"
+
+
+@pytest.fixture(scope="module")
+def run_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    d = tmp_path_factory.mktemp("rec")
+    argv = ["run", str(QUICK), "--explorer", "frontier", "--locomotion", "planar", "--rrd",
+            str(d / "run.rrd"), "--summary", str(d / "summary.json"), "--no-progress"]
+    assert main(argv) == 0
+    return d
+
+
+def test_recording_verifies(run_dir: Path) -> None:
+    proc = subprocess.run([str(RERUN), "rrd", "verify", str(run_dir / "run.rrd")],
+                          capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+
+
+def test_inspect_json_is_the_summary(run_dir: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["inspect", str(run_dir / "run.rrd"), "--json"]) == 0
+    printed = json.loads(capsys.readouterr().out)
+    assert printed == json.loads((run_dir / "summary.json").read_text())
+
+
+def test_inspect_table(run_dir: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["inspect", str(run_dir / "run.rrd")]) == 0
+    out = capsys.readouterr().out
+    summary = json.loads((run_dir / "summary.json").read_text())
+    assert "status" in out and summary["status"] in out
+    assert str(summary["decisions"]) in out and summary["scenario_sha256"] in out
+
+
+def test_entities_follow_the_frame_tree(run_dir: Path) -> None:
+    paths, timelines = set(), set()
+    for chunk in RrdReader(str(run_dir / "run.rrd")).stream():
+        paths.add(chunk.entity_path.strip("/"))
+        timelines.update(chunk.timeline_names)
+    for p in ("world/arena/floor", "world/arena/cylinders", "world/arena/walls",
+              "world/robot/bodies/boxes", "world/robot/bodies/spheres", "world/robot/lidar",
+              "world/map", "world/frontiers", "world/graph/edges", "world/path",
+              "world/decision/a_pi", "world/decision/a_sigma", "map/occupancy",
+              "metrics/coverage", "metrics/interventions", "metrics/collisions",
+              "summary", "scenario"):
+        assert p in paths, p
+    assert {"sim_time", "decision"} <= timelines
+
+
+def test_inspect_rejects_bad_files(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["inspect", str(tmp_path / "missing.rrd")]) == 2
+    assert "no such file" in capsys.readouterr().err
+    junk = tmp_path / "junk.rrd"
+    junk.write_bytes(b"not a recording")
+    assert main(["inspect", str(junk)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and str(junk) in err
+
+
+def test_summary_round_trip_exact(tmp_path: Path) -> None:
+    summary = {"coverage": 0.1 + 0.2, "coverage_at_decision": [1 / 3, 2 / 3], "status": "x"}
+    rec = Recorder(tmp_path / "r.rrd")
+    rec.log_summary({"status": "stale"})
+    rec.log_summary(summary)
+    rec.close()
+    assert read_summary(tmp_path / "r.rrd") == summary
+    empty = Recorder(tmp_path / "e.rrd")
+    empty.close()
+    with pytest.raises(ValueError, match="no summary"):
+        read_summary(tmp_path / "e.rrd")
