@@ -205,11 +205,17 @@ def _load_explorer(s: Scenario, file: str, base: Path | None) -> Any:
         raise InputError(f"checkpoint {str(ckpt)!r} does not exist", file=file,
                          field="explorer.checkpoint")
     target = str(ckpt) if s.explorer.checkpoint is not None else name
+    import torch
+
+    # One small graph per decision: extra intra-op threads only contend (measured on 2 cores:
+    # ~450 ms per act with 2 threads beside a training job, ~8 ms with 1).
+    torch.set_num_threads(1)
     try:
         return make_explorer(target, greedy=s.explorer.greedy)
-    except (FileNotFoundError, ValueError, KeyError) as err:
-        raise InputError(f"cannot load explorer {target!r}: {err}", file=file,
-                         field="explorer") from None
+    except Exception as err:  # CheckpointError and friends: a bad file is bad input
+        msg = str(err).splitlines()[0] if str(err) else type(err).__name__
+        raise InputError(f"cannot load explorer {target!r}: {msg}", file=file,
+                         field="explorer.checkpoint") from None
 
 
 def _wall_boxes(spec: ArenaSpec) -> np.ndarray | None:
@@ -227,38 +233,38 @@ def _wall_boxes(spec: ArenaSpec) -> np.ndarray | None:
     ])
 
 
-def _attention(explorer: Any, n_edges: int) -> np.ndarray | None:
-    """Per-edge alpha in [0, 1] (last GATv2 layer, mean over heads), if the explorer has it."""
-    att = getattr(explorer, "last_attention", None)
-    if att is None:
-        return None
-    if isinstance(att, list | tuple) and att and isinstance(att[-1], tuple | list):
-        att = att[-1][1]  # [(edge_index, alpha), ...] per layer
-    a = np.asarray(att.detach().cpu().numpy() if hasattr(att, "detach") else att, dtype=float)
-    if a.ndim == 2:
-        a = a.mean(axis=1)
-    return a[:n_edges] if len(a) >= n_edges else None
-
-
-def _graph(explorer: Any, state: np.ndarray, cell: tuple[int, int],
+def _graph(explorer: Any, view: AgentView,
            builder: GraphBuilder) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
-    """(node cells, edge index, alpha or None) of the graph to draw for this decision."""
-    g = getattr(explorer, "last_graph", None)
-    if g is not None:  # the explorer's own graph (cells, edge_index), matching its attention
-        cells, ei = np.asarray(g[0]), np.asarray(g[1])
-    else:
-        from policy.graph import MapContext
+    """(node cells, edge index, alpha or None) of the graph to draw for this decision.
 
-        ctx = MapContext.build(state, cell)
-        obs = builder.build(ctx)
-        n = int(np.count_nonzero(obs["node_mask"]))
-        keep = builder.select_frontiers(ctx)
-        fr = keep[0] if isinstance(keep, tuple) else ctx.frontier_cells[keep]
-        cells = np.concatenate([np.asarray(cell)[None, :] + ACTIONS, fr])[:n]
-        ei = obs["edge_index"][:, obs["edge_mask"] > 0]
-    alpha = _attention(explorer, ei.shape[1])
-    # Self-loops GATv2 adds are not drawn; alpha is only used when it matches the edges.
-    return cells, ei, alpha
+    A GNN explorer's own graph comes from its last attention (last GATv2 layer, mean over
+    heads, self-loops dropped, scaled so the largest alpha is 1). Its frontier nodes are the
+    map's frontier cells in row-major order unless the explorer's frontier cap cut them; then
+    only the waypoint edges are drawn. Other explorers get the paper's graph, unweighted.
+    """
+    ctx = view.context
+    wp = np.asarray(view.cell)[None, :] + ACTIONS
+    att = getattr(explorer, "last_attention", None)
+    if att:
+        ei, a = (np.asarray(v) for v in att[-1])
+        a = a.mean(axis=1) if a.ndim == 2 else a.reshape(-1)
+        loop = ei[0] == ei[1]
+        ei, a = ei[:, ~loop], a[~loop]
+        cap = getattr(getattr(explorer, "builder", None), "max_frontiers", builder.max_frontiers)
+        if len(ctx.frontier_cells) <= cap:
+            cells = np.concatenate([wp, ctx.frontier_cells])
+        else:
+            cells = wp
+        ok = (ei < len(cells)).all(axis=0)
+        ei, a = ei[:, ok], a[ok]
+        top = float(a.max()) if a.size else 0.0
+        return cells, ei, (a / top if top > 0 else a)
+    obs = builder.build(ctx)
+    keep = builder.select_frontiers(ctx)
+    fr = keep[0] if isinstance(keep, tuple) else ctx.frontier_cells[keep]
+    n = int(np.count_nonzero(obs["node_mask"]))
+    cells = np.concatenate([wp, fr])[:n]
+    return cells, obs["edge_index"][:, obs["edge_mask"] > 0], None
 
 
 class _SignalGuard:
@@ -482,7 +488,7 @@ def _loop(
         intervened = a_sigma != a_pi
         if rec is not None:
             rec.set_time(float(data.time), st.decisions)
-            cells, ei, alpha = _graph(explorer, amap.state, cell, builder)
+            cells, ei, alpha = _graph(explorer, view, builder)
             rec.log_graph(grid, cells, ei, alpha)
             rec.log_decision(grid, cell, a_pi, a_sigma, path,
                              getattr(explorer, "last_probs", None))

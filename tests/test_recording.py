@@ -83,3 +83,34 @@ def test_summary_round_trip_exact(tmp_path: Path) -> None:
     empty.close()
     with pytest.raises(ValueError, match="no summary"):
         read_summary(tmp_path / "e.rrd")
+
+
+def test_gnn_run_records_probabilities_and_attention(tmp_path: Path) -> None:
+    """A checkpoint path as explorer: its identity in the summary, its outputs in the file."""
+    import dataclasses
+    import hashlib
+
+    import torch
+
+    from policy.networks import ActorCritic
+    from policy.train import TrainConfig, net_config_for, save_checkpoint
+
+    cfg = TrainConfig(observation="trailblaze")
+    net = net_config_for(cfg)
+    torch.manual_seed(0)
+    ckpt = tmp_path / "untrained.pt"
+    save_checkpoint(ActorCritic(net), {"net": dataclasses.asdict(net), "observation":
+                                       "trailblaze", "max_frontiers": cfg.max_frontiers,
+                                       "k": 3}, ckpt)
+    rrd, out = tmp_path / "run.rrd", tmp_path / "s.json"
+    argv = ["run", str(QUICK), "--explorer", str(ckpt), "--locomotion", "planar",
+            "--max-decisions", "3", "--rrd", str(rrd), "--summary", str(out), "--no-progress"]
+    assert main(argv) == 0
+    s = json.loads(out.read_text())
+    assert s["explorer"] == str(ckpt.resolve()) and s["decisions"] == 3
+    assert s["checkpoint"]["sha256"] == hashlib.sha256(ckpt.read_bytes()).hexdigest()
+    rows: dict[str, int] = {}
+    for chunk in RrdReader(str(rrd)).stream():
+        rows[chunk.entity_path.strip("/")] = rows.get(chunk.entity_path.strip("/"), 0) + len(
+            chunk)
+    assert rows.get("policy/probs") == 3 and rows.get("world/graph/edges") == 3
