@@ -194,8 +194,8 @@ class Explorer(_Model):
     name: Literal["sga", "sga-paper", "frontier", "random"] = "sga"
     """sga (shipped policy), sga-paper (the paper's networks), frontier, random."""
     checkpoint: str | None = None
-    """GNN checkpoint path (sga / sga-paper only), relative to the scenario file or absolute;
-    default: the shipped checkpoint of that name."""
+    """GNN checkpoint path (sga / sga-paper only): absolute, or relative to the working
+    directory, else to the scenario file's folder; default: the shipped checkpoint."""
     greedy: bool = False
     """Learned policies take their most likely action instead of sampling."""
 
