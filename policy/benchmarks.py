@@ -9,6 +9,7 @@ import time
 
 import numpy as np
 
+from policy.actions import NULL_ACTION
 from policy.env import GridEnvConfig, GridExploreEnv
 from policy.explorers import FrontierExplorer
 
@@ -18,28 +19,37 @@ def grid_env_steps_per_s(steps: int = 5000, observation: str = "paper", seed: in
 
     The action sequence is recorded first (so the planner's own cost is not counted), then
     replayed on a fresh env of the same seed and timed: a realistic mix of new and revisited
-    cells, unlike uniform random moves that mostly revisit.
+    cells, unlike uniform random moves that mostly revisit. Episodes end when the planner
+    has nothing left to explore, so the cheap standing-still tail is not counted either.
+    Timed in CPU seconds of this process (one thread), so other load on the machine does
+    not distort the figure.
     """
     cfg = GridEnvConfig(terminate_on_coverage=False, observation=observation, max_steps=10**9)
     env = GridExploreEnv(cfg)
     actions: list[int] = []
+    episodes: list[list[int]] = []
     ex = FrontierExplorer()
     n_ep = 0
     while len(actions) < steps:
         env.reset(seed=seed + n_ep)
+        episode: list[int] = []
         for _ in range(min(2500, steps - len(actions))):
             a = ex.act(env.view())
+            if a == NULL_ACTION:
+                break
             env.step(a)
-            actions.append(a)
+            episode.append(a)
+        actions += episode
+        episodes.append(episode)
         n_ep += 1
-    t0 = time.perf_counter()
+    t0 = time.process_time()
     done = 0
-    for e in range(n_ep):
+    for e, episode in enumerate(episodes):
         env.reset(seed=seed + e)
-        for a in actions[e * 2500 : (e + 1) * 2500]:
+        for a in episode:
             env.step(a)
-            done += 1
-    return done / (time.perf_counter() - t0)
+        done += len(episode)
+    return done / (time.process_time() - t0)
 
 
 def frontier_cap_rate(episodes: int = 10, cap: int = 256, seed: int = 0) -> dict[str, float]:

@@ -58,12 +58,14 @@ class WindowCounts:
         rows, cols = state.shape
         self.shape = (rows, cols)
         self.frontier = frontier_mask(state) if frontier is None else frontier
-        # One-hot channels (free, unknown, frontier), padded by k + 1 cells of "occupied".
+        # The three counted types packed in one int32 per cell, padded by k + 1 cells of
+        # "occupied" (code 0): free = 1, unknown = 1 << 6, frontier = 1 << 12. A window sum
+        # of codes holds all three counts at once (each <= 49 < 64).
         p = self.k + 1
         self._p = p
-        self._onehot = np.zeros((3, rows + 2 * p, cols + 2 * p), dtype=np.int16)
-        # Window sums for cells -1..rows and -1..cols (index = cell + 1).
-        self._sums = np.zeros((3, rows + 2, cols + 2), dtype=np.int16)
+        self._code = np.zeros((rows + 2 * p, cols + 2 * p), dtype=np.int32)
+        # Packed window sums for cells -1..rows and -1..cols (index = cell + 1).
+        self._sums = np.zeros((rows + 2, cols + 2), dtype=np.int32)
         self.version = 0
         """Bumped by every ``update``."""
         self.update(state, (0, rows, 0, cols), frontier_known=frontier is not None)
@@ -80,52 +82,50 @@ class WindowCounts:
             a0, a1, b0, b1 = max(i0 - 1, 0), min(i1 + 1, rows), max(j0 - 1, 0), min(j1 + 1, cols)
             self.frontier[a0:a1, b0:b1] = frontier_mask(state[a0:a1, b0:b1], state, (a0, b0))
             i0, i1, j0, j1 = a0, a1, b0, b1
-        # One-hot channels of the changed cells.
         sub = state[i0:i1, j0:j1]
-        oh = self._onehot[:, p + i0 : p + i1, p + j0 : p + j1]
-        oh[0] = sub == FREE
-        oh[1] = sub == UNKNOWN
-        oh[2] = self.frontier[i0:i1, j0:j1]
+        self._code[p + i0 : p + i1, p + j0 : p + j1] = _CODE_OF_STATE[sub + 1] + (
+            self.frontier[i0:i1, j0:j1] << _FRONTIER_SHIFT
+        )
         # Window sums of cells within k of the changed box (cells -1..rows, -1..cols).
         c0, c1 = max(i0 - k, -1), min(i1 + k, rows + 1)
         d0, d1 = max(j0 - k, -1), min(j1 + k, cols + 1)
-        src = self._onehot[:, p + c0 - k : p + c1 + k, p + d0 - k : p + d1 + k]
+        src = self._code[p + c0 - k : p + c1 + k, p + d0 - k : p + d1 + k]
         w = 2 * k + 1
-        acc = src[:, :, 0 : d1 - d0].astype(np.int16)
+        acc = src[:, 0 : d1 - d0].copy()
         for t in range(1, w):
-            acc = acc + src[:, :, t : t + d1 - d0]
-        out = acc[:, 0 : c1 - c0]
+            acc += src[:, t : t + d1 - d0]
+        out = acc[0 : c1 - c0].copy()
         for t in range(1, w):
-            out = out + acc[:, t : t + c1 - c0]
-        self._sums[:, c0 + 1 : c1 + 1, d0 + 1 : d1 + 1] = out
+            out += acc[t : t + c1 - c0]
+        self._sums[c0 + 1 : c1 + 1, d0 + 1 : d1 + 1] = out
         self.version += 1
+
+    def _unpack(self, s: np.ndarray) -> np.ndarray:
+        out = np.empty((len(s), 4), dtype=np.int32)
+        out[:, 0] = s & 63
+        out[:, 1] = (s >> _UNKNOWN_SHIFT) & 63
+        out[:, 2] = self.win - out[:, 0] - out[:, 1]
+        out[:, 3] = s >> _FRONTIER_SHIFT
+        return out
 
     def counts_around(self, cell: tuple[int, int]) -> np.ndarray:
         """(9, 4) counts of the 3 x 3 block of cells centred on ``cell`` (row-major: action
         order), which may reach one cell outside the map."""
         i, j = int(cell[0]) + 1, int(cell[1]) + 1
-        s = self._sums[:, i - 1 : i + 2, j - 1 : j + 2].reshape(3, 9)
-        out = np.empty((9, 4), dtype=np.int32)
-        out[:, 0] = s[0]
-        out[:, 1] = s[1]
-        out[:, 2] = self.win - s[0] - s[1]
-        out[:, 3] = s[2]
-        return out
+        return self._unpack(self._sums[i - 1 : i + 2, j - 1 : j + 2].ravel())
 
     def counts(self, cells: np.ndarray) -> np.ndarray:
         """(n, 4) int counts (free, unknown, occupied, frontier) for (n, 2) cells.
 
         Cells may lie at most one cell outside the map.
         """
-        i = np.asarray(cells[:, 0]) + 1
-        j = np.asarray(cells[:, 1]) + 1
-        s = self._sums[:, i, j]
-        out = np.empty((len(i), 4), dtype=np.int32)
-        out[:, 0] = s[0]
-        out[:, 1] = s[1]
-        out[:, 2] = self.win - s[0] - s[1]
-        out[:, 3] = s[2]
-        return out
+        return self._unpack(self._sums[np.asarray(cells[:, 0]) + 1, np.asarray(cells[:, 1]) + 1])
+
+
+_UNKNOWN_SHIFT = 6
+_FRONTIER_SHIFT = 12
+# Code of a cell by state + 1 (UNKNOWN, FREE, OCCUPIED).
+_CODE_OF_STATE = np.array([1 << _UNKNOWN_SHIFT, 1, 0], dtype=np.int32)
 
 
 def potential(

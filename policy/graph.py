@@ -161,8 +161,8 @@ class GraphBuilder:
         # per-axis clamp of its offset (unique: integer offsets never tie).
         di = frontiers[:, 0] - ctx.cell[0]
         dj = frontiers[:, 1] - ctx.cell[1]
-        ci = np.clip(di, -1, 1)
-        cj = np.clip(dj, -1, 1)
+        ci = np.minimum(np.maximum(di, -1), 1)
+        cj = np.minimum(np.maximum(dj, -1), 1)
         target = 3 * (ci + 1) + (cj + 1)
         return target, np.hypot(di - ci, dj - cj)
 
