@@ -365,8 +365,12 @@ class _ParentSignals:
 
 
 def _mp_context() -> Any:
-    methods = mp.get_all_start_methods()
-    return mp.get_context("forkserver" if "forkserver" in methods else "spawn")
+    """forkserver (workers fork from a server that imported the runner once), else spawn."""
+    if "forkserver" not in mp.get_all_start_methods():
+        return mp.get_context("spawn")
+    ctx = mp.get_context("forkserver")
+    ctx.set_forkserver_preload(["sim.runner", "sim.scenario"])
+    return ctx
 
 
 # ---------------------------------------------------------------------------- backends

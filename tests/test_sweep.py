@@ -1,0 +1,146 @@
+"""Sweeps: process and Ray backends, the results table, resumption, failing runs recorded."""
+
+from __future__ import annotations
+
+import csv
+import json
+import sys
+from pathlib import Path
+
+import pytest
+
+from sim.cli import main
+from sim.sweep import (
+    RESULT_COLUMNS,
+    field_overrides,
+    parse_seeds,
+    plan,
+    result_path,
+    run_sweep,
+)
+
+TINY = """\
+name: {name}
+seed: 0
+arena:
+  size_m: [6.0, 6.0]
+  obstacles:
+    cylinders: {{count: 2, radius_m: [0.3, 0.5], height_m: 1.0}}
+robot:
+  lidar: {{beams: 90, range_m: 2.5}}
+start: random
+explorer: {explorer}
+locomotion: planar
+limits: {{target_coverage: 0.99, max_decisions: 3}}
+"""
+
+
+def _scenario(tmp_path: Path, name: str = "tiny", explorer: str = "{name: frontier}") -> Path:
+    p = tmp_path / f"{name}.yaml"
+    p.write_text(TINY.format(name=name, explorer=explorer))
+    return p
+
+
+def _csv(path: Path) -> list[dict[str, str]]:
+    with open(path, newline="") as f:
+        rows = list(csv.DictReader(f))
+    return rows
+
+
+def test_parse_seeds() -> None:
+    assert parse_seeds("0:3") == range(0, 3)
+    assert parse_seeds("7") == range(7, 8)
+    for bad in ("3:3", "a:b", "-1:2", "5:1", ""):
+        with pytest.raises(Exception, match="--seeds"):
+            parse_seeds(bad)
+
+
+def test_process_sweep_records_failures_and_resumes(tmp_path: Path) -> None:
+    good = _scenario(tmp_path)
+    broken = _scenario(tmp_path, "broken", "{name: sga, checkpoint: missing.pt}")
+    out = tmp_path / "out"
+    specs = plan([good, broken], range(2), field_overrides(max_decisions=2), out)
+    first = run_sweep(specs, out, workers=2, progress=False, handle_signals=False)
+    assert first.ran == 4 and first.skipped == 0 and first.exit_code == 1
+    rows = _csv(out / "results.csv")
+    assert list(rows[0]) == list(RESULT_COLUMNS)
+    assert [(r["scenario"], r["seed"], r["status"]) for r in rows] == [
+        ("broken", "0", "error"), ("broken", "1", "error"),
+        ("tiny", "0", "budget_spent"), ("tiny", "1", "budget_spent")]
+    assert all("does not exist" in r["error"] for r in rows[:2])
+    assert all(r["error"] == "" and r["decisions"] == "2" for r in rows[2:])
+    assert rows[2]["coverage"] != rows[3]["coverage"] or rows[2]["sim_time_s"] != rows[3][
+        "sim_time_s"], "seeds override the scenario's seed"
+    summary = json.loads((out / "summary.json").read_text())
+    tiny = summary["scenarios"]["tiny"]
+    assert tiny["runs"] == 2 and tiny["status"]["budget_spent"] == 2
+    assert tiny["decisions"] == {"median": 2.0, "q1": 2.0, "q3": 2.0}
+    assert summary["scenarios"]["broken"]["coverage"]["median"] is None
+    one = json.loads(result_path(out, "tiny", 1).read_text())
+    assert one["seed"] == 1 and one["status"] == "budget_spent" and one["sweep"]["seed"] == 1
+
+    # Resumed: everything finished is reused, nothing runs.
+    second = run_sweep(specs, out, workers=2, progress=False, handle_signals=False)
+    assert second.skipped == 4 and second.ran == 0
+    assert _csv(out / "results.csv") == rows
+
+    # An interrupted result, a torn temp file and a changed override are not reused.
+    p = result_path(out, "tiny", 0)
+    p.write_text(p.read_text().replace('"status": "budget_spent"', '"status": "interrupted"'))
+    (p.parent / ".0.json.123.tmp").write_text('{"status": "budg')
+    third = run_sweep(specs, out, workers=1, progress=False, handle_signals=False)
+    assert third.ran == 1 and third.skipped == 3
+    assert json.loads(p.read_text())["status"] == "budget_spent"
+    other = plan([good], range(1), field_overrides(max_decisions=1), out)
+    fourth = run_sweep(other, out, workers=1, progress=False, handle_signals=False)
+    assert fourth.ran == 1 and fourth.rows[0]["decisions"] == 1
+
+
+def test_sweep_cli(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    good = _scenario(tmp_path)
+    out = tmp_path / "cli"
+    argv = ["sweep", str(good), "--seeds", "3:5", "--workers", "2", "--out", str(out),
+            "--explorer", "frontier", "--locomotion", "planar", "--max-decisions", "1",
+            "--no-progress", "--recordings"]
+    assert main(argv) == 0
+    rows = _csv(out / "results.csv")
+    assert [r["seed"] for r in rows] == ["3", "4"] and {r["status"] for r in rows} == {
+        "budget_spent"}
+    from sim.recording import read_summary
+
+    assert read_summary(out / "recordings" / "tiny" / "4.rrd")["seed"] == 4
+    err = capsys.readouterr().err
+    assert "2/2 runs" in err
+    # Bad input: one line, exit 2.
+    for bad, what in ((["--seeds", "9:2"], "--seeds"), (["--seeds", "0:2", "--workers", "0"],
+                                                         "--workers"),
+                      (["--seeds", "0:1", "--max-decisions", "0"], "limits.max_decisions")):
+        assert main(["sweep", str(good), "--out", str(tmp_path / "bad"), *bad]) == 2
+        msg = capsys.readouterr().err
+        assert what in msg and msg.count("\n") == 1, msg
+    assert main(["sweep", str(good), str(good), "--seeds", "0:1", "--out", str(out)]) == 2
+    assert "two scenarios" in capsys.readouterr().err
+
+
+def test_ray_missing_is_one_line(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                 capsys: pytest.CaptureFixture[str]) -> None:
+    monkeypatch.setitem(sys.modules, "ray", None)  # import ray -> ImportError
+    argv = ["sweep", str(_scenario(tmp_path)), "--seeds", "0:1", "--backend", "ray",
+            "--out", str(tmp_path / "o"), "--no-progress"]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert "Ray is not installed" in err and err.count("\n") == 1
+
+
+def test_ray_backend_local(tmp_path: Path) -> None:
+    pytest.importorskip("ray", reason="Ray is optional: pip install 'trailblaze[ray]'")
+    good = _scenario(tmp_path)
+    out = tmp_path / "ray"
+    specs = plan([good], range(2), field_overrides(max_decisions=2), out)
+    res = run_sweep(specs, out, backend="ray", workers=2, progress=False, handle_signals=False)
+    assert res.exit_code == 0 and res.ran == 2
+    assert [r["status"] for r in res.rows] == ["budget_spent"] * 2
+    procs = plan([good], range(2), field_overrides(max_decisions=2), tmp_path / "proc")
+    ref = run_sweep(procs, tmp_path / "proc", workers=2, progress=False, handle_signals=False)
+    same = ("coverage", "decisions", "collisions", "sim_time_s")
+    assert [[r[k] for k in same] for r in res.rows] == [[r[k] for k in same] for r in ref.rows]
