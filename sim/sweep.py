@@ -180,6 +180,20 @@ def load_result(path: Path, spec: RunSpec, retry_errors: bool = False) -> dict[s
     return data
 
 
+def pending(specs: Sequence[RunSpec], out_dir: str | Path,
+            retry_errors: bool = False) -> tuple[list[RunSpec], list[dict[str, Any]]]:
+    """(specs still to run, stored results of the others) for a sweep into ``out_dir``."""
+    todo: list[RunSpec] = []
+    done: list[dict[str, Any]] = []
+    for spec in specs:
+        stored = load_result(result_path(out_dir, spec.name, spec.seed), spec, retry_errors)
+        if stored is None:
+            todo.append(spec)
+        else:
+            done.append(stored)
+    return todo, done
+
+
 def write_json_atomic(path: Path, data: Any) -> None:
     """Write JSON so that ``path`` is either absent, the old file or the whole new one."""
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -494,14 +508,8 @@ def run_sweep(
     workers = workers or os.cpu_count() or 1
     if workers < 1:
         raise InputError(f"must be >= 1, got {workers}", field="--workers")
-    results: dict[tuple[str, int], dict[str, Any]] = {}
-    todo: list[RunSpec] = []
-    for spec in specs:
-        stored = load_result(result_path(out, spec.name, spec.seed), spec, retry_errors)
-        if stored is None:
-            todo.append(spec)
-        else:
-            results[(spec.name, spec.seed)] = row_of(stored)
+    todo, stored = pending(specs, out, retry_errors)
+    results = {(r["scenario"], int(r["seed"])): r for r in map(row_of, stored)}
     skipped = len(results)
     table = ResultsTable(out / "results.csv", list(results.values()))
     bar = None

@@ -1,0 +1,105 @@
+"""SIGINT / SIGTERM during a run or a sweep: readable recordings, status interrupted, resumable."""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from sim.recording import read_summary
+from sim.sweep import field_overrides, pending, plan, result_path
+
+ROOT = Path(__file__).resolve().parent.parent
+QUICK = ROOT / "scenarios" / "quick.yaml"
+RERUN = Path(sys.executable).parent / "rerun"
+
+
+def _long(tmp_path: Path, name: str = "long") -> Path:
+    """The quick scenario made big enough that a run lasts far longer than the test waits."""
+    p = tmp_path / f"{name}.yaml"
+    p.write_text(QUICK.read_text().replace("name: quick", f"name: {name}")
+                 .replace("size_m: [8.0, 8.0]", "size_m: [24.0, 24.0]")
+                 .replace("target_coverage: 0.9", "target_coverage: 1.0")
+                 .replace("max_decisions: 60", "max_decisions: 500")
+                 .replace("name: sga", "name: frontier"))
+    return p
+
+
+def _cli(args: list[str], cwd: Path) -> subprocess.Popen:
+    return subprocess.Popen(
+        [sys.executable, "-m", "sim", *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+        text=True, cwd=cwd, env={**os.environ, "PYTHONPATH": str(ROOT)},
+        start_new_session=True,  # its own process group, as a shell job has
+    )
+
+
+def _wait_for(paths: list[Path], proc: subprocess.Popen, timeout: float = 120.0) -> None:
+    deadline = time.monotonic() + timeout
+    while not all(p.exists() for p in paths):
+        assert proc.poll() is None, proc.communicate()
+        assert time.monotonic() < deadline, "the runs did not start"
+        time.sleep(0.2)
+
+
+def _verified(rrd: Path) -> None:
+    out = subprocess.run([str(RERUN), "rrd", "verify", str(rrd)], capture_output=True,
+                         text=True, timeout=60)
+    assert out.returncode == 0, out.stdout + out.stderr
+
+
+def test_sigterm_legged_run(tmp_path: Path) -> None:
+    scen = _long(tmp_path)
+    rrd, out = tmp_path / "run.rrd", tmp_path / "summary.json"
+    proc = _cli(["run", str(scen), "--rrd", str(rrd), "--summary", str(out), "--no-progress"],
+                tmp_path)
+    _wait_for([rrd], proc)
+    time.sleep(2.0)  # standing and the first moves
+    assert proc.poll() is None, proc.communicate()
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err
+    assert "Traceback" not in err
+    s = json.loads(out.read_text())
+    assert s["status"] == "interrupted" and "SIGTERM" in s["reason"]
+    assert s["locomotion"] == "legged" and len(s["coverage_at_decision"]) == s["decisions"]
+    _verified(rrd)
+    assert read_summary(rrd) == s
+
+
+def test_ctrl_c_sweep_is_resumable(tmp_path: Path) -> None:
+    """Ctrl-C in a terminal (SIGINT to the job's process group) mid-sweep."""
+    scen = _long(tmp_path, "big")
+    out = tmp_path / "sweep"
+    args = ["sweep", str(scen), "--seeds", "0:3", "--workers", "2", "--out", str(out),
+            "--locomotion", "planar", "--recordings", "--no-progress"]
+    proc = _cli(args, tmp_path)
+    rrds = [out / "recordings" / "big" / f"{k}.rrd" for k in (0, 1)]
+    _wait_for(rrds, proc)
+    time.sleep(2.0)
+    assert proc.poll() is None, proc.communicate()
+    os.killpg(proc.pid, signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err
+    assert "Traceback" not in err and "resume" in err
+    with open(out / "results.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    assert [(r["seed"], r["status"]) for r in rows] == [("0", "interrupted"),
+                                                        ("1", "interrupted")]
+    for k, rrd in enumerate(rrds):
+        _verified(rrd)
+        stored = json.loads(result_path(out, "big", k).read_text())
+        assert stored["status"] == "interrupted" and int(stored["decisions"]) >= 1
+        assert read_summary(rrd)["decisions"] == stored["decisions"]
+    assert not (out / "recordings" / "big" / "2.rrd").exists()
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["interrupted"] and summary["not_run"] == 1
+    assert summary["scenarios"]["big"]["coverage"]["median"] is None, "no finished run"
+    # A resumed sweep (the same command) runs all three again: none counts as finished.
+    specs = plan([scen], range(3), field_overrides(locomotion="planar"), out, recordings=True)
+    todo, done = pending(specs, out)
+    assert [s.seed for s in todo] == [0, 1, 2] and done == []
