@@ -123,19 +123,27 @@ def arena_spec(s: Scenario, rng: np.random.Generator) -> ArenaSpec:
         (e.center_m[0], e.center_m[1], *(e.half_extent_m or (0.0, 0.0)))
         for e in ob.explicit if e.shape == "box"
     )
-    n_boxes = ob.boxes.count
-    if ob.boxes.snap_to_cells and n_boxes:
+    n_cyl, n_boxes = ob.cylinders.count, ob.boxes.count
+    k_cyl = n_cyl if ob.cylinders.snap_to_cells else 0
+    k_box = n_boxes if ob.boxes.snap_to_cells else 0
+    if k_cyl + k_box:
+        # Snapped obstacles: distinct cells drawn jointly, then sizes; cylinders first.
         rows, cols = a.shape
-        flat = rng.choice(rows * cols, size=n_boxes, replace=False)
-        half = rng.uniform(*ob.boxes.half_extent_m, size=(n_boxes, 2))
+        flat = rng.choice(rows * cols, size=k_cyl + k_box, replace=False)
         cx = (flat % cols + 0.5) * a.cell_size_m
         cy = (flat // cols + 0.5) * a.cell_size_m
-        boxes += tuple(tuple(float(v) for v in row) for row in np.column_stack([cx, cy, half]))
-        n_boxes = 0
+        r = rng.uniform(*ob.cylinders.radius_m, size=k_cyl)
+        half = rng.uniform(*ob.boxes.half_extent_m, size=(k_box, 2))
+        circles += tuple((float(x), float(y), float(v))
+                         for x, y, v in zip(cx[:k_cyl], cy[:k_cyl], r, strict=True))
+        boxes += tuple((float(x), float(y), float(h[0]), float(h[1]))
+                       for x, y, h in zip(cx[k_cyl:], cy[k_cyl:], half, strict=True))
+        n_cyl -= k_cyl
+        n_boxes -= k_box
     return ArenaSpec(
         size=tuple(a.size_m),
         cell=a.cell_size_m,
-        cylinders=CylinderSpec(ob.cylinders.count, tuple(ob.cylinders.radius_m),
+        cylinders=CylinderSpec(n_cyl, tuple(ob.cylinders.radius_m),
                                ob.cylinders.height_m),
         boxes=BoxSpec(n_boxes, tuple(ob.boxes.half_extent_m), ob.boxes.height_m),
         circles=circles,

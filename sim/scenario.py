@@ -46,6 +46,9 @@ class CylinderField(_Model):
     """Radius range [min, max], metres, drawn uniformly."""
     height_m: PosFloat = 1.0
     """Cylinder height, metres (must exceed the LiDAR mount height to be seen)."""
+    snap_to_cells: bool = False
+    """Centre each cylinder on a distinct, uniformly drawn cell (no cell shared with a snapped
+    box); the radius must then be <= cell_size_m / 2."""
 
     @model_validator(mode="after")
     def _check(self) -> CylinderField:
@@ -142,18 +145,21 @@ class Arena(_Model):
                 raise ValueError(
                     f"size_m: {axis} {v} m is not a whole number of {self.cell_size_m} m cells"
                 )
-        bx = self.obstacles.boxes
-        if bx.snap_to_cells:
-            if bx.half_extent_m[1] > self.cell_size_m / 2 + 1e-9:
+        cy, bx = self.obstacles.cylinders, self.obstacles.boxes
+        for what, field, snap, top in (("cylinders", "radius_m", cy.snap_to_cells, cy.radius_m[1]),
+                                       ("boxes", "half_extent_m", bx.snap_to_cells,
+                                        bx.half_extent_m[1])):
+            if snap and top > self.cell_size_m / 2 + 1e-9:
                 raise ValueError(
-                    f"obstacles.boxes.half_extent_m: with snap_to_cells the max must be <= "
-                    f"cell_size_m / 2 = {self.cell_size_m / 2}, got {bx.half_extent_m[1]}"
+                    f"obstacles.{what}.{field}: with snap_to_cells the max must be <= "
+                    f"cell_size_m / 2 = {self.cell_size_m / 2}, got {top}"
                 )
-            if bx.count > self.shape[0] * self.shape[1]:
-                raise ValueError(
-                    f"obstacles.boxes.count: with snap_to_cells at most one box per cell "
-                    f"({self.shape[0] * self.shape[1]}), got {bx.count}"
-                )
+        snapped = cy.count * cy.snap_to_cells + bx.count * bx.snap_to_cells
+        if snapped > self.shape[0] * self.shape[1]:
+            raise ValueError(
+                f"obstacles: snap_to_cells puts at most one obstacle per cell "
+                f"({self.shape[0] * self.shape[1]} cells), got {snapped}"
+            )
         for k, ob in enumerate(self.obstacles.explicit):
             if not ob.inside(self.size_m):
                 raise ValueError(
