@@ -160,3 +160,30 @@ def test_bad_action_rejected() -> None:
     env.reset(seed=0)
     with pytest.raises(ValueError):
         env.step(9)
+
+
+def test_agent_never_enters_an_obstacle_with_the_default_lidar() -> None:
+    for seed in range(3):
+        env = GridExploreEnv(SMALL)
+        env.reset(seed=seed)
+        rng = np.random.default_rng(seed)
+        for _ in range(200):
+            env.step(int(rng.integers(9)))
+            assert not env.world.occupied[env.cell]
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "BUG: GridEnvConfig(lidar_beams=8) (accepted without complaint) lets the safety filter walk "
+    "the agent into obstacles: the occupancy free rule reads off-beam cells with the nearest "
+    "beam's range and marks occupied cells FREE (see test_core_occupancy sparse-beam case); "
+    "seeds 0-9 with random moves all enter an obstacle within 200 steps (16 beams: 5 of 10)."))
+def test_agent_never_enters_an_obstacle_with_sparse_beams() -> None:
+    cfg = GridEnvConfig(world=WorldConfig(rows=15, cols=15, circles=8, radius=(0.5, 1.5)),
+                        lidar_beams=8, max_frontiers=64)
+    for seed in range(3):
+        env = GridExploreEnv(cfg)
+        env.reset(seed=seed)
+        rng = np.random.default_rng(seed)
+        for _ in range(200):
+            env.step(int(rng.integers(9)))
+            assert not env.world.occupied[env.cell], (seed, env.cell)
