@@ -209,6 +209,10 @@ def _load_explorer(s: Scenario, file: str, base: Path | None) -> Any:
     if name in ("frontier", "random"):
         return make_explorer(name)
     ckpt = resolve_checkpoint(s, base)
+    if not ckpt.is_file() and s.explorer.checkpoint is None:
+        raise InputError(f"the shipped checkpoint of {name!r} ({ckpt}) is missing; train it or "
+                         f"choose frontier / random / a checkpoint path", file=file,
+                         field="explorer.name")
     if not ckpt.is_file():
         raise InputError(f"checkpoint {str(ckpt)!r} does not exist", file=file,
                          field="explorer.checkpoint")

@@ -62,6 +62,14 @@ def test_entities_follow_the_frame_tree(run_dir: Path) -> None:
     assert {"sim_time", "decision"} <= timelines
 
 
+def test_body_poses_at_the_configured_rate(run_dir: Path) -> None:
+    summary = json.loads((run_dir / "summary.json").read_text())
+    rows = sum(len(c) for c in RrdReader(str(run_dir / "run.rrd")).stream()
+               if c.entity_path.strip("/") == "world/robot/bodies/boxes")
+    expected = summary["sim_time_s"] * 25.0  # quick.yaml: body_pose_rate_hz 25
+    assert 0.9 * expected <= rows <= 1.1 * expected + 2
+
+
 def test_inspect_rejects_bad_files(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["inspect", str(tmp_path / "missing.rrd")]) == 2
     assert "no such file" in capsys.readouterr().err

@@ -59,12 +59,13 @@ def _run(seed: int, mode: str = "planar") -> dict:
     return run_scenario(sc, scenario_path=QUICK, rrd_path=None, handle_signals=False).summary
 
 
-def test_same_seed_same_summary() -> None:
-    a, b = _run(3), _run(3)
+@pytest.mark.parametrize("mode", ["planar", "legged"])
+def test_same_seed_same_summary(mode: str) -> None:
+    a, b = _run(3, mode), _run(3, mode)
     assert {k: v for k, v in a.items() if k not in TIMING_KEYS} == {
         k: v for k, v in b.items() if k not in TIMING_KEYS
     }
-    c = _run(4)
+    c = _run(4, mode)
     assert (c["start_cell"], c["coverage_at_decision"]) != (a["start_cell"],
                                                             a["coverage_at_decision"])
 
@@ -79,8 +80,9 @@ def test_budget_spent(tmp_path: Path) -> None:
     assert s["status"] == "budget_spent" and s["decisions"] == 2
 
 
-def test_sigint_mid_run_is_clean(tmp_path: Path) -> None:
-    """Ctrl-C: the move in progress ends, then summary and recording are written."""
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_signal_mid_run_is_clean(sig: signal.Signals, tmp_path: Path) -> None:
+    """Ctrl-C / SIGTERM: the move in progress ends, then summary and recording are written."""
     scen = tmp_path / "long.yaml"
     scen.write_text(QUICK.read_text().replace("name: quick", "name: long")
                     .replace("size_m: [8.0, 8.0]", "size_m: [24.0, 24.0]")
@@ -99,7 +101,7 @@ def test_sigint_mid_run_is_clean(tmp_path: Path) -> None:
         time.sleep(0.2)
     time.sleep(3.0)  # well inside the run: several moves in
     assert proc.poll() is None, proc.communicate()
-    proc.send_signal(signal.SIGINT)
+    proc.send_signal(sig)
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == 130, err
     s = json.loads(out.read_text())
