@@ -124,7 +124,7 @@ def test_terminates_at_target_coverage() -> None:
     env = GridExploreEnv(_open_config(max_steps=500))
     env.reset(seed=0, options={"start": (0, 0)})
     ex = FrontierExplorer()
-    for t in range(500):
+    for _ in range(500):
         _, r, term, trunc, info = env.step(ex.act(env.view()))
         assert not trunc
         if info["coverage"] >= 0.98:
@@ -133,7 +133,7 @@ def test_terminates_at_target_coverage() -> None:
         assert not term
     else:
         pytest.fail("frontier explorer never covered an empty 8 x 8 arena")
-    assert t < 100
+    assert env.steps < 100
 
 
 def test_truncates_at_max_steps() -> None:

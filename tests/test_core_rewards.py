@@ -30,7 +30,8 @@ CASES = [
     # a: n_d; else the potential change Phi_t - Phi_{t-1} with > 1 frontier before and after.
     ("sga", dict(n_discovered=3), 3.0), ("sga", {}, 1.5), ("fa", {}, 1.5),
     ("sga", dict(potential=1.0), -1.0),
-    ("sga", dict(frontiers=1), R0), ("sga", dict(frontiers_prev=1), R0), ("fa", dict(frontiers=0), R0),
+    ("sga", dict(frontiers=1), R0), ("sga", dict(frontiers_prev=1), R0),
+    ("fa", dict(frontiers=0), R0),
     ("sga", dict(frontiers_prev=2, frontiers=2), 1.5),
     # reaching rho* pays r_exp (the boundary included).
     *[(n, dict(coverage=0.98, n_discovered=9), REXP) for n in REWARDS],
@@ -62,7 +63,7 @@ def test_literal_potential_flips_the_sign() -> None:
 def test_unknown_reward_rejected() -> None:
     with pytest.raises(ValueError):
         RewardConfig("sgx")
-    assert len(REWARDS) == 8 and set(REWARDS) == {"sge", "sgd", "sgpe", "sga", "fe", "fd", "fpe", "fa"}
+    assert sorted(REWARDS) == sorted(["sge", "sgd", "sgpe", "sga", "fe", "fd", "fpe", "fa"])
 
 
 outcomes = st.builds(
@@ -88,7 +89,8 @@ def test_terms_sum_to_reward_exactly_one_nonzero(o, name, literal) -> None:
     assert sum(v != 0 for v in terms.values()) <= 1
     # Only the step term may legitimately be zero (e rewards, n_d = 0 for d, Phi unchanged).
     if terms["reward_step"] == 0:
-        assert terms["reward_unsafe"] != 0 or terms["reward_exp"] != 0 or cfg.kind in ("e", "d", "a")
+        gate = terms["reward_unsafe"] != 0 or terms["reward_exp"] != 0
+        assert gate or cfg.kind in ("e", "d", "a")
     if not cfg.safety_gated:
         assert terms["reward_unsafe"] == 0.0
     if cfg.safety_gated and o.intervened:

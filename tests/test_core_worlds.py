@@ -64,9 +64,8 @@ def test_rasterize_is_the_centre_rule(rows, cols, res, circles, boxes, margin) -
                 if abs(np.hypot(x - cx, y - cy) - (r + margin)) < 1e-9:
                     ambiguous[i, j] = True
             for cx, cy, hx, hy in b:
-                if (abs(abs(x - cx) - hx - margin) < 1e-9 and abs(y - cy) <= hy + margin + 1e-9) or (
-                    abs(abs(y - cy) - hy - margin) < 1e-9 and abs(x - cx) <= hx + margin + 1e-9
-                ):
+                ex, ey = abs(x - cx) - hx - margin, abs(y - cy) - hy - margin
+                if (abs(ex) < 1e-9 and ey <= 1e-9) or (abs(ey) < 1e-9 and ex <= 1e-9):
                     ambiguous[i, j] = True
     assert np.array_equal(got[~ambiguous], want[~ambiguous])
 
