@@ -9,6 +9,7 @@ Entity paths follow the frame tree (world frame: x east, y north, z up, metres):
 * ``world/map``: known-occupied cells (boxes); ``world/frontiers``: frontier cell centres.
 * ``world/graph/nodes|edges``: the exploration graph; edge colour and width show the GATv2
   attention weight alpha (last layer, mean over heads) when the explorer is a GNN.
+* ``world/collisions``: contact point of every collision so far.
 * ``world/path``: the waypoint cells visited; ``world/decision/a_pi|a_sigma``: the proposed
   and the filtered move (a_pi red when the filter intervened); ``world/interventions``.
 * ``map/occupancy``: the agent's map as a segmentation image (row 0 at the top = north).
@@ -312,6 +313,11 @@ class Recorder:
                 [np.asarray(self._trail)], colors=[(60, 90, 160)], radii=0.015))
         if probs is not None:
             self.rec.log("policy/probs", rr.BarChart(np.asarray(probs, dtype=np.float64)))
+
+    def log_collisions(self, points_xyz: np.ndarray) -> None:
+        """Every collision so far at its deepest contact point (world metres)."""
+        self.rec.log("world/collisions", rr.Points3D(np.asarray(points_xyz).reshape(-1, 3),
+                                                     colors=[(255, 0, 200)], radii=0.06))
 
     def log_metrics(self, **values: float) -> None:
         """One Scalars sample per keyword at ``metrics/<name>``."""

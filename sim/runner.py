@@ -69,6 +69,8 @@ EXIT_CODES = {"target_reached": 0, "budget_spent": 0, "fell": 1, "error": 1, "in
 SETTLE_S = 0.4
 """Sim time the legged robot stands before the first scan, seconds."""
 CHECKPOINT_DIR = Path(__file__).resolve().parent.parent / "policy" / "checkpoints"
+MAX_EVENTS = 200
+"""Collision events listed in the summary (the count is never capped)."""
 _PACKAGES = ("trailblaze", "mujoco", "numpy", "torch", "rerun-sdk", "pydantic")
 
 
@@ -400,6 +402,7 @@ class _RunState:
     sim_time_s: float = 0.0
     cell: tuple[int, int] = (0, 0)
     timeouts: int = 0
+    events: list[dict[str, Any]] = field(default_factory=list)
 
 
 def _loop(
@@ -446,10 +449,15 @@ def _loop(
     def on_step() -> None:
         new = monitor.update(data)
         st.collisions = monitor.count
+        for e in new[: max(0, MAX_EVENTS - len(st.events))]:
+            st.events.append({"time_s": e.time, "body": e.body, "obstacle": e.obstacle,
+                              "position_m": [round(v, 4) for v in e.position]})
         if rec is None:
             return
         if new:
+            rec.set_time(float(data.time), st.decisions)
             rec.log_metrics(collisions=st.collisions)
+            rec.log_collisions(np.array([e.position for e in monitor.events]))
         if data.time + 1e-9 >= next_pose[0]:
             next_pose[0] = max(next_pose[0] + period, float(data.time))
             rec.set_time(float(data.time), st.decisions)
@@ -564,6 +572,7 @@ def _summary(s: Scenario, file: str, sha: str, explorer: Any, base: Path | None,
         "start_cell": list(st.start),
         "final_cell": list(st.cell),
         "move_timeouts": st.timeouts,
+        "collision_events": list(st.events),
         "target_coverage": s.limits.target_coverage,
         "max_decisions": s.limits.max_decisions,
         "versions": versions(),
