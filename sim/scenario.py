@@ -20,6 +20,10 @@ from sim.errors import InputError
 EXPLORER_NAMES = ("sga", "sga-paper", "frontier", "random")
 LOCOMOTION_MODES = ("legged", "planar")
 
+MAX_CELLS = 1_000_000
+"""Largest grid (rows x cols) a scenario may ask for; beyond it maps would not fit in memory."""
+MAX_RANGE_CELLS = 200
+"""Largest LiDAR range in cells; a scan touches (2 x range)^2 cells."""
 PosFloat = Annotated[float, Field(gt=0)]
 NonNegFloat = Annotated[float, Field(ge=0)]
 
@@ -145,6 +149,9 @@ class Arena(_Model):
                 raise ValueError(
                     f"size_m: {axis} {v} m is not a whole number of {self.cell_size_m} m cells"
                 )
+        if self.shape[0] * self.shape[1] > MAX_CELLS:
+            raise ValueError(f"size_m: {self.shape[0]} x {self.shape[1]} cells; at most "
+                             f"{MAX_CELLS} cells (memory)")
         cy, bx = self.obstacles.cylinders, self.obstacles.boxes
         for what, field, snap, top in (("cylinders", "radius_m", cy.snap_to_cells, cy.radius_m[1]),
                                        ("boxes", "half_extent_m", bx.snap_to_cells,
@@ -262,6 +269,12 @@ class Scenario(_Model):
 
     @model_validator(mode="after")
     def _check(self) -> Scenario:
+        reach = self.robot.lidar.range_m / self.arena.cell_size_m
+        if reach > MAX_RANGE_CELLS:
+            raise ValueError(
+                f"robot.lidar.range_m: {self.robot.lidar.range_m} m is {reach:.0f} cells of "
+                f"{self.arena.cell_size_m} m; at most {MAX_RANGE_CELLS} cells (memory per scan)"
+            )
         if self.start != "random":
             rows, cols = self.arena.shape
             i, j = self.start
@@ -403,9 +416,22 @@ def load_scenario(path: str | Path) -> Scenario:
     return parse_scenario(_yaml(text, file), file)
 
 
+class _NoAliasLoader(yaml.SafeLoader):
+    """SafeLoader without aliases: ``*ref`` chains expand exponentially (a "YAML bomb")."""
+
+    def compose_node(self, parent: Any, index: Any) -> Any:
+        if self.check_event(yaml.AliasEvent):
+            mark = self.peek_event().start_mark
+            raise yaml.composer.ComposerError(None, None, "aliases (*name) are not allowed",
+                                              mark)
+        return super().compose_node(parent, index)
+
+
 def _yaml(text: str, file: str) -> Any:
     try:
-        return yaml.safe_load(text)
+        return yaml.load(text, Loader=_NoAliasLoader)  # a SafeLoader: no arbitrary objects
+    except RecursionError:
+        raise InputError("malformed YAML: nested too deeply", file=file) from None
     except yaml.YAMLError as err:
         mark = getattr(err, "problem_mark", None)
         where = f"line {mark.line + 1}, column {mark.column + 1}: " if mark else ""
