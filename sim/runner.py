@@ -325,8 +325,9 @@ def run_scenario(
     """
     file = str(scenario_path) if scenario_path is not None else "<scenario>"
     base = Path(scenario_path).resolve().parent if scenario_path is not None else None
-    text = Path(scenario_path).read_text(encoding="utf-8") if scenario_path is not None else ""
-    sha = hashlib.sha256(text.encode()).hexdigest() if scenario_path is not None else ""
+    raw = Path(scenario_path).read_bytes() if scenario_path is not None else b""
+    text = raw.decode("utf-8", errors="replace")
+    sha = hashlib.sha256(raw).hexdigest() if scenario_path is not None else ""
     # Arena rng, start rng, explorer rng: independent streams of the one seed.
     rng_arena, rng_start, rng_explorer = (
         np.random.default_rng(s) for s in np.random.SeedSequence(scenario.seed).spawn(3)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import signal
@@ -46,7 +47,7 @@ def test_quick_runs_end_to_end(mode: str, tmp_path: Path) -> None:
     assert 0 <= s["interventions"] <= s["decisions"]
     assert s["distance_m"] >= 0.9 * s["decisions"] - 1e-9 or s["interventions"] > 0
     assert s["sim_time_s"] > 0 and s["real_time_factor"] > 0
-    assert s["scenario_sha256"] and len(s["scenario_sha256"]) == 64
+    assert s["scenario_sha256"] == hashlib.sha256(QUICK.read_bytes()).hexdigest()
     assert s["versions"]["mujoco"]
     if EXPLORER == "sga":
         assert len(s["checkpoint"]["sha256"]) == 64
