@@ -172,8 +172,9 @@ def metrics(cfg: EvalConfig, results: list[EpisodeResult]) -> dict:
         "obstacles": cfg.obstacles,
         "steps": cfg.steps,
         "steps_to_coverage": {str(t): _quantiles(steps_to(cov, t)) for t in THRESHOLDS},
-        "coverage_at_step": {
-            str(s): float(np.median(cov[:, s - 1])) for s in REPORT_STEPS if s <= cfg.steps
+        "coverage_at_step": {  # null past the step budget
+            str(s): float(np.median(cov[:, s - 1])) if s <= cfg.steps else None
+            for s in REPORT_STEPS
         },
         "intervention_rate": {"median": float(q[1]), "q1": float(q[0]), "q3": float(q[2])},
         "final_coverage_median": float(np.median(cov[:, -1])),

@@ -7,7 +7,9 @@ rasterization rule):
   the ranges of both beams whose directions bracket the direction of that centre. The
   beams passed on both sides of the centre without hitting anything, so the centre is
   outside every obstacle (a single nearest beam could pass beside a centre that lies a
-  few centimetres inside an obstacle).
+  few centimetres inside an obstacle). Only centres where the two beams are at most half a
+  cell apart count (``distance * beam gap <= res / 2``): with sparse beams an occupied cell
+  could hide between them. With 360 beams this holds out to 28 cells.
 * **occupied**: the cell containing each hit point (range < max_range), nudged 1 mm along
   the beam so that a hit on a cell border lands in the cell that was hit.
 * Free evidence wins over a hit, in a scan and across scans: a hit only says that an
@@ -204,11 +206,17 @@ def _window(
     dx = (dj + 0.5 - fx) * res
     dy = (di + 0.5 - fy) * res
     dist = np.hypot(dx, dy)
-    keep = dist <= L
+    lo, hi = _bracketing_beams(np.arctan2(dy, dx).ravel(), angles)
+    lo, hi = lo.reshape(dist.shape), hi.reshape(dist.shape)
+    gap = np.mod(angles[hi] - angles[lo], 2 * np.pi)
+    # A centre can only be proven free where the beams are at most half a cell apart: an
+    # occupied cell (a square of side res in the grid world) cannot slip between them.
+    keep = (dist <= L) & (dist * gap <= 0.5 * res)
     out = (
         (di[keep] * width + dj[keep]).astype(np.int64),
         dist[keep],
-        *_bracketing_beams(np.arctan2(dy[keep], dx[keep]), angles),
+        lo[keep],
+        hi[keep],
         np.cos(angles),
         np.sin(angles),
     )

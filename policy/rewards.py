@@ -97,7 +97,7 @@ def step_term(cfg: RewardConfig, o: StepOutcome) -> float:
 
 
 def reward_terms(cfg: RewardConfig, o: StepOutcome) -> dict[str, float]:
-    """The reward split into its terms; exactly one is non-zero and they sum to the reward."""
+    """The reward split into its terms: at most one is non-zero; they sum to the reward."""
     terms = {"reward_unsafe": 0.0, "reward_exp": 0.0, "reward_step": 0.0}
     if cfg.safety_gated and o.intervened:
         terms["reward_unsafe"] = cfg.r_unsafe

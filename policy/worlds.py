@@ -113,15 +113,16 @@ def rasterize(
     # Cell-centre coordinates along each axis.
     xs = x0 + (np.arange(grid.cols) + 0.5) * res
     ys = y0 + (np.arange(grid.rows) + 0.5) * res
-    for cx, cy, r in np.asarray(circles, dtype=float).reshape(-1, 3):
-        rr = r + margin
-        j0, j1 = np.searchsorted(xs, cx - rr, "left"), np.searchsorted(xs, cx + rr, "right")
-        i0, i1 = np.searchsorted(ys, cy - rr, "left"), np.searchsorted(ys, cy + rr, "right")
-        if j0 >= j1 or i0 >= i1:
-            continue
-        dx = xs[j0:j1][None, :] - cx
-        dy = ys[i0:i1][:, None] - cy
-        occ[i0:i1, j0:j1] |= dx * dx + dy * dy <= rr * rr + 1e-12
+    circles = np.asarray(circles, dtype=float).reshape(-1, 3)
+    if len(circles):
+        # All circles at once, in chunks that bound memory to ~4M cell-circle pairs.
+        cx, cy = xs[None, :], ys[:, None]
+        chunk = max(1, 4_000_000 // occ.size)
+        for k in range(0, len(circles), chunk):
+            c = circles[k : k + chunk]
+            rr = c[:, 2] + margin
+            d2 = (cx[None] - c[:, 0, None, None]) ** 2 + (cy[None] - c[:, 1, None, None]) ** 2
+            occ |= np.any(d2 <= (rr * rr + 1e-12)[:, None, None], axis=0)
     for cx, cy, hx, hy in np.asarray(boxes, dtype=float).reshape(-1, 4):
         inx = np.abs(xs - cx) <= hx + margin + 1e-12
         iny = np.abs(ys - cy) <= hy + margin + 1e-12

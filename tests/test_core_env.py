@@ -172,11 +172,6 @@ def test_agent_never_enters_an_obstacle_with_the_default_lidar() -> None:
             assert not env.world.occupied[env.cell]
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "BUG: GridEnvConfig(lidar_beams=8) (accepted without complaint) lets the safety filter walk "
-    "the agent into obstacles: the occupancy free rule reads off-beam cells with the nearest "
-    "beam's range and marks occupied cells FREE (see test_core_occupancy sparse-beam case); "
-    "seeds 0-9 with random moves all enter an obstacle within 200 steps (16 beams: 5 of 10)."))
 def test_agent_never_enters_an_obstacle_with_sparse_beams() -> None:
     cfg = GridEnvConfig(world=WorldConfig(rows=15, cols=15, circles=8, radius=(0.5, 1.5)),
                         lidar_beams=8, max_frontiers=64)

@@ -183,12 +183,6 @@ def test_scan_rejects_bad_input() -> None:
         GridLidar(-1.0)
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "BUG: with sparse beams the nearest-angle free rule marks obstacles free. From (0, 0) with "
-    "8 beams, occupied cell (1, 2) (direction 26.6 deg) is read with the 45-deg beam, which "
-    "runs down the open diagonal to max_range, so its centre (2.24 m) counts as 'nearer than "
-    "the range' and becomes FREE. The rule is only sound when the nearest beam passes within "
-    "res/2 of the centre (d * sin(angle gap) <= res/2); GridLidar/Scan accept any beam count."))
 def test_sparse_beams_never_mark_an_obstacle_free() -> None:
     grid = GridSpec(3, 3)
     occ = np.zeros((3, 3), bool)

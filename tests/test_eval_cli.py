@@ -68,7 +68,10 @@ def test_same_seed_same_metrics(tmp_path) -> None:
     assert main([*args, str(tmp_path / "b")]) == 0
     a = json.loads((tmp_path / "a" / "metrics.json").read_text())
     b = json.loads((tmp_path / "b" / "metrics.json").read_text())
-    assert set(a["coverage_at_step"]) == {"250"}  # only the report steps within --steps
+    # The DESIGN.md keys are always there; report steps past --steps are null.
+    assert set(a["coverage_at_step"]) == {"250", "500", "1000", "2500"}
+    assert a["coverage_at_step"]["250"] is not None
+    assert a["coverage_at_step"]["500"] is None and a["coverage_at_step"]["2500"] is None
     for key in ("steps_to_coverage", "coverage_at_step", "intervention_rate"):
         assert a[key] == b[key]
     ca = np.load(tmp_path / "a" / "episodes.npz")["coverage"]

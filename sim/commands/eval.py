@@ -124,7 +124,7 @@ def run(args: argparse.Namespace) -> int:
                       "rate": np.array([r.interventions / max(r.decisions, 1) for r in results])}
         s95 = m["steps_to_coverage"]["0.95"]
         print(f"{name}: steps to 95 % median {s95['median']} (never {s95['never']}), "
-              f"coverage@1000 {m['coverage_at_step'].get('1000', float('nan')):.3f}, "
+              f"coverage@1000 {m['coverage_at_step']['1000'] or float('nan'):.3f}, "
               f"interventions {m['intervention_rate']['median']:.4f} -> {d / 'metrics.json'}")
     plot_sim(runs, out)
     if len(names) > 1:
