@@ -31,9 +31,11 @@ class AgentView:
 
     @property
     def context(self) -> MapContext:
-        """Frontiers, feasible moves and window counts of this map, computed once."""
+        """Frontiers, feasible moves and window counts of the map as navigation sees it
+        (``OccupancyMap.nav_state``: cells too close to an obstacle read as occupied),
+        computed once."""
         if self._ctx is None:
-            self._ctx = MapContext.build(self.map.state, self.cell)
+            self._ctx = MapContext.build(self.map.nav_state(), self.cell)
         return self._ctx
 
 

@@ -80,9 +80,15 @@ class OccupancyMap:
     checks; ``state`` is a view of the interior. The border is never read.
     """
 
-    def __init__(self, grid: GridSpec, max_range_hint: float = 8.0) -> None:
+    def __init__(self, grid: GridSpec, max_range_hint: float = 8.0, inflate: float = 0.0) -> None:
+        if inflate < 0:
+            raise ValueError(f"inflate must be >= 0 m, got {inflate}")
         self.grid = grid
-        self._alloc(int(np.ceil(max_range_hint / grid.resolution)) + 3)
+        self.inflate = float(inflate)
+        """Clearance in metres: a free cell whose centre lies within this distance of any hit
+        point is *blocked* for navigation (``nav_state``), though still mapped free."""
+        self._alloc(int(np.ceil(max(max_range_hint, inflate) / grid.resolution)) + 3)
+        self._nav: tuple[int, np.ndarray] | None = None
         self.version = 0
         """Bumped on every change; caches keyed on it stay valid until the map changes."""
         self.dirty: tuple[int, int, int, int] = (0, grid.rows, 0, grid.cols)
@@ -95,18 +101,24 @@ class OccupancyMap:
         self._state = np.full(shape, UNKNOWN, dtype=np.int8)
         self._free = np.zeros(shape, dtype=bool)
         self._hit = np.zeros(shape, dtype=bool)
+        self._blk = np.zeros(shape, dtype=bool)
         inner = (slice(pad, pad + rows), slice(pad, pad + cols))
         self.state = self._state[inner]
         self._seen_free = self._free[inner]
         self._seen_hit = self._hit[inner]
+        self.blocked = self._blk[inner]
+        """Bool: cells within ``inflate`` of a hit point (navigation clearance)."""
         if old is not None:
             self.state[...] = old.state
             self._seen_free[...] = old._seen_free
             self._seen_hit[...] = old._seen_hit
+            self.blocked[...] = old.blocked
 
     def copy(self) -> OccupancyMap:
         out = OccupancyMap.__new__(OccupancyMap)
         out.grid = self.grid
+        out.inflate = self.inflate
+        out._nav = None
         out._alloc(self.pad, self)
         out.version = self.version
         out.dirty = self.dirty
@@ -123,6 +135,21 @@ class OccupancyMap:
     @property
     def occupied(self) -> np.ndarray:
         return self.state == OCCUPIED
+
+    def nav_state(self) -> np.ndarray:
+        """The map as navigation sees it: blocked free cells read as OCCUPIED.
+
+        Without inflation this is ``state`` itself (no copy). The safety filter, frontiers
+        and the explorers' graphs use it, so the robot never plans into a cell where its body
+        would touch an obstacle; coverage uses ``state``.
+        """
+        if self.inflate <= 0:
+            return self.state
+        if self._nav is None or self._nav[0] != self.version:
+            nav = self.state.copy()
+            nav[self.blocked & (nav == FREE)] = OCCUPIED
+            self._nav = (self.version, nav)
+        return self._nav[1]
 
     def known_count(self) -> int:
         return int(self.state.size - np.count_nonzero(self.state == UNKNOWN))
@@ -174,11 +201,34 @@ class OccupancyMap:
             hi = np.floor((oy - g.origin[1] + r * sin[hit]) / res).astype(np.int64)
             hit_idx = (hi + self.pad) * width + (hj + self.pad)
             self._hit.ravel()[hit_idx] = True
+            if self.inflate > 0:
+                px = ox - g.origin[0] + ranges[hit] * cos[hit]
+                py = oy - g.origin[1] + ranges[hit] * sin[hit]
+                self._inflate_hits(px, py, width)
             keep = hit_idx[~self._free.ravel()[hit_idx]]
             self._state.ravel()[keep] = OCCUPIED
         self.version += 1
         self.dirty = box
         return unknown_before - int(np.count_nonzero(win == UNKNOWN))
+
+
+    def _inflate_hits(self, px: np.ndarray, py: np.ndarray, width: int) -> None:
+        """Block every cell whose centre is within ``inflate`` of a hit point (grid-origin
+        relative metres ``px``, ``py``)."""
+        res = self.grid.resolution
+        reach = int(np.ceil(self.inflate / res)) + 1
+        off = np.arange(-reach, reach + 1)
+        hj = np.floor(px / res).astype(np.int64)
+        hi = np.floor(py / res).astype(np.int64)
+        ci = hi[:, None, None] + off[None, :, None]
+        cj = hj[:, None, None] + off[None, None, :]
+        dx = (cj + 0.5) * res - px[:, None, None]
+        dy = (ci + 0.5) * res - py[:, None, None]
+        near = dx * dx + dy * dy <= self.inflate**2
+        ok = near & (ci >= -self.pad) & (ci < self.grid.rows + self.pad)
+        ok &= (cj >= -self.pad) & (cj < self.grid.cols + self.pad)
+        idx = (ci + self.pad) * width + (cj + self.pad)
+        self._blk.ravel()[idx[ok]] = True
 
 
 _WINDOW_CACHE: dict[tuple, tuple[np.ndarray, ...]] = {}
