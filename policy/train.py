@@ -12,6 +12,7 @@ import csv
 import json
 import subprocess
 import time
+import warnings
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
@@ -316,7 +317,9 @@ def load_checkpoint(path: str | Path) -> tuple[ActorCritic, dict]:
     except (ValueError, KeyError, TypeError) as exc:
         raise CheckpointError(f"{meta_path}: bad metadata ({exc})") from None
     try:
-        state = torch.load(path, map_location="cpu", weights_only=True)
+        with warnings.catch_warnings():  # the refusal below is the one message a user needs
+            warnings.simplefilter("ignore")
+            state = torch.load(path, map_location="cpu", weights_only=True)
     except Exception as exc:  # the unpickler refuses anything but tensors and containers
         first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
         raise CheckpointError(
