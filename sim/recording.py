@@ -43,6 +43,8 @@ _FLOOR_RGB = (200, 200, 190)
 _OBSTACLE_RGB = (140, 115, 90)
 _WALL_RGB = (150, 150, 165)
 _ROBOT_RGB = (60, 90, 160)
+MAX_STRIP_POINTS = 1000
+"""Points kept in the path / trajectory strips (thinned evenly beyond this)."""
 _GRAPH_Z = 0.15  # m: height at which the map overlays are drawn
 # Segmentation classes of the map image.
 _CLS_UNKNOWN, _CLS_FREE, _CLS_OCCUPIED, _CLS_FRONTIER, _CLS_AGENT = range(5)
@@ -92,6 +94,8 @@ class RobotGeoms:
         self.capsules = gid[t == mujoco.mjtGeom.mjGEOM_CAPSULE]
         self.spheres = gid[t == mujoco.mjtGeom.mjGEOM_SPHERE]
         self.cylinders = gid[t == mujoco.mjtGeom.mjGEOM_CYLINDER]
+        self.all = np.sort(np.concatenate([self.boxes, self.capsules, self.spheres,
+                                           self.cylinders]))
         self.size = np.array(model.geom_size)
 
 
@@ -107,6 +111,8 @@ class Recorder:
         self._sim_time = 0.0
         self._occ_key: bytes | None = None
         self._trail: list[tuple[float, float, float]] = []
+        self._geoms: RobotGeoms | None = None
+        self._poses: list[tuple[float, int, np.ndarray, np.ndarray, np.ndarray]] = []
         self._closed = False
 
     # ------------------------------------------------------------------ time
@@ -194,32 +200,78 @@ class Recorder:
 
     # ------------------------------------------------------------------ per control step
     def log_robot(self, data: mujoco.MjData, geoms: RobotGeoms) -> None:
-        """The robot's geoms at their current world poses (call at the body pose rate)."""
-        rec = self.rec
+        """Buffer the robot's geom poses now (call at the body pose rate).
+
+        Sizes and colours are logged once (static); the poses are sent in columns by
+        ``flush_robot`` (each decision and on close), which costs a fraction of one ``log``
+        call per pose.
+        """
+        if self._geoms is None:
+            self._geoms = geoms
+            self._log_robot_static(geoms)
         xpos, xmat, size = data.geom_xpos, data.geom_xmat, geoms.size
+        g = geoms.capsules
+        zaxis = xmat[g].reshape(-1, 3, 3)[:, :, 2]
+        # Rerun capsules start at their origin and extend along +z; MuJoCo's are centred.
+        start = xpos[g] - zaxis * size[g, 1][:, None]
+        self._poses.append((self._sim_time, self._decision, xpos[geoms.all].copy(),
+                            _quat_xyzw(xmat[geoms.all]), start))
+
+    def _log_robot_static(self, geoms: RobotGeoms) -> None:
+        size, rec = geoms.size, self.rec
         if len(geoms.boxes):
-            g = geoms.boxes
-            rec.log("world/robot/bodies/boxes", rr.Boxes3D(
-                centers=xpos[g], half_sizes=size[g], quaternions=_quat_xyzw(xmat[g]),
-                colors=[_ROBOT_RGB], fill_mode="solid"))
+            rec.log("world/robot/bodies/boxes", rr.Boxes3D.from_fields(
+                half_sizes=size[geoms.boxes], colors=[_ROBOT_RGB], fill_mode="solid"),
+                static=True)
         if len(geoms.capsules):
             g = geoms.capsules
-            zaxis = xmat[g].reshape(-1, 3, 3)[:, :, 2]
-            half = size[g, 1]
-            # Rerun capsules start at their origin and extend along +z; MuJoCo's are centred.
-            rec.log("world/robot/bodies/capsules", rr.Capsules3D(
-                lengths=2 * half, radii=size[g, 0], translations=xpos[g] - zaxis * half[:, None],
-                quaternions=_quat_xyzw(xmat[g]), colors=[_ROBOT_RGB]))
+            rec.log("world/robot/bodies/capsules", rr.Capsules3D.from_fields(
+                lengths=2 * size[g, 1], radii=size[g, 0], colors=[_ROBOT_RGB]), static=True)
         if len(geoms.spheres):
             g = geoms.spheres
-            rec.log("world/robot/bodies/spheres", rr.Ellipsoids3D(
-                centers=xpos[g], half_sizes=np.repeat(size[g, :1], 3, axis=1),
-                colors=[(40, 40, 40)], fill_mode="solid"))
+            rec.log("world/robot/bodies/spheres", rr.Ellipsoids3D.from_fields(
+                half_sizes=np.repeat(size[g, :1], 3, axis=1), colors=[(40, 40, 40)],
+                fill_mode="solid"), static=True)
         if len(geoms.cylinders):
             g = geoms.cylinders
-            rec.log("world/robot/bodies/cylinders", rr.Cylinders3D(
-                lengths=2 * size[g, 1], radii=size[g, 0], centers=xpos[g],
-                quaternions=_quat_xyzw(xmat[g]), colors=[_ROBOT_RGB], fill_mode="solid"))
+            rec.log("world/robot/bodies/cylinders", rr.Cylinders3D.from_fields(
+                lengths=2 * size[g, 1], radii=size[g, 0], colors=[_ROBOT_RGB],
+                fill_mode="solid"), static=True)
+
+    def flush_robot(self) -> None:
+        """Send the buffered body poses as columns on both timelines."""
+        if not self._poses or self._geoms is None:
+            return
+        geoms, poses = self._geoms, self._poses
+        self._poses = []
+        idx = [rr.TimeColumn("sim_time", duration=[p[0] for p in poses]),
+               rr.TimeColumn("decision", sequence=[p[1] for p in poses])]
+        pos = np.stack([p[2] for p in poses])  # (T, n_all, 3)
+        quat = np.stack([p[3] for p in poses])
+        start = np.stack([p[4] for p in poses])
+        t = len(poses)
+
+        def part(col: Any, n: int) -> Any:
+            return col.partition(lengths=[n] * t)
+
+        for name, g, arch in (("boxes", geoms.boxes, rr.Boxes3D),
+                              ("spheres", geoms.spheres, rr.Ellipsoids3D),
+                              ("cylinders", geoms.cylinders, rr.Cylinders3D),
+                              ("capsules", geoms.capsules, rr.Capsules3D)):
+            n = len(g)
+            if not n:
+                continue
+            k = np.searchsorted(geoms.all, g)  # rows of these geoms in the buffered arrays
+            if name == "capsules":
+                cols = arch.columns(translations=start.reshape(-1, 3),
+                                    quaternions=quat[:, k].reshape(-1, 4))
+            elif name == "spheres":
+                cols = arch.columns(centers=pos[:, k].reshape(-1, 3))
+            else:
+                cols = arch.columns(centers=pos[:, k].reshape(-1, 3),
+                                    quaternions=quat[:, k].reshape(-1, 4))
+            self.rec.send_columns(f"world/robot/bodies/{name}", indexes=idx,
+                                  columns=part(cols, n))
 
     def add_trail_point(self, xyz: np.ndarray) -> None:
         """Remember a trunk position for the trajectory strip (logged with each decision)."""
@@ -302,15 +354,16 @@ class Recorder:
         if intervened:
             self.rec.log("world/interventions", rr.Points3D(start, colors=[(230, 40, 40)],
                                                             radii=0.12 * res))
+        self.flush_robot()
         if path_cells:
-            p = np.asarray(path_cells)
+            p = _thin(np.asarray(path_cells))
             pxy = grid.cell_center(p[:, 0], p[:, 1]).reshape(-1, 2)
             self.rec.log("world/path", rr.LineStrips3D(
                 [np.column_stack([pxy, np.full(len(pxy), _GRAPH_Z)])], colors=[(250, 160, 30)],
                 radii=0.03))
         if len(self._trail) > 1:
             self.rec.log("world/robot/trajectory", rr.LineStrips3D(
-                [np.asarray(self._trail)], colors=[(60, 90, 160)], radii=0.015))
+                [_thin(np.asarray(self._trail))], colors=[(60, 90, 160)], radii=0.015))
         if probs is not None:
             self.rec.log("policy/probs", rr.BarChart(np.asarray(probs, dtype=np.float64)))
 
@@ -333,8 +386,19 @@ class Recorder:
         if self._closed:
             return
         self._closed = True
+        self.flush_robot()
         self.rec.flush()
         self.rec.disconnect()
+
+
+def _thin(points: np.ndarray, most: int = MAX_STRIP_POINTS) -> np.ndarray:
+    """At most ``most`` points of a polyline (even stride, last point kept): the strips are
+    re-logged every decision, so their size must stay bounded."""
+    if len(points) <= most:
+        return points
+    keep = np.unique(np.append(np.linspace(0, len(points) - 1, most).astype(np.int64),
+                               len(points) - 1))
+    return points[keep]
 
 
 def read_summary(path: str | Path) -> dict[str, Any]:
