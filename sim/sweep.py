@@ -283,6 +283,12 @@ def execute(spec: RunSpec, stop: Any = None, handle_signals: bool = True) -> dic
     return summary
 
 
+def _transient(spec: RunSpec, err: BaseException) -> dict[str, Any]:
+    """An error row for a run whose worker died: in the table, but not stored (resumed)."""
+    msg = f"{type(err).__name__}: {err}".splitlines()[0]
+    return {**_empty_summary(spec, "error", msg), "error": msg, "transient": True}
+
+
 def _ray_execute(spec: RunSpec) -> dict[str, Any]:
     """Ray task body (one CPU, one torch thread; Ray owns the worker's signals)."""
     return execute(spec, stop=None, handle_signals=False)
@@ -414,8 +420,7 @@ def _process_backend(todo: list[RunSpec], workers: int, stop: Any,
                 try:
                     summary = f.result()
                 except Exception as err:  # a worker died (killed, out of memory)
-                    msg = f"{type(err).__name__}: {err}".splitlines()[0]
-                    summary = {**_empty_summary(spec, "error", msg), "error": msg}
+                    summary = _transient(spec, err)
                 if summary.get("not_started"):
                     not_run += 1
                     continue
@@ -468,9 +473,8 @@ def _ray_backend(todo: list[RunSpec], workers: int, address: str | None, stop: A
                 except ray.exceptions.TaskCancelledError:
                     not_run += 1
                     continue
-                except Exception as err:  # RayTaskError, worker crash
-                    msg = f"{type(err).__name__}: {err}".splitlines()[0]
-                    summary = {**_empty_summary(spec, "error", msg), "error": msg}
+                except Exception as err:  # a worker or node died
+                    summary = _transient(spec, err)
                 on_result(spec, summary)
     except KeyboardInterrupt:
         not_run += len(pending)
@@ -522,7 +526,8 @@ def run_sweep(
 
     def on_result(spec: RunSpec, summary: dict[str, Any]) -> None:
         summary["sweep"] = spec.identity()
-        write_json_atomic(result_path(out, spec.name, spec.seed), summary)
+        if not summary.pop("transient", False):
+            write_json_atomic(result_path(out, spec.name, spec.seed), summary)
         row = row_of(summary)
         results[(spec.name, spec.seed)] = row
         table.append(row)
