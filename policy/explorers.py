@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from policy.actions import ACTIONS, DIAGONAL, N_ACTIONS, NULL_ACTION
+from policy.clearance import clear_moves
 from policy.graph import MapContext
 from policy.grid import FREE
 from policy.occupancy import OccupancyMap
@@ -32,10 +33,11 @@ class AgentView:
     @property
     def context(self) -> MapContext:
         """Frontiers, feasible moves and window counts of the map as navigation sees it
-        (``OccupancyMap.nav_state``: cells too close to an obstacle read as occupied),
-        computed once."""
+        (``OccupancyMap.nav_state``: cells too close to an obstacle read as occupied; with a
+        body clearance, only moves whose path is clear are feasible), computed once."""
         if self._ctx is None:
-            self._ctx = MapContext.build(self.map.nav_state(), self.cell)
+            move_ok = clear_moves(self.map, self.cell) if self.map.clearance > 0 else None
+            self._ctx = MapContext.build(self.map.nav_state(), self.cell, move_ok=move_ok)
         return self._ctx
 
 

@@ -66,12 +66,14 @@ class MapContext:
         k: int = 3,
         counts: WindowCounts | None = None,
         reuse: MapContext | None = None,
+        move_ok: np.ndarray | None = None,
     ) -> MapContext:
         """Context of ``state`` seen from ``cell``.
 
         Pass ``counts`` kept up to date by the caller to avoid recomputing it, and ``reuse``,
         the previous context, to share its per-map caches while the map has not changed.
-        A context is valid until the map changes.
+        A context is valid until the map changes. ``move_ok`` (bool (9,)), when given, further
+        restricts the feasible moves (``policy.clearance``: paths a real body can walk).
         """
         counts = WindowCounts(state, k) if counts is None else counts
         if reuse is not None and reuse.counts is counts and reuse.counts_version == counts.version:
@@ -86,7 +88,8 @@ class MapContext:
             cell=(int(cell[0]), int(cell[1])),
             frontier=counts.frontier,
             frontier_cells=frontier_cells,
-            feasible=feasible_actions(state, cell),
+            feasible=feasible_actions(state, cell) if move_ok is None
+            else feasible_actions(state, cell) & move_ok,
             counts=counts,
             counts_version=counts.version,
             cache=cache,

@@ -80,15 +80,21 @@ class OccupancyMap:
     checks; ``state`` is a view of the interior. The border is never read.
     """
 
-    def __init__(self, grid: GridSpec, max_range_hint: float = 8.0, inflate: float = 0.0) -> None:
-        if inflate < 0:
-            raise ValueError(f"inflate must be >= 0 m, got {inflate}")
+    def __init__(
+        self, grid: GridSpec, max_range_hint: float = 8.0, clearance: float = 0.0
+    ) -> None:
+        if clearance < 0:
+            raise ValueError(f"clearance must be >= 0 m, got {clearance}")
         self.grid = grid
-        self.inflate = float(inflate)
-        """Clearance in metres: a free cell whose centre lies within this distance of any hit
-        point is *blocked* for navigation (``nav_state``), though still mapped free."""
-        self._alloc(int(np.ceil(max(max_range_hint, inflate) / grid.resolution)) + 3)
+        self.clearance = float(clearance)
+        """Body clearance in metres (0 in the grid world). With clearance, a free cell whose
+        centre lies within this distance of any hit point is *blocked* for navigation
+        (``nav_state``), though still mapped free, and hit points are kept so that a move's
+        path can be checked against them (``policy.clearance``)."""
+        self._alloc(int(np.ceil(max(max_range_hint, clearance) / grid.resolution)) + 3)
         self._nav: tuple[int, np.ndarray] | None = None
+        self._hit_chunks: list[np.ndarray] = []
+        self._hit_xy = np.zeros((0, 2))
         self.version = 0
         """Bumped on every change; caches keyed on it stay valid until the map changes."""
         self.dirty: tuple[int, int, int, int] = (0, grid.rows, 0, grid.cols)
@@ -107,7 +113,7 @@ class OccupancyMap:
         self._seen_free = self._free[inner]
         self._seen_hit = self._hit[inner]
         self.blocked = self._blk[inner]
-        """Bool: cells within ``inflate`` of a hit point (navigation clearance)."""
+        """Bool: cells within ``clearance`` of a hit point (navigation clearance)."""
         if old is not None:
             self.state[...] = old.state
             self._seen_free[...] = old._seen_free
@@ -117,8 +123,10 @@ class OccupancyMap:
     def copy(self) -> OccupancyMap:
         out = OccupancyMap.__new__(OccupancyMap)
         out.grid = self.grid
-        out.inflate = self.inflate
+        out.clearance = self.clearance
         out._nav = None
+        out._hit_chunks = [self.hit_points()]
+        out._hit_xy = out._hit_chunks[0]
         out._alloc(self.pad, self)
         out.version = self.version
         out.dirty = self.dirty
@@ -143,7 +151,7 @@ class OccupancyMap:
         and the explorers' graphs use it, so the robot never plans into a cell where its body
         would touch an obstacle; coverage uses ``state``.
         """
-        if self.inflate <= 0:
+        if self.clearance <= 0:
             return self.state
         if self._nav is None or self._nav[0] != self.version:
             nav = self.state.copy()
@@ -201,10 +209,11 @@ class OccupancyMap:
             hi = np.floor((oy - g.origin[1] + r * sin[hit]) / res).astype(np.int64)
             hit_idx = (hi + self.pad) * width + (hj + self.pad)
             self._hit.ravel()[hit_idx] = True
-            if self.inflate > 0:
+            if self.clearance > 0:
                 px = ox - g.origin[0] + ranges[hit] * cos[hit]
                 py = oy - g.origin[1] + ranges[hit] * sin[hit]
                 self._inflate_hits(px, py, width)
+                self._hit_chunks.append(np.stack([px + g.origin[0], py + g.origin[1]], 1))
             keep = hit_idx[~self._free.ravel()[hit_idx]]
             self._state.ravel()[keep] = OCCUPIED
         self.version += 1
@@ -212,11 +221,20 @@ class OccupancyMap:
         return unknown_before - int(np.count_nonzero(win == UNKNOWN))
 
 
+    def hit_points(self) -> np.ndarray:
+        """(n, 2) world xy of every hit seen so far (kept only with clearance > 0), merged to
+        1 cm so that rescanning the same surface does not grow the set."""
+        if self._hit_chunks:
+            allp = np.concatenate([self._hit_xy, *self._hit_chunks])
+            self._hit_xy = np.unique(np.round(allp, 2), axis=0)
+            self._hit_chunks = []
+        return self._hit_xy
+
     def _inflate_hits(self, px: np.ndarray, py: np.ndarray, width: int) -> None:
-        """Block every cell whose centre is within ``inflate`` of a hit point (grid-origin
+        """Block every cell whose centre is within ``clearance`` of a hit point (grid-origin
         relative metres ``px``, ``py``)."""
         res = self.grid.resolution
-        reach = int(np.ceil(self.inflate / res)) + 1
+        reach = int(np.ceil(self.clearance / res)) + 1
         off = np.arange(-reach, reach + 1)
         hj = np.floor(px / res).astype(np.int64)
         hi = np.floor(py / res).astype(np.int64)
@@ -224,7 +242,7 @@ class OccupancyMap:
         cj = hj[:, None, None] + off[None, None, :]
         dx = (cj + 0.5) * res - px[:, None, None]
         dy = (ci + 0.5) * res - py[:, None, None]
-        near = dx * dx + dy * dy <= self.inflate**2
+        near = dx * dx + dy * dy <= self.clearance**2
         ok = near & (ci >= -self.pad) & (ci < self.grid.rows + self.pad)
         ok &= (cj >= -self.pad) & (cj < self.grid.cols + self.pad)
         idx = (ci + self.pad) * width + (cj + self.pad)

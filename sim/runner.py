@@ -39,12 +39,12 @@ import mujoco
 import numpy as np
 
 from policy.actions import ACTIONS, NULL_ACTION
+from policy.clearance import route as move_route
 from policy.explorers import AgentView, make_explorer
 from policy.frontiers import coverage, frontier_mask
 from policy.graph import GraphBuilder
-from policy.grid import FREE
 from policy.occupancy import OccupancyMap
-from policy.safety_filter import feasible_actions, filter_action
+from policy.safety_filter import filter_action
 from policy.worlds import WorldError, check_start, random_start
 from sim import go1_constants as C
 from sim.arena import (
@@ -431,7 +431,7 @@ def _loop(
     walker = Walker(model, data, s.locomotion)
     walker.reset_controller()
     geoms = RobotGeoms(model, C.ROBOT_GEOM_GROUP)
-    amap = OccupancyMap(grid, max_range_hint=lid.range_m)
+    amap = OccupancyMap(grid, max_range_hint=lid.range_m, clearance=s.robot.clearance_m)
     visits = np.zeros(grid.shape, dtype=np.int32)
     builder = GraphBuilder()
     period = 1.0 / s.recording.body_pose_rate_hz
@@ -504,8 +504,8 @@ def _loop(
         visits[cell] += 1
         view = AgentView(amap, cell, visits, st.decisions)
         a_pi = int(explorer.act(view))
-        feasible = feasible_actions(amap.state, cell)
-        a_sigma = filter_action(a_pi, feasible)
+        # The filter's feasible set includes the body clearance of each move's path.
+        a_sigma = filter_action(a_pi, view.context.feasible)
         intervened = a_sigma != a_pi
         if rec is not None:
             rec.set_time(float(data.time), st.decisions)
@@ -516,15 +516,9 @@ def _loop(
         st.decisions += 1
         st.interventions += int(intervened)
         if a_sigma != NULL_ACTION:
-            di, dj = (int(v) for v in ACTIONS[a_sigma])
-            target = (cell[0] + di, cell[1] + dj)
-            route = []
-            if di and dj:
-                mid = (cell[0] + di, cell[1])
-                if amap.state[mid] != FREE:
-                    mid = (cell[0], cell[1] + dj)
-                route.append(grid.cell_center(*mid))
-            route.append(grid.cell_center(*target))
+            cells = move_route(amap, cell, a_sigma)  # diagonals via a clear orthogonal cell
+            target = cells[-1]
+            route = [grid.cell_center(*c) for c in cells]
             res = walker.walk_to(route, lim.move_timeout_s, on_step)
             st.distance_m += res.distance_m
             if res.status == "fell":

@@ -199,6 +199,10 @@ class Robot(_Model):
     """Robot model."""
     lidar: Lidar = Lidar()
     """LiDAR."""
+    clearance_m: Annotated[float, Field(ge=0, le=2)] = 0.35
+    """Body clearance, metres: a move is feasible only if its path between cell centres keeps
+    this far from every LiDAR hit (the Go1's half-length 0.3 m plus tracking error). 0 gives
+    the paper's grid-only safety filter, under which the real body can touch obstacles."""
 
 
 class Explorer(_Model):

@@ -1,0 +1,73 @@
+"""Body clearance: moves whose path passes too close to a LiDAR hit are not feasible."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from policy.actions import action_index
+from policy.clearance import candidate_routes, clear_moves, route, segment_distance
+from policy.explorers import AgentView
+from policy.grid import FREE, GridSpec
+from policy.occupancy import OccupancyMap, Scan, uniform_angles
+
+
+def _scan_circle(grid: GridSpec, origin: np.ndarray, c: np.ndarray, r: float) -> Scan:
+    """A 360-beam scan of one cylinder (exact ray-circle intersection), range 5 m."""
+    ang = uniform_angles(720)
+    d = np.stack([np.cos(ang), np.sin(ang)], 1)
+    oc = origin - c
+    b = d @ oc
+    disc = b * b - (oc @ oc - r * r)
+    t = np.where(disc >= 0, -b - np.sqrt(np.maximum(disc, 0)), np.inf)
+    t = np.where(t > 0, t, np.inf)
+    return Scan(origin, ang, np.minimum(t, 5.0), 5.0)
+
+
+def test_segment_distance_matches_geometry() -> None:
+    a, b = np.array([0.0, 0.0]), np.array([1.0, 0.0])
+    pts = np.array([[0.5, 0.3], [-1.0, 0.0], [2.0, 1.0], [0.0, 0.0]])
+    assert np.allclose(segment_distance(pts, a, b), [0.3, 1.0, np.sqrt(2), 0.0])
+
+
+def test_cylinder_between_two_free_cells_blocks_the_move_only_with_clearance() -> None:
+    grid = GridSpec(5, 5)
+    origin = grid.cell_center(2, 1)
+    # A thin cylinder on the border between cells (2, 1) and (2, 2): both centres are 0.5 m
+    # from its axis, so the centre rule calls both cells free, but a body cannot pass.
+    scan = _scan_circle(grid, origin, np.array([2.0, 2.5]), 0.2)
+    east = action_index(0, 1)
+    plain = OccupancyMap(grid, 6.0)
+    plain.integrate(scan)
+    plain.mark_free(np.array([[2, 2]]))
+    assert plain.state[2, 2] == FREE
+    assert AgentView(plain, (2, 1), np.zeros(grid.shape, np.int32)).context.feasible[east]
+    safe = OccupancyMap(grid, 6.0, clearance=0.35)
+    safe.integrate(scan)
+    safe.mark_free(np.array([[2, 2]]))
+    assert not clear_moves(safe, (2, 1))[east]
+    assert not AgentView(safe, (2, 1), np.zeros(grid.shape, np.int32)).context.feasible[east]
+    # Moving away from the cylinder stays feasible.
+    assert clear_moves(safe, (2, 1))[action_index(0, -1)]
+
+
+def test_diagonal_route_goes_round_the_blocked_side() -> None:
+    grid = GridSpec(5, 5)
+    m = OccupancyMap(grid, 6.0, clearance=0.3)
+    m.mark_free(np.argwhere(np.ones(grid.shape, bool)))
+    ne = action_index(1, 1)
+    assert candidate_routes(m.nav_state(), (2, 2), ne) == [[(3, 2), (3, 3)], [(2, 3), (3, 3)]]
+    # A hit point right on the first route's first leg: the robot goes the other way.
+    m._hit_chunks.append(np.array([[2.5, 3.0]]))
+    assert route(m, (2, 2), ne) == [(2, 3), (3, 3)]
+    assert clear_moves(m, (2, 2))[ne]
+
+
+def test_hit_points_are_merged_not_grown_by_rescans() -> None:
+    grid = GridSpec(6, 6)
+    m = OccupancyMap(grid, 6.0, clearance=0.3)
+    scan = _scan_circle(grid, grid.cell_center(1, 1), np.array([4.0, 4.0]), 0.8)
+    m.integrate(scan)
+    n = len(m.hit_points())
+    assert n > 0
+    m.integrate(scan)
+    assert len(m.hit_points()) == n
