@@ -4,9 +4,10 @@ The centre rasterization rule lets an obstacle reach almost to a free cell's cen
 on the border between two free cells, so a move the grid calls safe can make a body of
 real size touch an obstacle. With ``OccupancyMap(clearance=r)`` the map keeps every LiDAR
 hit point, and a move is clear only if its path keeps at least ``r`` metres from all of
-them (or, for a robot already closer than ``r``, never gets closer than it is). Paths are the ones the robot walks: straight to an axial neighbour's centre; a
-diagonal via one of its two orthogonal neighbours (as in the paper's lab: "the robot
-sequentially traverses two adjacent cells"), whichever is clear, the (i + di, j) one first.
+them (or, for a robot already closer than ``r``, never gets closer than it is). Paths are
+the ones the robot walks: straight to an axial neighbour's centre; a diagonal via one of
+its two orthogonal neighbours (as in the paper's lab: "the robot sequentially traverses two
+adjacent cells"), whichever is clear, the (i + di, j) one first.
 """
 
 from __future__ import annotations
