@@ -199,10 +199,11 @@ class Robot(_Model):
     """Robot model."""
     lidar: Lidar = Lidar()
     """LiDAR."""
-    clearance_m: Annotated[float, Field(ge=0, le=2)] = 0.35
+    clearance_m: Annotated[float, Field(ge=0, le=2)] = 0.45
     """Body clearance, metres: a move is feasible only if its path between cell centres keeps
-    this far from every LiDAR hit (the Go1's half-length 0.3 m plus tracking error). 0 gives
-    the paper's grid-only safety filter, under which the real body can touch obstacles."""
+    this far from every LiDAR hit (the Go1's half-length ~0.3 m, thigh swing and arrival
+    tolerance; 0.35 still let a thigh touch, see docs/RESULTS.md). 0 gives the paper's
+    grid-only safety filter, under which the real body can touch obstacles."""
 
 
 class Explorer(_Model):
