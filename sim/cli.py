@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import inspect
 import os
 import sys
 
@@ -31,7 +32,9 @@ class _Parser(argparse.ArgumentParser):
         raise SystemExit(2)
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The whole parser; subcommands with costly options (``train``) are only fully built
+    when ``command`` names them."""
     parser = _Parser(
         prog="trailblaze",
         description="Validate safe graph-attention exploration policies on a simulated "
@@ -43,7 +46,10 @@ def build_parser() -> argparse.ArgumentParser:
     for name in COMMANDS:
         try:
             mod = importlib.import_module(f"sim.commands.{name}")
-            p = mod.add_parser(sub)
+            if "full" in inspect.signature(mod.add_parser).parameters:
+                p = mod.add_parser(sub, full=(command == name))
+            else:
+                p = mod.add_parser(sub)
         except ModuleNotFoundError as err:
             if err.name and err.name.startswith("sim.commands"):
                 continue  # not built yet
@@ -54,7 +60,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     os.environ.setdefault("MPLBACKEND", "Agg")
-    parser = build_parser()
+    argv = sys.argv[1:] if argv is None else list(argv)
+    command = next((a for a in argv if not a.startswith("-")), None)
+    parser = build_parser(command)
     args = parser.parse_args(argv)
     if not getattr(args, "_run", None):
         parser.print_help()

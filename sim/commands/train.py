@@ -18,16 +18,16 @@ examples:
 """
 
 
-def add_parser(sub) -> argparse.ArgumentParser:
-    import importlib.util
-
-    if importlib.util.find_spec("policy.train") is None:
-        raise ModuleNotFoundError("training is not built yet", name="sim.commands.train")
+def add_parser(sub, full: bool = True) -> argparse.ArgumentParser:
+    """The ``train`` parser. Its options come from ``policy.train``, which imports torch and
+    stable-baselines3 (seconds); the CLI asks for them (``full``) only when ``train`` is the
+    command being run, so every other command starts fast."""
     p = sub.add_parser("train", help="PPO training of the GNN explorer", description=HELP,
                        formatter_class=argparse.RawDescriptionHelpFormatter)
-    from policy import train
+    if full:
+        from policy import train
 
-    train.add_arguments(p)
+        train.add_arguments(p)
     return p
 
 
