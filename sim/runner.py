@@ -71,6 +71,8 @@ SETTLE_S = 0.4
 CHECKPOINT_DIR = Path(__file__).resolve().parent.parent / "policy" / "checkpoints"
 MAX_EVENTS = 200
 """Collision events listed in the summary (the count is never capped)."""
+ROBOT_PREFIX = "go1/"
+"""Name prefix of the robot's elements in the world model (an empty one makes MuJoCo warn)."""
 _PACKAGES = ("trailblaze", "mujoco", "numpy", "torch", "rerun-sdk", "pydantic")
 
 
@@ -422,13 +424,13 @@ def _loop(
     gt = arena.world.occupied
     lid = s.robot.lidar
     start_xy = grid.cell_center(*start)
-    model, data, info = build_world(arena, s.locomotion, start_xy, 0.0)
+    model, data, info = build_world(arena, s.locomotion, start_xy, 0.0, prefix=ROBOT_PREFIX)
     site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, info.lidar_site)
     model.site_pos[site, 2] = lid.mount_height_m  # scan plane above the trunk origin
     mujoco.mj_forward(model, data)
     lidar = MujocoLidar(model, lid.beams, lid.range_m, site=info.lidar_site)
     monitor = CollisionMonitor(model, info.obstacles.keys())
-    walker = Walker(model, data, s.locomotion)
+    walker = Walker(model, data, s.locomotion, prefix=info.prefix)
     walker.reset_controller()
     geoms = RobotGeoms(model, C.ROBOT_GEOM_GROUP)
     amap = OccupancyMap(grid, max_range_hint=lid.range_m, clearance=s.robot.clearance_m)
