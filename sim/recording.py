@@ -58,7 +58,14 @@ def blueprint() -> rrb.Blueprint:
             rrb.Spatial3DView(name="world", origin="world"),
             rrb.Vertical(
                 rrb.Spatial2DView(name="map", origin="map"),
-                rrb.TimeSeriesView(name="metrics", origin="metrics"),
+                rrb.Horizontal(  # coverage is 0..1, the counts grow into the hundreds
+                    rrb.TimeSeriesView(name="coverage", origin="metrics",
+                                       contents="$origin/coverage"),
+                    rrb.TimeSeriesView(
+                        name="decisions, interventions, collisions", origin="metrics",
+                        contents=["$origin/decisions", "$origin/interventions",
+                                  "$origin/collisions"]),
+                ),
                 rrb.Horizontal(
                     rrb.BarChartView(name="action probabilities", origin="policy/probs"),
                     rrb.Tabs(
