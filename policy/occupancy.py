@@ -189,6 +189,9 @@ class OccupancyMap:
         cj = int(np.floor((ox - g.origin[0]) / res))
         if not (-reach < ci < g.rows + reach and -reach < cj < g.cols + reach):
             return 0  # the whole window lies outside the map
+        out_by = max(0, -ci, ci - g.rows + 1, -cj, cj - g.cols + 1)  # origin outside the grid
+        if out_by + reach > self.pad:
+            self._alloc(out_by + reach + 1, self.copy())
         fx = (ox - g.origin[0]) / res - cj
         fy = (oy - g.origin[1]) / res - ci
         width = self._state.shape[1]
