@@ -142,10 +142,11 @@ def plan(paths: Sequence[str | Path], seeds: Iterable[int], overrides: dict[str,
     for path in paths:
         s = load_scenario(path)
         try:
-            override(s, {**overrides, "seed": seeds[0]}, file="command line")
+            first = override(s, {**overrides, "seed": seeds[0]}, file="command line")
         except InputError as err:
             raise InputError(str(err).split(": ", 2)[-1], file=str(path),
                              field=f"override {err.field}") from None
+        _check_checkpoint(first, Path(path))
         if s.name in names:
             raise InputError(f"two scenarios are named {s.name!r} ({names[s.name]} and {path}); "
                              "results are filed by name", file=str(path), field="name")
@@ -157,6 +158,18 @@ def plan(paths: Sequence[str | Path], seeds: Iterable[int], overrides: dict[str,
             specs.append(RunSpec(str(p), s.name, seed, tuple(overrides.items()), sha,
                                  str(rrd) if rrd else None))
     return specs
+
+
+def _check_checkpoint(s: Any, path: Path) -> None:
+    """A GNN explorer's checkpoint must exist before a sweep starts (every run would fail)."""
+    if s.explorer.name not in ("sga", "sga-paper"):
+        return
+    from sim.runner import resolve_checkpoint
+
+    ckpt = resolve_checkpoint(s, path.resolve().parent)
+    if not ckpt.is_file():
+        raise InputError(f"checkpoint {str(ckpt)!r} does not exist", file=str(path),
+                         field="explorer.checkpoint")
 
 
 def result_path(out_dir: str | Path, name: str, seed: int) -> Path:

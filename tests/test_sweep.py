@@ -35,6 +35,15 @@ limits: {{target_coverage: 0.99, max_decisions: 3}}
 """
 
 
+RING = """\
+    explicit:
+      - {shape: box, center_m: [1.5, 0.5], half_extent_m: [1.4, 0.4]}
+      - {shape: box, center_m: [1.5, 2.5], half_extent_m: [1.4, 0.4]}
+      - {shape: box, center_m: [0.5, 1.5], half_extent_m: [0.4, 0.4]}
+      - {shape: box, center_m: [2.5, 1.5], half_extent_m: [0.4, 0.4]}
+"""
+
+
 def _scenario(tmp_path: Path, name: str = "tiny", explorer: str = "{name: frontier}") -> Path:
     p = tmp_path / f"{name}.yaml"
     p.write_text(TINY.format(name=name, explorer=explorer))
@@ -57,7 +66,10 @@ def test_parse_seeds() -> None:
 
 def test_process_sweep_records_failures_and_resumes(tmp_path: Path) -> None:
     good = _scenario(tmp_path)
-    broken = _scenario(tmp_path, "broken", "{name: sga, checkpoint: missing.pt}")
+    # A start boxed in by a ring of boxes: detected when the run builds its arena.
+    broken = tmp_path / "broken.yaml"
+    broken.write_text(TINY.format(name="broken", explorer="{name: frontier}").replace(
+        "start: random", "start: [1, 1]").replace("obstacles:\n", "obstacles:\n" + RING))
     out = tmp_path / "out"
     specs = plan([good, broken], range(2), field_overrides(max_decisions=2), out)
     first = run_sweep(specs, out, workers=2, progress=False, handle_signals=False)
@@ -67,7 +79,7 @@ def test_process_sweep_records_failures_and_resumes(tmp_path: Path) -> None:
     assert [(r["scenario"], r["seed"], r["status"]) for r in rows] == [
         ("broken", "0", "error"), ("broken", "1", "error"),
         ("tiny", "0", "budget_spent"), ("tiny", "1", "budget_spent")]
-    assert all("does not exist" in r["error"] for r in rows[:2])
+    assert all("boxed in" in r["error"] for r in rows[:2])
     assert all(r["error"] == "" and r["decisions"] == "2" for r in rows[2:])
     assert rows[2]["coverage"] != rows[3]["coverage"] or rows[2]["sim_time_s"] != rows[3][
         "sim_time_s"], "seeds override the scenario's seed"
@@ -120,6 +132,10 @@ def test_sweep_cli(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
         assert what in msg and msg.count("\n") == 1, msg
     assert main(["sweep", str(good), str(good), "--seeds", "0:1", "--out", str(out)]) == 2
     assert "two scenarios" in capsys.readouterr().err
+    gnn = _scenario(tmp_path, "gnn", "{name: sga, checkpoint: missing.pt}")
+    assert main(["sweep", str(gnn), "--seeds", "0:1", "--out", str(tmp_path / "g")]) == 2
+    assert "missing.pt' does not exist" in capsys.readouterr().err
+    assert not (tmp_path / "g").exists()
 
 
 def test_ray_missing_is_one_line(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
