@@ -457,14 +457,12 @@ def _ray_backend(todo: list[RunSpec], workers: int, address: str | None, stop: A
         raise InputError("Ray is not installed; install it with pip install 'trailblaze[ray]'",
                          field="--backend ray") from None
     started = not ray.is_initialized()
-    if started:
-        env = {"env_vars": {k: "1" for k in _THREAD_ENV}}
+    if started:  # Ray sets OMP_NUM_THREADS to a task's num_cpus; _ray_execute limits torch
         try:
             if address:
-                ray.init(address=address, runtime_env=env, log_to_driver=False)
+                ray.init(address=address, log_to_driver=False)
             else:
-                ray.init(num_cpus=workers, include_dashboard=False, runtime_env=env,
-                         log_to_driver=False)
+                ray.init(num_cpus=workers, include_dashboard=False, log_to_driver=False)
         except ConnectionError as err:
             raise InputError(f"cannot reach the Ray cluster: {err}".splitlines()[0],
                              field="--address") from None

@@ -148,6 +148,7 @@ def test_ray_missing_is_one_line(tmp_path: Path, monkeypatch: pytest.MonkeyPatch
     assert "Ray is not installed" in err and err.count("\n") == 1
 
 
+@pytest.mark.slow
 def test_ray_backend_local(tmp_path: Path) -> None:
     pytest.importorskip("ray", reason="Ray is optional: pip install 'trailblaze[ray]'")
     good = _scenario(tmp_path)
