@@ -26,14 +26,16 @@ class GaitParams:
     period_s: full gait cycle [s]; duty: stance fraction of the cycle; swing_height_m: foot
     clearance at mid-swing [m]; leg_height_m: hip-to-foot-centre vertical distance in stance
     [m] (trunk height = leg_height_m + foot radius on flat ground); raibert_gain_s: velocity-
-    error feedback on the touchdown point [s]; stance_width_m: extra lateral foot offset [m].
+    error feedback on the touchdown point [s] (0.12, below the capture-point value
+    sqrt(h/g) ~ 0.17 s: 0.08 was too weak to catch the lateral velocity error of a diagonal
+    route's 90-degree corner); stance_width_m: extra lateral foot offset [m].
     """
 
     period_s: float = 0.34
     duty: float = 0.5
     swing_height_m: float = 0.07
     leg_height_m: float = 0.26
-    raibert_gain_s: float = 0.08
+    raibert_gain_s: float = 0.12
     stance_width_m: float = 0.0
 
 

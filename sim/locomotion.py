@@ -61,6 +61,12 @@ class WalkerConfig:
     attitude_gain: extra stance-height correction per rad of roll/pitch error [m/(m rad)].
     velocity_ki [1/s], velocity_int_limit [m/s; x2.5 in rad/s for yaw]: integral correction of
     the stance sweep so the measured body twist (velocimeter, gyro) matches the command.
+    velocity_ref_tau_s: time constant [s] of the first-order reference model the integral
+    compares the measured twist with (the command lagged like the body follows it). Without it
+    the integral wound up during every slew-limited command ramp (the trunk lags the sweep by
+    ~0.15 s), saturated, and overdrove the next stretch (0.7 m/s sideways for a 0.5 m/s
+    command); at a diagonal route's corner that overspeed turned into a growing roll/yaw
+    oscillation and falls with no collision.
     """
 
     control_dt_s: float = 0.02
@@ -80,6 +86,7 @@ class WalkerConfig:
     attitude_gain: float = 1.0
     velocity_ki: float = 3.0
     velocity_int_limit: float = 0.2
+    velocity_ref_tau_s: float = 0.16
     planar_speed_scale: float = 1.0
 
 
@@ -178,6 +185,7 @@ class Walker:
         self.q_prev: list[float] | None = None
         self.v_filt = [0.0, 0.0, 0.0]
         self.v_int = [0.0, 0.0, 0.0]
+        self.v_ref = [0.0, 0.0, 0.0]
 
     def reset_controller(self) -> None:
         """Forget gait state: stand on nominal footholds (call after place_robot)."""
@@ -188,6 +196,7 @@ class Walker:
             self.gait.reset()
             self.q_prev = None
             self.v_filt = [0.0, 0.0, 0.0]
+            self.v_ref = [0.0, 0.0, 0.0]
         self.v_int = [0.0, 0.0, 0.0]
 
     def _legged_control(self, cmd: np.ndarray) -> None:
@@ -201,12 +210,19 @@ class Walker:
         vf[1] += 0.3 * (vby - vf[1])
         vf[2] += 0.3 * (wz_meas - vf[2])
         cx, cy, cw = float(cmd[0]), float(cmd[1]), float(cmd[2])
+        # Reference model: the integral only corrects a steady-state mismatch (foot rolling,
+        # compliance), not the body's transient lag behind a ramping command (windup).
+        vr = self.v_ref
+        tau = cfg.velocity_ref_tau_s
+        a_ref = 1.0 if tau <= 0.0 else min(1.0, self.dt / tau)
+        for a, c in enumerate((cx, cy, cw)):
+            vr[a] += a_ref * (c - vr[a])
         if self.gait.walking:
             # Integral velocity correction of the stance sweep (foot rolling, compliance).
             ki, lim = cfg.velocity_ki * self.dt, cfg.velocity_int_limit
-            for a, c in enumerate((cx, cy, cw)):
+            for a in range(3):
                 lim_a = lim * (2.5 if a == 2 else 1.0)
-                vi[a] = max(-lim_a, min(lim_a, vi[a] - ki * (vf[a] - c)))
+                vi[a] = max(-lim_a, min(lim_a, vi[a] - ki * (vf[a] - vr[a])))
         sweep = (cx + vi[0], cy + vi[1], cw + vi[2])
         # Raibert feedback compares the measured velocity with the command, not the sweep.
         v_rel = (vf[0] - cx + sweep[0], vf[1] - cy + sweep[1])

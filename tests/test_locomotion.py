@@ -158,3 +158,67 @@ def test_rotated_start_heading_is_held_while_walking_sideways() -> None:
     assert res.status == "arrived", res
     assert math.dist(res.xy, (3.0, -1.0)) <= 0.10
     assert abs(res.yaw - 0.7) < 0.1
+
+
+def _runner_like_moves(
+    walker: Walker, seed: int, n: int
+) -> list[tuple[tuple[int, int], MoveResult, float, float]]:
+    """Decision sequence like sim/runner.py's loop, robot starting at rest at (0.5, 0.5).
+
+    Returns (step, result, max tilt [rad], arrival error [m]) per walked move.
+
+    Why: the flat-ground benchmark walks diagonals as one target and never pauses, but the
+    runner walks a diagonal as two targets (a 90-degree corner at full speed), often reverses
+    the last move, and makes null decisions (no physics stepping at all between two moves).
+    Falls with no collision only showed up in that mix. Here: 20 % null moves, 25 % reversals,
+    the rest uniform over 8 directions, diagonals via a random orthogonal corner cell, and an
+    occasional Walker.stand pause (the legged settle before the first scan).
+    """
+    rng = np.random.default_rng(seed)
+    cell = np.array([0, 0])
+    last: tuple[int, int] | None = None
+    out = []
+    d = walker.data
+    for _ in range(n):
+        r = rng.random()
+        if r < 0.2:
+            if r < 0.05:
+                assert walker.stand(0.4) == "ok"
+            continue
+        if last is not None and r < 0.45:
+            step = (-last[0], -last[1])
+        else:
+            step = NEIGHBOURS[int(rng.integers(len(NEIGHBOURS)))]
+        target = cell + step
+        route = []
+        if step[0] and step[1]:
+            route.append(cell + ((step[0], 0) if rng.random() < 0.5 else (0, step[1])) + 0.5)
+        route.append(target + 0.5)
+        tilt: list[float] = []
+
+        def watch(tilt: list[float] = tilt) -> None:
+            tilt.append(math.acos(min(1.0, float(d.xmat[walker.trunk_id, 8]))))
+
+        res = walker.walk_to(route, timeout_s=20.0, on_control_step=watch)
+        out.append((step, res, max(tilt), math.dist(res.xy, target + 0.5)))
+        if res.status != "arrived":
+            break
+        cell, last = target, step
+    return out
+
+
+def test_no_fall_in_runner_like_moves_with_corners_reversals_and_pauses() -> None:
+    """Regression: with the old controller (velocity integral compared with the raw command,
+    so it wound up on every ramp; Raibert gain 0.08) this sequence fell on its 20th walked move
+    (tilt 0.83 rad, flat ground, no collision; max tilt 0.16 rad with the fix)."""
+    model, data, walker = _setup()
+    place_robot(model, data, 0.5, 0.5, 0.0)
+    walker.reset_controller()
+    moves = _runner_like_moves(walker, seed=2, n=40)
+    bad = [(step, res) for step, res, _, _ in moves if res.status != "arrived"]
+    assert not bad, bad
+    assert len(moves) >= 25
+    assert sum(1 for step, _, _, _ in moves if all(step)) >= 8  # enough corner routes
+    # Margin, not just "did not fall": the fall threshold is 0.8 rad.
+    assert max(t for _, _, t, _ in moves) < 0.4
+    assert max(e for _, _, _, e in moves) <= 0.10
