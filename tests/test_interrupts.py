@@ -8,11 +8,14 @@ import os
 import signal
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
+import pytest
+
 from sim.recording import read_summary
-from sim.sweep import field_overrides, pending, plan, result_path
+from sim.sweep import field_overrides, pending, plan, result_path, run_sweep
 
 ROOT = Path(__file__).resolve().parent.parent
 QUICK = ROOT / "scenarios" / "quick.yaml"
@@ -103,3 +106,33 @@ def test_ctrl_c_sweep_is_resumable(tmp_path: Path) -> None:
     specs = plan([scen], range(3), field_overrides(locomotion="planar"), out, recordings=True)
     todo, done = pending(specs, out)
     assert [s.seed for s in todo] == [0, 1, 2] and done == []
+
+
+def test_killed_worker_is_not_a_finished_run(tmp_path: Path) -> None:
+    """A worker killed mid-run (SIGKILL, as the OOM killer does): an error row, nothing stored
+    as finished, so the resumed sweep runs it again; the sweep itself ends normally."""
+    psutil = pytest.importorskip("psutil")
+    scen = _long(tmp_path, "kill")
+    out = tmp_path / "k"
+    specs = plan([scen], range(1), field_overrides(locomotion="planar"), out, recordings=True)
+    got: dict = {}
+    t = threading.Thread(target=lambda: got.update(o=run_sweep(
+        specs, out, workers=1, progress=False, handle_signals=False)))
+    t.start()
+    rrd = out / "recordings" / "kill" / "0.rrd"
+    deadline = time.monotonic() + 120
+    while not rrd.exists():
+        assert time.monotonic() < deadline and t.is_alive(), "the run did not start"
+        time.sleep(0.2)
+    time.sleep(1.0)
+    workers = [p for p in psutil.Process().children(recursive=True)
+               if any(f.path == str(rrd) for f in p.open_files())]
+    assert len(workers) == 1
+    workers[0].kill()
+    t.join(120)
+    assert not t.is_alive()
+    res = got["o"]
+    assert [r["status"] for r in res.rows] == ["error"] and res.exit_code == 1
+    assert "BrokenProcessPool" in res.rows[0]["error"]
+    assert not result_path(out, "kill", 0).exists()
+    assert [s.seed for s in pending(specs, out)[0]] == [0]
