@@ -219,6 +219,13 @@ def write_json_atomic(path: Path, data: Any) -> None:
     os.replace(tmp, path)
 
 
+def default_workers() -> int:
+    """CPUs this process may use (the affinity mask where the OS has one)."""
+    if hasattr(os, "sched_getaffinity"):
+        return max(1, len(os.sched_getaffinity(0)))
+    return os.cpu_count() or 1
+
+
 # ---------------------------------------------------------------------------- worker side
 _STOP: Any = None  # multiprocessing.Event of the parent, in process-pool workers
 
@@ -463,9 +470,9 @@ def _ray_backend(todo: list[RunSpec], workers: int, address: str | None, stop: A
                 ray.init(address=address, log_to_driver=False)
             else:
                 ray.init(num_cpus=workers, include_dashboard=False, log_to_driver=False)
-        except ConnectionError as err:
-            raise InputError(f"cannot reach the Ray cluster: {err}".splitlines()[0],
-                             field="--address") from None
+        except Exception as err:  # ConnectionError, or Ray's own for a bad address
+            raise InputError(f"cannot start or reach Ray: {err}".splitlines()[0],
+                             field="--address" if address else "--backend ray") from None
     task = ray.remote(num_cpus=1, max_retries=0)(_ray_execute)
     pending = {task.remote(spec): spec for spec in todo}
     not_run = 0
@@ -520,7 +527,7 @@ def run_sweep(
         raise InputError(f"must be process or ray, got {backend!r}", field="--backend")
     t0 = time.perf_counter()
     out = Path(out_dir)
-    workers = workers or os.cpu_count() or 1
+    workers = workers or default_workers()
     if workers < 1:
         raise InputError(f"must be >= 1, got {workers}", field="--workers")
     todo, stored = pending(specs, out, retry_errors)

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 from typing import Any
 
@@ -36,7 +35,7 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
                    help="Ray cluster address (ray start --head prints it; 'auto' finds a "
                    "local one); default: a new local Ray instance")
     p.add_argument("--workers", type=int, metavar="N",
-                   help=f"parallel runs (default: CPU count, here {os.cpu_count()})")
+                   help="parallel runs (default: the CPUs this process may use)")
     p.add_argument("--out", metavar="DIR", default="runs/sweep",
                    help="output folder (default runs/sweep)")
     p.add_argument("--recordings", action="store_true",
