@@ -362,7 +362,7 @@ def plot_curve(csv_path: Path, png_path: Path, window: int = 20) -> None:
         r = np.array([float(r["episode_reward"]) for r in rows])
         span = r.max() - r.min()
         rn = (r - r.min()) / span if span > 0 else np.zeros_like(r)
-        w = max(1, min(window, len(rn)))
+        w = max(1, min(window, len(rn) // 4))
         sma = np.convolve(rn, np.ones(w) / w, mode="valid")
         ax.plot(t, rn, color="0.8", lw=0.8, label="episode")
         ax.plot(t[w - 1 :], sma, color="C0", lw=1.8, label=f"SMA {w} episodes")

@@ -59,6 +59,27 @@ def evaluate_explorer(explorer: Explorer, seeds: list[int], steps: int) -> dict:
     }
 
 
+def latency_ms(name: str, decisions: int = 300) -> dict:
+    """Median and p95 wall time of one ``act`` (graph build + forward), one torch thread."""
+    import torch
+
+    torch.set_num_threads(1)
+    explorer = make_explorer(name)
+    env = GridExploreEnv(terminate_on_coverage=False)
+    env.reset(seed=123)
+    explorer.reset(np.random.default_rng(0))
+    times = []
+    for _ in range(decisions):
+        view = env.view()
+        t0 = time.perf_counter()
+        a = explorer.act(view)
+        times.append(time.perf_counter() - t0)
+        env.step(a)
+    ms = 1000 * np.asarray(times)
+    return {"explorer": name, "latency_ms_median": round(float(np.median(ms)), 3),
+            "latency_ms_p95": round(float(np.percentile(ms, 95)), 3)}
+
+
 def main() -> None:
     p = argparse.ArgumentParser()
     p.add_argument("explorers", nargs="+")
@@ -66,7 +87,15 @@ def main() -> None:
     p.add_argument("--seed", type=int, default=500_000)
     p.add_argument("--steps", type=int, default=1500)
     p.add_argument("--greedy", action="store_true")
+    p.add_argument("--latency", action="store_true", help="time one decision instead")
     a = p.parse_args()
+    import torch
+
+    torch.set_num_threads(1)  # 2 threads on 2 busy cores were 6x slower for these tiny graphs
+    if a.latency:
+        for name in a.explorers:
+            print(json.dumps(latency_ms(name)), flush=True)
+        return
     seeds = list(range(a.seed, a.seed + a.worlds))
     for name in a.explorers:
         print(json.dumps(evaluate(name, seeds, a.steps, a.greedy)), flush=True)
