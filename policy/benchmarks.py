@@ -71,13 +71,50 @@ def frontier_cap_rate(episodes: int = 10, cap: int = 256, seed: int = 0) -> dict
     }
 
 
+def random_moves_steps_per_s(steps: int = 5000, seed: int = 0) -> float:
+    """Env steps/s under uniformly random moves (mostly revisits: the cheap case)."""
+    env = GridExploreEnv(GridEnvConfig(terminate_on_coverage=False, max_steps=10**9))
+    env.reset(seed=seed)
+    actions = np.random.default_rng(seed).integers(0, 9, steps)
+    t0 = time.process_time()
+    for a in actions:
+        env.step(int(a))
+    return steps / (time.process_time() - t0)
+
+
+def latency_ms(name: str, decisions: int = 300, seed: int = 123) -> dict[str, float]:
+    """Median and p95 wall time of one ``act`` (graph build + forward), one torch thread,
+    along an episode of the explorer's own moves on a nominal world."""
+    import torch
+
+    from policy.explorers import make_explorer
+
+    torch.set_num_threads(1)
+    explorer = make_explorer(name)
+    env = GridExploreEnv(GridEnvConfig(terminate_on_coverage=False))
+    env.reset(seed=seed)
+    explorer.reset(np.random.default_rng(0))
+    times = []
+    for _ in range(decisions):
+        view = env.view()
+        t0 = time.perf_counter()
+        a = explorer.act(view)
+        times.append(time.perf_counter() - t0)
+        env.step(a)
+    ms = 1000 * np.asarray(times)
+    return {"median": float(np.median(ms)), "p95": float(np.percentile(ms, 95))}
+
+
 def run_all(quick: bool = False) -> dict[str, float]:
     out: dict[str, float] = {}
     out["grid_env_steps_per_s"] = grid_env_steps_per_s(2500 if quick else 10000)
+    out["grid_env_steps_per_s_random_moves"] = random_moves_steps_per_s(2500 if quick else 10000)
     out.update(frontier_cap_rate(2 if quick else 10))
-    try:
-        from policy.gnn_bench import decision_latency_ms  # the GNN's own figures
-    except ImportError:
-        return out
-    out.update(decision_latency_ms())
+    n = 100 if quick else 300
+    for name, key in (("sga", "decision_latency_ms"),
+                      ("sga-paper", "decision_latency_ms_sga_paper"),
+                      ("frontier", "decision_latency_ms_frontier")):
+        lat = latency_ms(name, n)
+        out[key] = lat["median"]
+        out[key + "_p95"] = lat["p95"]
     return out

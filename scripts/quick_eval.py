@@ -8,6 +8,7 @@ import time
 
 import numpy as np
 
+from policy import benchmarks as policy_benchmarks
 from policy.env import GridExploreEnv
 from policy.explorers import Explorer, make_explorer
 
@@ -61,23 +62,9 @@ def evaluate_explorer(explorer: Explorer, seeds: list[int], steps: int) -> dict:
 
 def latency_ms(name: str, decisions: int = 300) -> dict:
     """Median and p95 wall time of one ``act`` (graph build + forward), one torch thread."""
-    import torch
-
-    torch.set_num_threads(1)
-    explorer = make_explorer(name)
-    env = GridExploreEnv(terminate_on_coverage=False)
-    env.reset(seed=123)
-    explorer.reset(np.random.default_rng(0))
-    times = []
-    for _ in range(decisions):
-        view = env.view()
-        t0 = time.perf_counter()
-        a = explorer.act(view)
-        times.append(time.perf_counter() - t0)
-        env.step(a)
-    ms = 1000 * np.asarray(times)
-    return {"explorer": name, "latency_ms_median": round(float(np.median(ms)), 3),
-            "latency_ms_p95": round(float(np.percentile(ms, 95)), 3)}
+    lat = policy_benchmarks.latency_ms(name, decisions)
+    return {"explorer": name, "latency_ms_median": round(lat["median"], 3),
+            "latency_ms_p95": round(lat["p95"], 3)}
 
 
 def main() -> None:
