@@ -31,6 +31,13 @@ class AgentView:
     _ctx: MapContext | None = field(default=None, repr=False)
 
     @property
+    def edges(self) -> tuple[np.ndarray, np.ndarray] | None:
+        """(east_blocked, north_blocked) paths of a map with body clearance, else None."""
+        if self.map.clearance <= 0:
+            return None
+        return self.map.east_blocked, self.map.north_blocked
+
+    @property
     def context(self) -> MapContext:
         """Frontiers, feasible moves and window counts of the map as navigation sees it
         (``OccupancyMap.nav_state``: cells too close to an obstacle read as occupied; with a
@@ -93,7 +100,7 @@ class FrontierExplorer(Explorer):
         for goal in (targets, ctx.frontier):
             if not goal.any():
                 continue
-            dist = bfs_distance(ctx.state == FREE, goal, view.cell)
+            dist = bfs_distance(ctx.state == FREE, goal, view.cell, view.edges)
             a = descend(dist, view.cell, ctx.feasible)
             if a is not None:
                 return a
@@ -113,24 +120,51 @@ def _shift(mask: np.ndarray, di: int, dj: int) -> np.ndarray:
     return out
 
 
+def _move_masks(
+    free: np.ndarray, edges: tuple[np.ndarray, np.ndarray] | None
+) -> dict[tuple[int, int], np.ndarray | None]:
+    """Per move direction, the source cells from which that move is allowed (None: all).
+
+    Without ``edges``: the corner rule for diagonals. With ``edges`` = (east_blocked,
+    north_blocked) of a map with body clearance: an axial move needs its path clear, and a
+    diagonal one of its two two-leg routes via a free orthogonal cell with both legs clear,
+    as ``policy.clearance`` walks them.
+    """
+    if edges is None:
+        return {
+            (di, dj): (_shift(free, -di, 0) | _shift(free, 0, -dj)) if (di and dj) else None
+            for di, dj in _SHIFTS
+        }
+    east, north = ~edges[0], ~edges[1]  # clear paths
+    axial = {(0, 1): east, (0, -1): _shift(east, 0, 1), (1, 0): north, (-1, 0): _shift(north, 1, 0)}
+    out: dict[tuple[int, int], np.ndarray | None] = dict(axial)
+    for di, dj in _SHIFTS:
+        if di and dj:
+            # Via (i + di, j): leg (0 -> di) from s, then leg (dj) from s + (di, 0).
+            via_i = axial[(di, 0)] & _shift(free & axial[(0, dj)], -di, 0)
+            via_j = axial[(0, dj)] & _shift(free & axial[(di, 0)], 0, -dj)
+            out[(di, dj)] = via_i | via_j
+    return out
+
+
 def bfs_distance(
-    free: np.ndarray, goal: np.ndarray, stop_at: tuple[int, int] | None = None
+    free: np.ndarray,
+    goal: np.ndarray,
+    stop_at: tuple[int, int] | None = None,
+    edges: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> np.ndarray:
     """Moves from every free cell to the nearest goal cell (int32; -1 where unreachable).
 
     Multi-source wavefront over free cells with the safety filter's move rules (a diagonal
-    needs a free orthogonal neighbour); the rules are symmetric, so this is also the distance
-    from a cell to the goals. Stops early once ``stop_at`` is reached.
+    needs a free orthogonal neighbour; with ``edges``, the body-clearance paths of
+    ``_move_masks``); the rules are symmetric, so this is also the distance from a cell to the
+    goals. Stops early once ``stop_at`` is reached.
     """
     dist = np.full(free.shape, -1, dtype=np.int32)
     front = goal & free
     dist[front] = 0
     seen = front.copy()
-    # Per diagonal direction: source cells from which that move keeps to the corner rule.
-    corner = {}
-    for di, dj in _SHIFTS:
-        if di and dj:
-            corner[(di, dj)] = _shift(free, -di, 0) | _shift(free, 0, -dj)
+    corner = _move_masks(free, edges)
     d = 0
     while front.any():
         if stop_at is not None and seen[stop_at]:
@@ -138,8 +172,8 @@ def bfs_distance(
         d += 1
         new = np.zeros_like(front)
         for di, dj in _SHIFTS:
-            src = front & corner[(di, dj)] if (di and dj) else front
-            new |= _shift(src, di, dj)
+            ok = corner[(di, dj)]
+            new |= _shift(front if ok is None else front & ok, di, dj)
         new &= free & ~seen
         dist[new] = d
         seen |= new

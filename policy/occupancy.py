@@ -95,6 +95,11 @@ class OccupancyMap:
         self._nav: tuple[int, np.ndarray] | None = None
         self._hit_chunks: list[np.ndarray] = []
         self._hit_xy = np.zeros((0, 2))
+        self.east_blocked = np.zeros(grid.shape, dtype=bool)
+        """Bool: the straight path from cell (i, j) to (i, j + 1) passes within ``clearance``
+        of a hit point (only kept with clearance > 0)."""
+        self.north_blocked = np.zeros(grid.shape, dtype=bool)
+        """Bool: the same for the path from (i, j) to (i + 1, j)."""
         self.version = 0
         """Bumped on every change; caches keyed on it stay valid until the map changes."""
         self.dirty: tuple[int, int, int, int] = (0, grid.rows, 0, grid.cols)
@@ -127,6 +132,8 @@ class OccupancyMap:
         out._nav = None
         out._hit_chunks = [self.hit_points()]
         out._hit_xy = out._hit_chunks[0]
+        out.east_blocked = self.east_blocked.copy()
+        out.north_blocked = self.north_blocked.copy()
         out._alloc(self.pad, self)
         out.version = self.version
         out.dirty = self.dirty
@@ -216,6 +223,7 @@ class OccupancyMap:
                 px = ox - g.origin[0] + ranges[hit] * cos[hit]
                 py = oy - g.origin[1] + ranges[hit] * sin[hit]
                 self._inflate_hits(px, py, width)
+                self._block_edges(px, py)
                 self._hit_chunks.append(np.stack([px + g.origin[0], py + g.origin[1]], 1))
             keep = hit_idx[~self._free.ravel()[hit_idx]]
             self._state.ravel()[keep] = OCCUPIED
@@ -232,6 +240,30 @@ class OccupancyMap:
             self._hit_xy = np.unique(np.round(allp, 2), axis=0)
             self._hit_chunks = []
         return self._hit_xy
+
+    def _block_edges(self, px: np.ndarray, py: np.ndarray) -> None:
+        """Mark the cell-to-cell paths (centre to axial neighbour's centre) that pass within
+        ``clearance`` of the hit points at grid-origin relative metres ``px``, ``py``."""
+        res, c = self.grid.resolution, self.clearance
+        rows, cols = self.grid.shape
+        r = int(np.ceil(c / res)) + 1
+        off = np.arange(-r - 1, r + 1)
+        hi = np.floor(py / res).astype(np.int64)
+        hj = np.floor(px / res).astype(np.int64)
+        ii, jj = np.broadcast_arrays(hi[:, None, None] + off[None, :, None],
+                                     hj[:, None, None] + off[None, None, :])
+        x, y = px[:, None, None], py[:, None, None]
+        for along_x, blocked in ((True, self.east_blocked), (False, self.north_blocked)):
+            cx, cy = (jj + 0.5) * res, (ii + 0.5) * res
+            if along_x:  # segment (cx, cy) -> (cx + res, cy)
+                dx = x - np.clip(x, cx, cx + res)
+                dy = y - cy
+            else:  # segment (cx, cy) -> (cx, cy + res)
+                dx = x - cx
+                dy = y - np.clip(y, cy, cy + res)
+            hit = dx * dx + dy * dy < c * c
+            hit &= (ii >= 0) & (ii < rows) & (jj >= 0) & (jj < cols)
+            blocked[ii[hit], jj[hit]] = True
 
     def _inflate_hits(self, px: np.ndarray, py: np.ndarray, width: int) -> None:
         """Block every cell whose centre is within ``clearance`` of a hit point (grid-origin

@@ -71,3 +71,29 @@ def test_hit_points_are_merged_not_grown_by_rescans() -> None:
     assert n > 0
     m.integrate(scan)
     assert len(m.hit_points()) == n
+
+
+def test_blocked_paths_steer_the_planner_round_an_obstacle() -> None:
+    from policy.explorers import bfs_distance
+
+    grid = GridSpec(5, 6)
+    # A thin cylinder on the border of (2, 2) and (2, 3): both centres are 0.3 m from its
+    # surface, so with 0.35 m clearance no path may touch either centre.
+    scan = _scan_circle(grid, grid.cell_center(2, 0), np.array([3.0, 2.5]), 0.2)
+    m = OccupancyMap(grid, 6.0, clearance=0.35)
+    m.integrate(scan)
+    m.mark_free(np.argwhere(np.ones(grid.shape, bool)))
+    assert m.east_blocked[2, 2] and m.east_blocked[2, 1] and not m.east_blocked[0, 1]
+    assert not m.north_blocked[3, 1]
+    free = m.state == FREE
+    goal = np.zeros(grid.shape, bool)
+    goal[2, 5] = True
+    plain = bfs_distance(free, goal)
+    careful = bfs_distance(free, goal, edges=(m.east_blocked, m.north_blocked))
+    assert plain[2, 1] == careful[2, 1] == 4  # same length, another way
+    assert plain[2, 2] == 3 and careful[2, 2] == -1  # nothing may pass that centre
+    view = AgentView(m, (2, 1), np.zeros(grid.shape, np.int32))
+    assert view.edges is not None
+    first = int(np.argmax([careful[2 + di, 1 + dj] == 3 if (di, dj) != (0, 0) else False
+                           for di in (-1, 0, 1) for dj in (-1, 0, 1)]))
+    assert first in (action_index(1, 1), action_index(-1, 1))  # round, not through
