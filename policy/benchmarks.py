@@ -14,42 +14,39 @@ from policy.env import GridEnvConfig, GridExploreEnv
 from policy.explorers import FrontierExplorer
 
 
-def grid_env_steps_per_s(steps: int = 5000, observation: str = "paper", seed: int = 0) -> float:
-    """Env steps/s, one core, full graph observation, actions replayed from nearest frontier.
+def grid_env_steps_per_s(
+    episodes: int = 4, exploring_only: bool = False, observation: str = "paper", seed: int = 0
+) -> float:
+    """Env steps/s, one core, full graph observation, moves replayed from nearest frontier.
 
-    The action sequence is recorded first (so the planner's own cost is not counted), then
-    replayed on a fresh env of the same seed and timed: a realistic mix of new and revisited
-    cells, unlike uniform random moves that mostly revisit. Episodes end when the planner
-    has nothing left to explore, so the cheap standing-still tail is not counted either.
-    Timed in CPU seconds of this process (one thread), so other load on the machine does
-    not distort the figure.
+    The moves are recorded first (so the planner's own cost is not counted), then replayed
+    on a fresh env of the same seed and timed. Default: whole 2,500-step nominal episodes,
+    the evaluation protocol of the paper (and of ``trailblaze eval``), including the cheap
+    standing-still tail once the map is explored. ``exploring_only`` stops each episode when
+    the planner has nothing left to explore: almost every step then reaches a new cell and
+    scans, the expensive case. Timed in CPU seconds of this process (one thread), so other
+    load on the machine distorts the figure less than wall time would.
     """
     cfg = GridEnvConfig(terminate_on_coverage=False, observation=observation, max_steps=10**9)
     env = GridExploreEnv(cfg)
-    actions: list[int] = []
-    episodes: list[list[int]] = []
     ex = FrontierExplorer()
-    n_ep = 0
-    while len(actions) < steps:
-        env.reset(seed=seed + n_ep)
-        episode: list[int] = []
-        for _ in range(min(2500, steps - len(actions))):
+    recorded: list[list[int]] = []
+    for e in range(episodes):
+        env.reset(seed=seed + e)
+        moves: list[int] = []
+        for _ in range(2500):
             a = ex.act(env.view())
-            if a == NULL_ACTION:
+            if a == NULL_ACTION and exploring_only:
                 break
             env.step(a)
-            episode.append(a)
-        actions += episode
-        episodes.append(episode)
-        n_ep += 1
+            moves.append(a)
+        recorded.append(moves)
     t0 = time.process_time()
-    done = 0
-    for e, episode in enumerate(episodes):
+    for e, moves in enumerate(recorded):
         env.reset(seed=seed + e)
-        for a in episode:
+        for a in moves:
             env.step(a)
-        done += len(episode)
-    return done / (time.process_time() - t0)
+    return sum(map(len, recorded)) / (time.process_time() - t0)
 
 
 def frontier_cap_rate(episodes: int = 10, cap: int = 256, seed: int = 0) -> dict[str, float]:
@@ -107,7 +104,8 @@ def latency_ms(name: str, decisions: int = 300, seed: int = 123) -> dict[str, fl
 
 def run_all(quick: bool = False) -> dict[str, float]:
     out: dict[str, float] = {}
-    out["grid_env_steps_per_s"] = grid_env_steps_per_s(2500 if quick else 10000)
+    out["grid_env_steps_per_s"] = grid_env_steps_per_s(1 if quick else 4)
+    out["grid_env_steps_per_s_exploring"] = grid_env_steps_per_s(1 if quick else 6, True)
     out["grid_env_steps_per_s_random_moves"] = random_moves_steps_per_s(2500 if quick else 10000)
     out.update(frontier_cap_rate(2 if quick else 10))
     n = 100 if quick else 300
