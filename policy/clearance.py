@@ -2,9 +2,10 @@
 
 The centre rasterization rule lets an obstacle reach almost to a free cell's centre, or sit
 on the border between two free cells, so a move the grid calls safe can make a body of
-real size touch an obstacle. With ``OccupancyMap(clearance=r)`` the map keeps every LiDAR
-hit point, and a move is clear only if its path keeps at least ``r`` metres from all of
-them (or, for a robot already closer than ``r``, never gets closer than it is). Paths are
+real size touch an obstacle. With ``OccupancyMap(clearance=(hx, hy))`` the map keeps every
+LiDAR hit point, and a move is clear only if the robot's footprint box (half extents hx, hy;
+the walker keeps the body facing +x) swept along its path holds none of them (hits already
+inside the footprint where the robot stands are ignored, so it can always leave). Paths are
 the ones the robot walks: straight to an axial neighbour's centre; a diagonal via one of
 its two orthogonal neighbours (as in the paper's lab: "the robot sequentially traverses two
 adjacent cells"), whichever is clear, the (i + di, j) one first.
@@ -42,16 +43,26 @@ def candidate_routes(state: np.ndarray, cell: tuple[int, int], a: int) -> list[l
     return out
 
 
+def _swept_box_holds(pts: np.ndarray, p: np.ndarray, q: np.ndarray, hx: float, hy: float):
+    """Bool (n,): points strictly inside the footprint box swept from ``p`` to ``q`` (an
+    axis-aligned path, so the swept region is itself a box)."""
+    lo = np.minimum(p, q) - (hx, hy)
+    hi = np.maximum(p, q) + (hx, hy)
+    return np.all((pts > lo) & (pts < hi), axis=1)
+
+
 def _route_clear(amap: OccupancyMap, pts: np.ndarray, cell: tuple, route: list[tuple]) -> bool:
     if len(pts) == 0:
         return True
     g = amap.grid
+    hx, hy = amap.footprint
     corners = [g.cell_center(*cell)] + [g.cell_center(*c) for c in route]
-    # A robot already closer than the clearance (it got there before the obstacle was seen)
-    # may still move, as long as the move never brings it closer than it is now.
-    need = min(amap.clearance, float(np.hypot(*(pts - corners[0]).T).min()) - 1e-9)
-    return all(
-        float(segment_distance(pts, p, q).min()) >= need
+    # Hits already inside the footprint where the robot stands (seen only after it got
+    # there) do not freeze it: any move may still leave.
+    here = _swept_box_holds(pts, corners[0], corners[0], hx, hy)
+    pts = pts[~here]
+    return not any(
+        _swept_box_holds(pts, p, q, hx, hy).any()
         for p, q in zip(corners[:-1], corners[1:], strict=True)
     )
 

@@ -81,23 +81,30 @@ class OccupancyMap:
     """
 
     def __init__(
-        self, grid: GridSpec, max_range_hint: float = 8.0, clearance: float = 0.0
+        self,
+        grid: GridSpec,
+        max_range_hint: float = 8.0,
+        clearance: float | tuple[float, float] = 0.0,
     ) -> None:
-        if clearance < 0:
+        hx, hy = (clearance, clearance) if np.isscalar(clearance) else clearance
+        if hx < 0 or hy < 0:
             raise ValueError(f"clearance must be >= 0 m, got {clearance}")
         self.grid = grid
-        self.clearance = float(clearance)
-        """Body clearance in metres (0 in the grid world). With clearance, a free cell whose
-        centre lies within this distance of any hit point is *blocked* for navigation
-        (``nav_state``), though still mapped free, and hit points are kept so that a move's
-        path can be checked against them (``policy.clearance``)."""
-        self._alloc(int(np.ceil(max(max_range_hint, clearance) / grid.resolution)) + 3)
+        self.footprint = (float(hx), float(hy))
+        """Half extents (x, y) in metres of the box a robot body (kept facing +x) needs
+        clear around its position; a scalar clearance c means (c, c). (0, 0) in the grid
+        world. With a footprint, a free cell where the box at its centre holds a hit point is
+        *blocked* for navigation (``nav_state``), though still mapped free, and cell-to-cell
+        paths whose swept box holds one are blocked too (``policy.clearance``)."""
+        self.clearance = max(self.footprint)
+        """The larger half extent; > 0 switches the body checks on."""
+        self._alloc(int(np.ceil(max(max_range_hint, self.clearance) / grid.resolution)) + 3)
         self._nav: tuple[int, np.ndarray] | None = None
         self._hit_chunks: list[np.ndarray] = []
         self._hit_xy = np.zeros((0, 2))
         self.east_blocked = np.zeros(grid.shape, dtype=bool)
-        """Bool: the straight path from cell (i, j) to (i, j + 1) passes within ``clearance``
-        of a hit point (only kept with clearance > 0)."""
+        """Bool: the footprint swept along the straight path from cell (i, j) to (i, j + 1)
+        holds a hit point (only kept with a footprint)."""
         self.north_blocked = np.zeros(grid.shape, dtype=bool)
         """Bool: the same for the path from (i, j) to (i + 1, j)."""
         self.version = 0
@@ -118,7 +125,7 @@ class OccupancyMap:
         self._seen_free = self._free[inner]
         self._seen_hit = self._hit[inner]
         self.blocked = self._blk[inner]
-        """Bool: cells within ``clearance`` of a hit point (navigation clearance)."""
+        """Bool: cells whose centre's footprint box holds a hit point."""
         if old is not None:
             self.state[...] = old.state
             self._seen_free[...] = old._seen_free
@@ -129,6 +136,7 @@ class OccupancyMap:
         out = OccupancyMap.__new__(OccupancyMap)
         out.grid = self.grid
         out.clearance = self.clearance
+        out.footprint = self.footprint
         out._nav = None
         out._hit_chunks = [self.hit_points()]
         out._hit_xy = out._hit_chunks[0]
@@ -242,33 +250,30 @@ class OccupancyMap:
         return self._hit_xy
 
     def _block_edges(self, px: np.ndarray, py: np.ndarray) -> None:
-        """Mark the cell-to-cell paths (centre to axial neighbour's centre) that pass within
-        ``clearance`` of the hit points at grid-origin relative metres ``px``, ``py``."""
-        res, c = self.grid.resolution, self.clearance
+        """Mark the cell-to-cell paths (centre to axial neighbour's centre) whose swept
+        footprint holds one of the hit points at grid-origin relative metres ``px``, ``py``."""
+        res = self.grid.resolution
+        hx, hy = self.footprint
         rows, cols = self.grid.shape
-        r = int(np.ceil(c / res)) + 1
+        r = int(np.ceil(self.clearance / res)) + 1
         off = np.arange(-r - 1, r + 1)
         hi = np.floor(py / res).astype(np.int64)
         hj = np.floor(px / res).astype(np.int64)
         ii, jj = np.broadcast_arrays(hi[:, None, None] + off[None, :, None],
                                      hj[:, None, None] + off[None, None, :])
         x, y = px[:, None, None], py[:, None, None]
-        for along_x, blocked in ((True, self.east_blocked), (False, self.north_blocked)):
-            cx, cy = (jj + 0.5) * res, (ii + 0.5) * res
-            if along_x:  # segment (cx, cy) -> (cx + res, cy)
-                dx = x - np.clip(x, cx, cx + res)
-                dy = y - cy
-            else:  # segment (cx, cy) -> (cx, cy + res)
-                dx = x - cx
-                dy = y - np.clip(y, cy, cy + res)
-            hit = dx * dx + dy * dy < c * c
-            hit &= (ii >= 0) & (ii < rows) & (jj >= 0) & (jj < cols)
-            blocked[ii[hit], jj[hit]] = True
+        cx, cy = (jj + 0.5) * res, (ii + 0.5) * res
+        inside = (ii >= 0) & (ii < rows) & (jj >= 0) & (jj < cols)
+        east = inside & (np.abs(y - cy) < hy) & (x > cx - hx) & (x < cx + res + hx)
+        north = inside & (np.abs(x - cx) < hx) & (y > cy - hy) & (y < cy + res + hy)
+        self.east_blocked[ii[east], jj[east]] = True
+        self.north_blocked[ii[north], jj[north]] = True
 
     def _inflate_hits(self, px: np.ndarray, py: np.ndarray, width: int) -> None:
-        """Block every cell whose centre is within ``clearance`` of a hit point (grid-origin
+        """Block every cell whose centre's footprint box holds a hit point (grid-origin
         relative metres ``px``, ``py``)."""
         res = self.grid.resolution
+        hx, hy = self.footprint
         reach = int(np.ceil(self.clearance / res)) + 1
         off = np.arange(-reach, reach + 1)
         hj = np.floor(px / res).astype(np.int64)
@@ -277,7 +282,7 @@ class OccupancyMap:
         cj = hj[:, None, None] + off[None, None, :]
         dx = (cj + 0.5) * res - px[:, None, None]
         dy = (ci + 0.5) * res - py[:, None, None]
-        near = dx * dx + dy * dy <= self.clearance**2
+        near = (np.abs(dx) < hx) & (np.abs(dy) < hy)
         ok = near & (ci >= -self.pad) & (ci < self.grid.rows + self.pad)
         ok &= (cj >= -self.pad) & (cj < self.grid.cols + self.pad)
         idx = (ci + self.pad) * width + (cj + self.pad)

@@ -433,7 +433,7 @@ def _loop(
     walker = Walker(model, data, s.locomotion, prefix=info.prefix)
     walker.reset_controller()
     geoms = RobotGeoms(model, C.ROBOT_GEOM_GROUP)
-    amap = OccupancyMap(grid, max_range_hint=lid.range_m, clearance=s.robot.clearance_m)
+    amap = OccupancyMap(grid, max_range_hint=lid.range_m, clearance=tuple(s.robot.footprint_m))
     visits = np.zeros(grid.shape, dtype=np.int32)
     builder = GraphBuilder()
     period = 1.0 / s.recording.body_pose_rate_hz

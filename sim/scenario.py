@@ -192,6 +192,9 @@ class Lidar(_Model):
     """Height of the scan plane above the trunk origin, metres (go1.xml's lidar site: 0.1)."""
 
 
+_HalfExtent = Annotated[float, Field(ge=0, le=2)]
+
+
 class Robot(_Model):
     """The robot and its sensor."""
 
@@ -199,11 +202,12 @@ class Robot(_Model):
     """Robot model."""
     lidar: Lidar = Lidar()
     """LiDAR."""
-    clearance_m: Annotated[float, Field(ge=0, le=2)] = 0.45
-    """Body clearance, metres: a move is feasible only if its path between cell centres keeps
-    this far from every LiDAR hit (the Go1's half-length ~0.3 m, thigh swing and arrival
-    tolerance; 0.35 still let a thigh touch, see docs/RESULTS.md). 0 gives the paper's
-    grid-only safety filter, under which the real body can touch obstacles."""
+    footprint_m: tuple[_HalfExtent, _HalfExtent] = (0.40, 0.22)
+    """Half extents [x, y] of the box the body needs clear, metres (the walker keeps the Go1
+    facing +x): half-length 0.3 m with thigh swing and arrival tolerance, half-width 0.15 m
+    plus the same margin. A move is feasible only if this box swept along its path between
+    cell centres holds no LiDAR hit. [0, 0] gives the paper's grid-only safety filter, under
+    which the real body touches obstacles (docs/RESULTS.md)."""
 
 
 class Explorer(_Model):
