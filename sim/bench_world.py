@@ -40,11 +40,11 @@ def world_benchmarks(seed: int = 0, steps: int = 2000, scans: int = 200) -> dict
     rng = np.random.default_rng(seed)
     t = time.perf_counter()
     arena = build_arena(NOMINAL, rng)
-    model, data, _ = build_world(arena, "legged", rangefinder_beams=360)
+    model, data, info = build_world(arena, "legged", rangefinder_beams=360, prefix="go1/")
     build_ms = (time.perf_counter() - t) * 1e3
     out: dict[str, float] = {"arena_build_ms": build_ms}
     for method in ("multiray", "rangefinder"):
-        lidar = MujocoLidar(model, 360, 5.0, method=method)
+        lidar = MujocoLidar(model, 360, 5.0, site=info.lidar_site, method=method)
         lidar.scan(data)
         out[f"lidar_scan_ms_{method}"] = (
             _median_s(lambda lidar=lidar: lidar.scan(data), 5, scans // 5) * 1e3
@@ -61,10 +61,10 @@ def world_benchmarks(seed: int = 0, steps: int = 2000, scans: int = 200) -> dict
             mujoco.mj_step(m, d)
         return 1.0 / _median_s(lambda: mujoco.mj_step(m, d), 5, max(steps // 5, 1))
 
-    plain, _, _ = build_world(arena, "legged")
+    plain, _, _ = build_world(arena, "legged", prefix="go1/")
     out["physics_steps_per_s_nominal"] = steps_per_s(plain)
     out["physics_steps_per_s_nominal_ring_parked"] = steps_per_s(model)
-    ids = ring_sensor_ids(model)
+    ids = ring_sensor_ids(model, info.lidar_site)
     model.sensor_needstage[ids] = int(mujoco.mjtStage.mjSTAGE_POS)
     out["physics_steps_per_s_nominal_ring_live"] = steps_per_s(model)
     model.sensor_needstage[ids] = int(mujoco.mjtStage.mjSTAGE_NONE)
