@@ -182,10 +182,13 @@ def bfs_distance(
 
 
 def descend(dist: np.ndarray, cell: tuple[int, int], feasible: np.ndarray) -> int | None:
-    """First move of a shortest path down ``dist`` from ``cell``; None if unreachable."""
+    """First move of a shortest path down ``dist`` from ``cell``; None if unreachable.
+
+    If ``cell`` itself is unreachable (with body clearance a cell can have every path out
+    blocked for planning while the filter still lets the robot leave it, see
+    ``policy.clearance``), the feasible move to the neighbour nearest a goal is taken.
+    """
     here = dist[cell]
-    if here < 0:
-        return None
     best, best_d = None, None
     for a in range(N_ACTIONS):
         if a == NULL_ACTION or not feasible[a]:
