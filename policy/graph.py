@@ -187,14 +187,26 @@ class GraphBuilder:
             edge_index[1, ne : ne + nf] = target
             edge_attr[ne : ne + nf, 0] = dist
         edge_mask[: ne + nf] = 1.0
-        return {
-            "x": x,
-            "node_mask": node_mask,
-            "edge_index": edge_index,
-            "edge_attr": edge_attr,
-            "edge_mask": edge_mask,
-            "action_mask": ctx.feasible.astype(np.float32),
-        }
+        return padded_observation(x, node_mask, edge_index, edge_attr, edge_mask, ctx.feasible)
+
+
+def padded_observation(
+    x: np.ndarray,
+    node_mask: np.ndarray,
+    edge_index: np.ndarray,
+    edge_attr: np.ndarray,
+    edge_mask: np.ndarray,
+    feasible: np.ndarray,
+) -> dict[str, np.ndarray]:
+    """The observation dict every graph builder returns (keys of ``policy.env``'s space)."""
+    return {
+        "x": x,
+        "node_mask": node_mask,
+        "edge_index": edge_index,
+        "edge_attr": edge_attr,
+        "edge_mask": edge_mask,
+        "action_mask": feasible.astype(np.float32),
+    }
 
 
 def _waypoint_edge_templates(max_edges: int, edge_dim: int) -> tuple[np.ndarray, np.ndarray]:

@@ -29,7 +29,15 @@ from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
 from policy.actions import ACTIONS, N_ACTIONS, NULL_ACTION
-from policy.graph import _WP_DIST, _WP_DST, _WP_SRC, N_WAYPOINT_EDGES, GraphBuilder, MapContext
+from policy.graph import (
+    _WP_DIST,
+    _WP_DST,
+    _WP_SRC,
+    N_WAYPOINT_EDGES,
+    GraphBuilder,
+    MapContext,
+    padded_observation,
+)
 from policy.grid import FREE
 
 DIST_SCALE = 64.0
@@ -194,14 +202,7 @@ class ExtendedGraphBuilder(GraphBuilder):
             edge_attr[ne : ne + nf, 0] = eu / EDGE_SCALE
             edge_attr[ne : ne + nf, 1] = np.where(reach, path / EDGE_SCALE, UNREACHABLE)
         edge_mask[: ne + nf] = 1.0
-        return {
-            "x": x,
-            "node_mask": node_mask,
-            "edge_index": edge_index,
-            "edge_attr": edge_attr,
-            "edge_mask": edge_mask,
-            "action_mask": ctx.feasible.astype(np.float32),
-        }
+        return padded_observation(x, node_mask, edge_index, edge_attr, edge_mask, ctx.feasible)
 
 
 def _scale(d: np.ndarray) -> np.ndarray:

@@ -63,31 +63,13 @@ def robot_spec(mode: RobotMode = "legged") -> mujoco.MjSpec:
         spec.geom(f"{leg}_foot").conaffinity = C.BIT_OBSTACLE
     trunk = spec.body(C.TRUNK_BODY)
     spec.delete(spec.joint(C.ROOT_JOINT))
-    x_name, y_name, yaw_name = C.PLANAR_JOINTS
-    trunk.add_joint(
-        name=x_name,
-        type=mujoco.mjtJoint.mjJNT_SLIDE,
-        axis=[1, 0, 0],
-        damping=0.0,
-        armature=0.0,
-        frictionloss=0.0,
-    )
-    trunk.add_joint(
-        name=y_name,
-        type=mujoco.mjtJoint.mjJNT_SLIDE,
-        axis=[0, 1, 0],
-        damping=0.0,
-        armature=0.0,
-        frictionloss=0.0,
-    )
-    trunk.add_joint(
-        name=yaw_name,
-        type=mujoco.mjtJoint.mjJNT_HINGE,
-        axis=[0, 0, 1],
-        damping=0.0,
-        armature=0.0,
-        frictionloss=0.0,
-    )
+    slide, hinge = mujoco.mjtJoint.mjJNT_SLIDE, mujoco.mjtJoint.mjJNT_HINGE
+    for name, kind, axis in zip(
+        C.PLANAR_JOINTS, (slide, slide, hinge), ([1, 0, 0], [0, 1, 0], [0, 0, 1]), strict=True
+    ):
+        trunk.add_joint(
+            name=name, type=kind, axis=axis, damping=0.0, armature=0.0, frictionloss=0.0
+        )
     gains = (PLANAR_KV_XY, PLANAR_KV_XY, PLANAR_KV_YAW)
     limits = (PLANAR_FORCE_XY, PLANAR_FORCE_XY, PLANAR_TORQUE_YAW)
     for act, joint, kv, lim in zip(C.PLANAR_ACTUATORS, C.PLANAR_JOINTS, gains, limits, strict=True):
