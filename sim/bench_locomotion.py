@@ -13,7 +13,7 @@ import numpy as np
 
 from sim import go1_constants as C
 from sim.locomotion import Walker, WalkerConfig
-from sim.robot import RobotMode, attach_robot, place_robot
+from sim.robot import RobotMode, flat_world_spec, place_robot
 
 NEIGHBOURS: tuple[tuple[int, int], ...] = (
     (1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1),
@@ -28,14 +28,7 @@ MOVE_TIMEOUT_S: float = 10.0
 
 def _world(mode: RobotMode) -> mujoco.MjSpec:
     """Flat floor with four walls (obstacle bits) and the robot attached with prefix go1/."""
-    spec = mujoco.MjSpec()
-    spec.worldbody.add_geom(
-        name="floor",
-        type=mujoco.mjtGeom.mjGEOM_PLANE,
-        size=[0.0, 0.0, 0.05],
-        contype=C.FLOOR_CONTYPE,
-        conaffinity=C.FLOOR_CONAFFINITY,
-    )
+    spec = flat_world_spec(mode, prefix="go1/")
     for i, (x, y, sx, sy) in enumerate(
         [
             (WALL_HALF_M, 0, 0.05, WALL_HALF_M),
@@ -53,7 +46,6 @@ def _world(mode: RobotMode) -> mujoco.MjSpec:
             conaffinity=C.OBSTACLE_CONAFFINITY,
             group=C.WORLD_GEOM_GROUP,
         )
-    attach_robot(spec, mode, 0.0, 0.0, 0.0, prefix="go1/")
     return spec
 
 
