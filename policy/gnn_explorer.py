@@ -10,6 +10,7 @@ import torch
 from policy.actions import N_ACTIONS
 from policy.explorers import AgentView, Explorer
 from policy.graph import GraphBuilder
+from policy.infer import CompactGraph, NumpyPolicy, softmax
 from policy.networks import ActorCritic, to_batch
 
 CHECKPOINT_DIR = Path(__file__).parent / "checkpoints"
@@ -46,6 +47,9 @@ class GNNExplorer(Explorer):
         self.rng = np.random.default_rng(0)
         self.last_probs: np.ndarray | None = None
         self.last_attention: list[tuple[np.ndarray, np.ndarray]] = []
+        # Decisions on the CPU run the same network in numpy (policy.infer): a forward pass
+        # over one small graph is mostly operator overhead in eager torch.
+        self.fast = NumpyPolicy(self.ac.policy) if self.device.type == "cpu" else None
 
     def reset(self, rng: np.random.Generator) -> None:
         self.rng = rng
@@ -58,8 +62,16 @@ class GNNExplorer(Explorer):
             ctx = MapContext.build(view.map.state, view.cell, self.builder.k)
         return self.builder.build(ctx, view.visits)
 
-    @torch.no_grad()
     def _probs(self, obs: list[dict[str, np.ndarray]], attention: bool) -> np.ndarray:
+        if self.fast is not None:
+            logits, att = self.fast.logits(CompactGraph.from_observations(obs))
+            if attention:
+                self.last_attention = att
+            return softmax(logits)
+        return self._probs_torch(obs, attention)
+
+    @torch.no_grad()
+    def _probs_torch(self, obs: list[dict[str, np.ndarray]], attention: bool) -> np.ndarray:
         batch = {
             k: torch.as_tensor(np.stack([o[k] for o in obs]), device=self.device) for k in obs[0]
         }

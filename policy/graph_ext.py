@@ -60,28 +60,37 @@ N_FEATURES = 8 + len(EXTRA_FEATURES)
 _HALF = ((0, 1), (1, 0), (1, 1), (1, -1))
 
 
+# Neighbour order of a CSR row: the four offsets of _HALF, then their opposites.
+_ROW_OFFSETS = _HALF + tuple((-di, -dj) for di, dj in _HALF)
+_TEMPLATES: dict[tuple[int, int], np.ndarray] = {}
+
+
 def free_graph(state: np.ndarray) -> csr_matrix:
-    """Moves between known-free cells (flat indices, both directions), filter move rules."""
+    """Moves between known-free cells (flat indices, both directions), filter move rules.
+
+    Row i lists i's neighbours in ``_ROW_OFFSETS`` order; a diagonal needs a free
+    orthogonal neighbour (the corner rule).
+    """
     rows, cols = state.shape
-    free = state == FREE
-    idx = np.arange(rows * cols).reshape(rows, cols)
-    src_list, dst_list = [], []
-    for di, dj in _HALF:
-        r1 = rows - di
-        c0, c1 = max(0, -dj), cols - max(0, dj)
-        ok = free[0:r1, c0:c1] & free[di : r1 + di, c0 + dj : c1 + dj]
-        if di and dj:  # corner rule: (i + di, j) or (i, j + dj) free
-            ok &= free[di : r1 + di, c0:c1] | free[0:r1, c0 + dj : c1 + dj]
-        src_list.append(idx[0:r1, c0:c1][ok])
-        dst_list.append(idx[di : r1 + di, c0 + dj : c1 + dj][ok])
-    src = np.concatenate(src_list + dst_list)
-    dst = np.concatenate(dst_list + src_list)
     n = rows * cols
-    order = np.argsort(src, kind="stable")
+    free = np.zeros((rows + 2, cols + 2), dtype=bool)
+    free[1:-1, 1:-1] = state == FREE
+    centre = free[1:-1, 1:-1]
+    valid = np.empty((len(_ROW_OFFSETS), rows, cols), dtype=bool)
+    for k, (di, dj) in enumerate(_ROW_OFFSETS):
+        np.logical_and(centre, free[1 + di : rows + 1 + di, 1 + dj : cols + 1 + dj], out=valid[k])
+        if di and dj:
+            valid[k] &= free[1 + di : rows + 1 + di, 1 : cols + 1] | free[
+                1 : rows + 1, 1 + dj : cols + 1 + dj]
+    nbr = _TEMPLATES.get(state.shape)
+    if nbr is None:
+        off = np.array([di * cols + dj for di, dj in _ROW_OFFSETS], dtype=np.int32)
+        nbr = _TEMPLATES[state.shape] = np.arange(n, dtype=np.int32)[:, None] + off[None, :]
+    ok = valid.reshape(len(_ROW_OFFSETS), n).T
+    indices = nbr[ok]
     indptr = np.zeros(n + 1, dtype=np.int32)
-    np.cumsum(np.bincount(src, minlength=n), out=indptr[1:])
-    data = np.ones(len(src), dtype=np.float64)
-    return csr_matrix((data, dst[order].astype(np.int32), indptr), shape=(n, n))
+    np.cumsum(np.count_nonzero(ok, axis=1), out=indptr[1:])
+    return csr_matrix((np.ones(len(indices)), indices, indptr), shape=(n, n))
 
 
 def first_moves(pred: np.ndarray, root: int) -> np.ndarray:
@@ -89,7 +98,7 @@ def first_moves(pred: np.ndarray, root: int) -> np.ndarray:
 
     Pointer jumping over the predecessor tree: O(log depth) vectorized passes.
     """
-    parent = pred.copy()
+    parent = pred.astype(np.intp)
     at_top = (parent == root) | (parent < 0)
     parent[at_top] = np.flatnonzero(at_top)
     for _ in range(64):
@@ -211,12 +220,23 @@ def _scale(d: np.ndarray) -> np.ndarray:
 
 
 def _window_share(mask: np.ndarray, cells: np.ndarray, k: int) -> np.ndarray:
-    """Share of True cells of ``mask`` in the (2k+1)^2 window around each cell (integral image)."""
-    p = k + 1
-    m = np.pad(mask.astype(np.int32), p)
-    ii = np.zeros((m.shape[0] + 1, m.shape[1] + 1), dtype=np.int32)
-    np.cumsum(np.cumsum(m, axis=0), axis=1, out=ii[1:, 1:])
-    i = cells[:, 0] + p
-    j = cells[:, 1] + p
-    s = ii[i + k + 1, j + k + 1] - ii[i - k, j + k + 1] - ii[i + k + 1, j - k] + ii[i - k, j - k]
-    return s / (2 * k + 1) ** 2
+    """Share of True cells of ``mask`` in the (2k+1)^2 window around each cell (outside the
+    grid counts as False; cells may lie one cell outside, as waypoints do): one gather of
+    the window offsets around the given cells."""
+    rows, cols = mask.shape
+    w, p = 2 * k + 1, k + 1
+    stride = cols + 2 * p
+    padded = np.zeros((rows + 2 * p, stride), dtype=np.int8)
+    padded[p : p + rows, p : p + cols] = mask
+    key = (stride, k)
+    off = _WINDOW_OFFSETS.get(key)
+    if off is None:
+        di, dj = np.divmod(np.arange(w * w), w)
+        off = _WINDOW_OFFSETS[key] = (di * stride + dj).astype(np.intp)
+    # The window of cell (i, j) starts at padded (i + 1, j + 1).
+    start = (np.asarray(cells[:, 0], dtype=np.intp) + 1) * stride + cells[:, 1] + 1
+    s = padded.reshape(-1)[start[:, None] + off[None, :]].sum(axis=1, dtype=np.int32)
+    return s / w**2
+
+
+_WINDOW_OFFSETS: dict[tuple[int, int], np.ndarray] = {}

@@ -75,6 +75,18 @@ class GraphBatch:
     """(B, 9) int64 batch node index of the waypoint node of each action."""
     action_mask: Tensor
     """(B, 9) bool feasible moves."""
+    multi: Tensor | None = None
+    """Indices of the edges whose target has more than one incoming edge (see ``gatv2``)."""
+    solo: Tensor | None = None
+    """Indices of the other edges: the only incoming edge of their target (alpha = 1)."""
+
+    def __post_init__(self) -> None:
+        if self.multi is None:
+            self.multi, self.solo = split_by_in_degree(self.edge_index, self.x.shape[0])
+        src, dst = self.edge_index
+        self.multi_src, self.multi_dst = src[self.multi], dst[self.multi]
+        self.multi_attr = self.edge_attr[self.multi]
+        self.solo_src, self.solo_dst = src[self.solo], dst[self.solo]
 
 
 def to_batch(obs: dict[str, Tensor], waypoint: Tensor | None = None) -> GraphBatch:
@@ -115,6 +127,53 @@ def to_batch(obs: dict[str, Tensor], waypoint: Tensor | None = None) -> GraphBat
     )
 
 
+def split_by_in_degree(edge_index: Tensor, n_nodes: int) -> tuple[Tensor, Tensor]:
+    """(edges into nodes with in-degree > 1, edges that are their target's only one)."""
+    deg = torch.bincount(edge_index[1], minlength=n_nodes)
+    many = deg[edge_index[1]] > 1
+    return torch.nonzero(many).view(-1), torch.nonzero(~many).view(-1)
+
+
+def gatv2(conv: GATv2Conv, x: Tensor, g: GraphBatch) -> tuple[Tensor, Tensor]:
+    """``conv(x, g.edge_index, g.edge_attr)`` (self-loops already in the batch), computed
+    only where it is not known in advance; returns (out, alpha (E, heads)).
+
+    A target with a single incoming edge has softmax weight exactly 1 on it (and a zero
+    gradient with respect to its score), so its output is that edge's source projection;
+    every frontier node of the exploration graph is such a target (its self-loop is its
+    only incoming edge). Attention is computed on the other edges only, with PyG's own
+    formula: x_i + x_j + W_e e, LeakyReLU, a^T ., softmax over the target's edges (max
+    subtracted, +1e-16), then the alpha-weighted sum of the sources' x_j and the bias.
+    ``tests/test_networks.py`` checks outputs and gradients against ``GATv2Conv.forward``.
+    """
+    heads, ch = conv.heads, conv.out_channels
+    n = x.shape[0]
+    x_l = conv.lin_l(x).view(n, heads, ch)
+    out = torch.zeros(n, heads, ch, dtype=x_l.dtype)
+    alpha_all = torch.ones(g.edge_index.shape[1], heads, dtype=x_l.dtype)
+    if g.solo.numel():
+        out = out.index_copy(0, g.solo_dst, x_l.index_select(0, g.solo_src))
+    if g.multi.numel():
+        m_dst = g.multi_dst
+        x_r = conv.lin_r(x).view(n, heads, ch)
+        x_j = x_l.index_select(0, g.multi_src)
+        e = conv.lin_edge(g.multi_attr).view(-1, heads, ch)
+        z = torch.nn.functional.leaky_relu(x_j + x_r.index_select(0, m_dst) + e,
+                                           conv.negative_slope)
+        score = (z * conv.att).sum(dim=-1)
+        top = torch.full((n, heads), float("-inf"), dtype=score.dtype).scatter_reduce(
+            0, m_dst.view(-1, 1).expand(-1, heads), score.detach(), "amax")
+        w = (score - top.index_select(0, m_dst)).exp()
+        den = torch.zeros(n, heads, dtype=w.dtype).index_add(0, m_dst, w) + 1e-16
+        alpha = w / den.index_select(0, m_dst)
+        out = out.index_add(0, m_dst, x_j * alpha.unsqueeze(-1))
+        alpha_all = alpha_all.index_copy(0, g.multi, alpha.detach())
+    out = out.reshape(n, heads * ch) if conv.concat else out.mean(dim=1)
+    if conv.bias is not None:
+        out = out + conv.bias
+    return out, alpha_all
+
+
 class GATStack(nn.Module):
     """First stage: GATv2 layers with edge attributes; returns per-node outputs of width out."""
 
@@ -138,22 +197,34 @@ class GATStack(nn.Module):
             self.conv2 = GATv2Conv(wide, out, heads=1, **kw)
             self.head = None
 
-    def forward(self, g: GraphBatch, attention: bool = False) -> tuple[Tensor, Attention]:
+    reference: bool = False
+    """True: run PyG's ``GATv2Conv.forward`` (tests compare it with ``gatv2``)."""
+
+    def forward(self, g: GraphBatch, attention: bool = False,
+                waypoints: bool = False) -> tuple[Tensor, Attention]:
+        """Per-node outputs (n_nodes, out), or with ``waypoints`` only those of the waypoint
+        nodes (B, 9, out), and the attention of each layer when asked for."""
         att: Attention = []
 
         def conv(layer: GATv2Conv, h: Tensor) -> Tensor:
-            if attention:
+            if self.reference:
                 h, (ei, alpha) = layer(h, g.edge_index, g.edge_attr, return_attention_weights=True)
+            else:
+                h, alpha = gatv2(layer, h, g)
+                ei = g.edge_index
+            if attention:
                 att.append((ei, alpha))
-                return h
-            return layer(h, g.edge_index, g.edge_attr)
+            return h
 
         h = torch.relu(conv(self.conv1, g.x))
         if self.conv_mid is not None:
             h = h + torch.relu(conv(self.conv_mid, h))
         h = conv(self.conv2, h)
+        x = g.x
+        if waypoints:
+            h, x = h[g.waypoints], x[g.waypoints]
         if self.head is not None:
-            h = self.head(torch.cat([torch.relu(h), g.x], dim=1))
+            h = self.head(torch.cat([torch.relu(h), x], dim=-1))
         return h, att
 
 
@@ -167,8 +238,8 @@ class PolicyNet(nn.Module):
 
     def forward(self, g: GraphBatch, attention: bool = False) -> tuple[Tensor, Attention]:
         """(B, 9) action logits (masked to -inf where the config masks moves) and attention."""
-        h, att = self.gnn(g, attention)
-        logits = h[:, 0][g.waypoints]
+        h, att = self.gnn(g, attention, waypoints=True)
+        logits = h[..., 0]
         if self.cfg.mask_infeasible:
             logits = logits.masked_fill(~move_mask(g.action_mask), float("-inf"))
         return logits, att
@@ -184,8 +255,8 @@ class CriticNet(nn.Module):
 
     def forward(self, g: GraphBatch) -> Tensor:
         """(B,) state values."""
-        h, _ = self.gnn(g)
-        return self.value(h[g.waypoints].mean(dim=1)).squeeze(-1)
+        h, _ = self.gnn(g, waypoints=True)
+        return self.value(h.mean(dim=1)).squeeze(-1)
 
 
 class ActorCritic(nn.Module):

@@ -1,0 +1,206 @@
+"""Fast CPU inference of a trained policy network in numpy (decisions, not training).
+
+One exploration decision is a forward pass over a graph of 10 to 265 nodes; in eager torch
+most of its time is per-operator overhead. ``NumpyPolicy`` holds the policy network's
+parameters as numpy arrays and runs the same computation as ``PolicyNet.forward`` (the
+``gatv2`` formula of ``policy.networks``, float32) on a ``CompactGraph`` built straight
+from the padded observations. ``tests/test_infer.py`` checks logits and attention against
+the torch network.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from policy.actions import N_ACTIONS, NULL_ACTION
+from policy.networks import PolicyNet
+
+
+@dataclass
+class CompactGraph:
+    """The valid nodes and edges of B padded observations, self-loops added (as
+    ``policy.networks.to_batch`` lays them out), plus what attention needs."""
+
+    x: np.ndarray
+    """(n, F) float32 node features."""
+    edge_index: np.ndarray
+    """(2, E) int64: the kept edges in observation order, then one self-loop per node."""
+    waypoints: np.ndarray
+    """(B, 9) node index of each action's waypoint."""
+    action_mask: np.ndarray
+    """(B, 9) bool feasible moves."""
+    order: np.ndarray
+    """Indices of the edges into nodes with more than one incoming edge, sorted by target."""
+    starts: np.ndarray
+    """Start of each target's run within ``order``."""
+    targets: np.ndarray
+    """The target node of each run."""
+    counts: np.ndarray
+    """Edges in each run."""
+    attr: np.ndarray
+    """(len(order), edge_dim) attributes of those edges."""
+    solo: np.ndarray
+    """Indices of the edges that are their target's only incoming edge (alpha = 1)."""
+    order_src: np.ndarray
+    """Source and target node of each edge of ``order``."""
+    order_dst: np.ndarray
+    solo_src: np.ndarray
+    """Source and target node of each edge of ``solo``."""
+    solo_dst: np.ndarray
+
+    @classmethod
+    def from_observations(cls, obs: list[dict[str, np.ndarray]]) -> CompactGraph:
+        xs, eis, eas, wps, masks = [], [], [], [], []
+        offset = 0
+        for o in obs:
+            keep = o["node_mask"] > 0.5
+            n_valid = int(np.count_nonzero(keep))
+            e_keep = o["edge_mask"] > 0.5
+            e_valid = int(np.count_nonzero(e_keep))
+            ei = o["edge_index"]
+            if (keep[:n_valid].all() and e_keep[:e_valid].all()
+                    and (e_valid == 0 or int(ei[:, :e_valid].max()) < n_valid)):
+                # Valid nodes and edges are prefixes (as the builders lay them out).
+                xs.append(o["x"][:n_valid])
+                eis.append(ei[:, :e_valid].astype(np.int64) + offset)
+                eas.append(o["edge_attr"][:e_valid])
+                wps.append(np.arange(N_ACTIONS) + offset)
+            else:
+                new_id = np.cumsum(keep) - 1
+                ei = np.clip(ei.astype(np.int64), 0, keep.shape[0] - 1)
+                ok = e_keep & keep[ei[0]] & keep[ei[1]]
+                xs.append(o["x"][keep])
+                eis.append(new_id[ei[:, ok]] + offset)
+                eas.append(o["edge_attr"][ok])
+                wps.append(new_id[:N_ACTIONS] + offset)
+            masks.append(o["action_mask"] > 0.5)
+            offset += n_valid
+        x = np.concatenate(xs).astype(np.float32, copy=False)
+        ei = np.concatenate(eis, axis=1)
+        ea = np.concatenate(eas).astype(np.float32, copy=False)
+        n = x.shape[0]
+        # Self-loops with the mean attribute of the node's incoming edges (0 without any).
+        deg = np.bincount(ei[1], minlength=n)
+        inv = 1.0 / np.maximum(deg, 1)
+        loop_attr = np.stack(
+            [np.bincount(ei[1], weights=ea[:, k], minlength=n) * inv for k in range(ea.shape[1])],
+            axis=1,
+        ).astype(np.float32)
+        loops = np.arange(n)
+        edge_index = np.concatenate([ei, np.stack([loops, loops])], axis=1)
+        edge_attr = np.concatenate([ea, loop_attr])
+        dst = edge_index[1]
+        many = (deg + 1)[dst] > 1
+        multi = np.flatnonzero(many)
+        order = multi[np.argsort(dst[multi], kind="stable")]
+        sorted_dst = dst[order]
+        starts = np.flatnonzero(np.r_[True, sorted_dst[1:] != sorted_dst[:-1]]) if len(
+            order) else np.zeros(0, dtype=np.int64)
+        counts = np.diff(np.r_[starts, len(order)])
+        solo = np.flatnonzero(~many)
+        return cls(x=x, edge_index=edge_index, waypoints=np.stack(wps),
+                   action_mask=np.stack(masks), order=order, starts=starts,
+                   targets=sorted_dst[starts], counts=counts, attr=edge_attr[order],
+                   solo=solo, order_src=edge_index[0, order], order_dst=sorted_dst,
+                   solo_src=edge_index[0, solo], solo_dst=dst[solo])
+
+
+class _Layer:
+    """One GATv2Conv's parameters as float32 arrays."""
+
+    def __init__(self, conv) -> None:
+        def arr(t) -> np.ndarray:
+            return t.detach().cpu().numpy().astype(np.float32)
+
+        self.heads, self.ch = conv.heads, conv.out_channels
+        zero = np.zeros(self.heads * self.ch, dtype=np.float32)
+        bl = arr(conv.lin_l.bias) if conv.lin_l.bias is not None else zero
+        br = arr(conv.lin_r.bias) if conv.lin_r.bias is not None else zero
+        # x_l and x_r in one product: [W_l | W_r].
+        self.w_lr = np.concatenate([arr(conv.lin_l.weight).T, arr(conv.lin_r.weight).T], axis=1)
+        self.b_lr = np.concatenate([bl, br])
+        self.we = arr(conv.lin_edge.weight).T.copy()
+        self.att = arr(conv.att).reshape(self.heads, self.ch)
+        self.bias = arr(conv.bias) if conv.bias is not None else 0.0
+        self.slope = np.float32(conv.negative_slope)
+        self.concat = bool(conv.concat)
+
+    def __call__(self, x: np.ndarray, g: CompactGraph) -> tuple[np.ndarray, np.ndarray]:
+        n, h, c = x.shape[0], self.heads, self.ch
+        lr = x @ self.w_lr + self.b_lr
+        x_l = lr[:, : h * c].reshape(n, h, c)
+        x_r = lr[:, h * c :].reshape(n, h, c)
+        out = np.empty((n, h, c), dtype=np.float32)
+        out[g.solo_dst] = x_l[g.solo_src]
+        alpha_all = np.ones((g.edge_index.shape[1], h), dtype=np.float32)
+        if len(g.order):
+            x_j = x_l[g.order_src]
+            z = x_j + x_r[g.order_dst] + (g.attr @ self.we).reshape(-1, h, c)
+            z = np.maximum(z, z * self.slope)
+            score = np.einsum("ehc,hc->eh", z, self.att)
+            top = np.maximum.reduceat(score, g.starts, axis=0)
+            w = np.exp(score - np.repeat(top, g.counts, axis=0))
+            den = np.add.reduceat(w, g.starts, axis=0) + np.float32(1e-16)
+            alpha = w / np.repeat(den, g.counts, axis=0)
+            out[g.targets] = np.add.reduceat(x_j * alpha[:, :, None], g.starts, axis=0)
+            alpha_all[g.order] = alpha
+        out = out.reshape(n, h * c) if self.concat else out.mean(axis=1)
+        return out + self.bias, alpha_all
+
+
+class NumpyPolicy:
+    """``PolicyNet`` in numpy: ``logits(graph)`` -> ((B, 9) logits, attention per layer)."""
+
+    def __init__(self, policy: PolicyNet) -> None:
+        gnn = policy.gnn
+        self.mask_infeasible = policy.cfg.mask_infeasible
+        self.conv1 = _Layer(gnn.conv1)
+        self.conv_mid = _Layer(gnn.conv_mid) if gnn.conv_mid is not None else None
+        self.conv2 = _Layer(gnn.conv2)
+        self.head = None
+        if gnn.head is not None:
+            lin1, lin2 = gnn.head[0], gnn.head[2]
+            self.head = tuple(
+                t.detach().cpu().numpy().astype(np.float32)
+                for t in (lin1.weight.T, lin1.bias, lin2.weight.T, lin2.bias)
+            )
+
+    def logits(self, g: CompactGraph) -> tuple[np.ndarray, list[tuple[np.ndarray, np.ndarray]]]:
+        att = []
+        h, a = self.conv1(g.x, g)
+        att.append((g.edge_index, a))
+        h = np.maximum(h, 0.0)
+        if self.conv_mid is not None:
+            m, a = self.conv_mid(h, g)
+            att.append((g.edge_index, a))
+            h = h + np.maximum(m, 0.0)
+        h, a = self.conv2(h, g)
+        att.append((g.edge_index, a))
+        h = h[g.waypoints]  # (B, 9, C)
+        if self.head is not None:
+            w1, b1, w2, b2 = self.head
+            z = np.concatenate([np.maximum(h, 0.0), g.x[g.waypoints]], axis=-1)
+            h = np.maximum(z @ w1 + b1, 0.0) @ w2 + b2
+        logits = h[..., 0].astype(np.float64)
+        if self.mask_infeasible:
+            logits = np.where(move_mask(g.action_mask), logits, -np.inf)
+        return logits, att
+
+
+def move_mask(feasible: np.ndarray) -> np.ndarray:
+    """numpy twin of ``policy.networks.move_mask``."""
+    other = feasible.copy()
+    other[:, NULL_ACTION] = False
+    any_other = other.any(axis=1, keepdims=True)
+    keep = feasible & any_other
+    keep[:, NULL_ACTION] = ~any_other[:, 0]
+    return keep
+
+
+def softmax(logits: np.ndarray) -> np.ndarray:
+    """Row-wise softmax in float64 (rows of -inf but one are fine)."""
+    z = logits - logits.max(axis=1, keepdims=True)
+    e = np.exp(z)
+    return e / e.sum(axis=1, keepdims=True)
