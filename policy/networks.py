@@ -134,6 +134,31 @@ def split_by_in_degree(edge_index: Tensor, n_nodes: int) -> tuple[Tensor, Tensor
     return torch.nonzero(many).view(-1), torch.nonzero(~many).view(-1)
 
 
+class _Linear(torch.autograd.Function):
+    """``x @ W^T + b`` whose weight gradient is computed as ``(x^T @ dy)^T``: with tall
+    inputs (tens of thousands of nodes or edges) and a few columns, MKL computes that
+    product several times faster than ``dy^T @ x``, the order autograd uses."""
+
+    @staticmethod
+    def forward(ctx, x: Tensor, weight: Tensor, bias: Tensor | None) -> Tensor:
+        ctx.save_for_backward(x, weight)
+        ctx.has_bias = bias is not None
+        return torch.addmm(bias, x, weight.t()) if bias is not None else x @ weight.t()
+
+    @staticmethod
+    def backward(ctx, dy: Tensor):
+        x, weight = ctx.saved_tensors
+        dx = dy @ weight if ctx.needs_input_grad[0] else None
+        dw = (x.t() @ dy).t() if ctx.needs_input_grad[1] else None
+        db = dy.sum(0) if ctx.has_bias and ctx.needs_input_grad[2] else None
+        return dx, dw, db
+
+
+def linear(x: Tensor, layer: nn.Module) -> Tensor:
+    """``layer(x)`` for a (PyG or torch) Linear, with ``_Linear``'s faster backward."""
+    return _Linear.apply(x, layer.weight, layer.bias)
+
+
 def gatv2(conv: GATv2Conv, x: Tensor, g: GraphBatch) -> tuple[Tensor, Tensor]:
     """``conv(x, g.edge_index, g.edge_attr)`` (self-loops already in the batch), computed
     only where it is not known in advance; returns (out, alpha (E, heads)).
@@ -148,16 +173,16 @@ def gatv2(conv: GATv2Conv, x: Tensor, g: GraphBatch) -> tuple[Tensor, Tensor]:
     """
     heads, ch = conv.heads, conv.out_channels
     n = x.shape[0]
-    x_l = conv.lin_l(x).view(n, heads, ch)
+    x_l = linear(x, conv.lin_l).view(n, heads, ch)
     out = torch.zeros(n, heads, ch, dtype=x_l.dtype)
     alpha_all = torch.ones(g.edge_index.shape[1], heads, dtype=x_l.dtype)
     if g.solo.numel():
         out = out.index_copy(0, g.solo_dst, x_l.index_select(0, g.solo_src))
     if g.multi.numel():
         m_dst = g.multi_dst
-        x_r = conv.lin_r(x).view(n, heads, ch)
+        x_r = linear(x, conv.lin_r).view(n, heads, ch)
         x_j = x_l.index_select(0, g.multi_src)
-        e = conv.lin_edge(g.multi_attr).view(-1, heads, ch)
+        e = linear(g.multi_attr, conv.lin_edge).view(-1, heads, ch)
         z = torch.nn.functional.leaky_relu(x_j + x_r.index_select(0, m_dst) + e,
                                            conv.negative_slope)
         score = (z * conv.att).sum(dim=-1)
