@@ -102,6 +102,56 @@ def latency_ms(name: str, decisions: int = 300, seed: int = 123) -> dict[str, fl
     return {"median": float(np.median(ms)), "p95": float(np.percentile(ms, 95))}
 
 
+def training_steps_per_s(observation: str = "paper", n_envs: int = 16, n_steps: int = 1024,
+                         mini_batches: int = 64, epochs: int = 8, threads: int = 2,
+                         rollouts: int = 1) -> dict[str, float]:
+    """PPO training throughput: ``rollouts`` rollouts of ``n_steps * n_envs`` env steps and
+    their updates, through ``policy.train.train`` (the real loop, outputs in a temp dir)."""
+    import json
+    import tempfile
+    from pathlib import Path
+
+    import torch
+
+    from policy.train import TrainConfig, train
+
+    with tempfile.TemporaryDirectory() as tmp:
+        cfg = TrainConfig(reward="sga", observation=observation,
+                          timesteps=rollouts * n_steps * n_envs, n_envs=n_envs,
+                          n_steps=n_steps, mini_batches=mini_batches,
+                          n_epochs=epochs, threads=threads, progress=False, out=Path(tmp))
+        before = torch.get_num_threads()
+        try:
+            path = train(cfg)
+        finally:
+            torch.set_num_threads(before)
+        meta = json.loads(Path(path).with_suffix(".json").read_text())
+    steps = meta["timesteps"]
+    return {
+        "steps_per_s": meta["ppo_steps_per_s"],
+        "rollout_steps_per_s": round(steps / max(meta["rollout_s"], 1e-9), 1),
+        "update_ms_per_sample_epoch": round(
+            1000 * meta["update_s"] / max(steps * epochs, 1), 3),
+    }
+
+
+def training_benchmarks(quick: bool = False) -> dict[str, float]:
+    """``trailblaze bench --only train``: both shipped training setups, 2 torch threads for the
+    updates (rollouts run on one): ``sga-paper``'s (paper observation, 8 epochs, 64
+    mini-batches) and ``sga``'s (our observation, 4 epochs, 8 mini-batches)."""
+    div = 8 if quick else 1
+    out: dict[str, float] = {}
+    for key, kw in (
+        ("train_paper", dict(observation="paper", epochs=8, mini_batches=64, n_envs=16,
+                             n_steps=1024 // div)),
+        ("train_sga", dict(observation="trailblaze", epochs=4, mini_batches=8, n_envs=4,
+                           n_steps=512 // div)),
+    ):
+        res = training_steps_per_s(**kw)
+        out.update({f"{key}_{k}": v for k, v in res.items()})
+    return out
+
+
 def run_all(quick: bool = False) -> dict[str, float]:
     out: dict[str, float] = {}
     out["grid_env_steps_per_s"] = grid_env_steps_per_s(1 if quick else 4)

@@ -75,7 +75,7 @@ class TrainConfig:
     vec_env: str = "dummy"
     """``dummy`` (one process) or ``subproc`` (one process per env)."""
     threads: int = 1
-    """torch.set_num_threads for the learner (1 is fastest and deterministic on 2 cores)."""
+    """torch threads during PPO updates (rollouts always use one: their tensors are small)."""
     imitation_steps: int = 0
     """Steps of nearest-frontier demonstrations cloned before PPO (0: none, the paper)."""
     imitation_epochs: int = 6
@@ -146,6 +146,17 @@ class _Logger(BaseCallback):
         self.rows: list[dict] = []
         self.bar = None
         self.start = time.perf_counter()
+        self.update_threads = torch.get_num_threads()
+        self.rollout_s = 0.0
+        self._rollout_t0 = 0.0
+
+    def _on_rollout_start(self) -> None:
+        self._rollout_t0 = time.perf_counter()
+        torch.set_num_threads(1)
+
+    def _on_rollout_end(self) -> None:
+        self.rollout_s += time.perf_counter() - self._rollout_t0
+        torch.set_num_threads(self.update_threads)
 
     def _on_training_start(self) -> None:
         self.file = open(self.path, "w", newline="")  # noqa: SIM115 - closed at training end
@@ -275,6 +286,9 @@ def train(config: TrainConfig) -> Path:
         "git_commit": _git_commit(),
         "wall_time_s": round(wall, 1),
         "ppo_steps_per_s": round(model.num_timesteps / max(ppo_wall, 1e-9), 1),
+        "rollout_s": round(logger.rollout_s, 1),
+        "update_s": round(max(ppo_wall - logger.rollout_s, 0.0), 1),
+        "threads": config.threads,
         "net": net.to_dict(),
         "max_frontiers": config.max_frontiers,
         "k": 3,

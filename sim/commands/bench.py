@@ -18,6 +18,7 @@ examples:
   trailblaze bench                 all parts, a readable table
   trailblaze bench --json          one flat JSON object
   trailblaze bench --only grid     just the grid-world figures
+  trailblaze bench --only train    PPO training throughput (a few minutes; not in the default)
 """
 
 # (part name, module, function) — a part whose module is missing is skipped.
@@ -25,7 +26,10 @@ PARTS = (
     ("grid", "policy.benchmarks", "run_all"),
     ("world", "sim.bench_world", "world_benchmarks"),
     ("locomotion", "sim.bench_locomotion", "locomotion_benchmarks"),
+    ("train", "policy.benchmarks", "training_benchmarks"),
 )
+DEFAULT_PARTS = ("grid", "world", "locomotion")
+"""Parts run without --only; ``train`` (a few minutes of PPO) runs only when named."""
 
 
 def add_parser(sub) -> argparse.ArgumentParser:
@@ -39,13 +43,17 @@ def add_parser(sub) -> argparse.ArgumentParser:
 
 
 def run(args: argparse.Namespace) -> int:
-    os.environ.setdefault("OMP_NUM_THREADS", "1")
+    if not args.only or "train" not in args.only:
+        # One BLAS/OpenMP thread for the single-thread figures. Not with ``train``: its updates
+        # use two torch threads, and OpenMP started at one thread then raised to two spins
+        # badly whenever the cores are shared.
+        os.environ.setdefault("OMP_NUM_THREADS", "1")
     import torch
 
     torch.set_num_threads(1)
     figures: dict[str, float] = {}
     for name, module, fn in PARTS:
-        if args.only and name not in args.only:
+        if (args.only and name not in args.only) or (not args.only and name not in DEFAULT_PARTS):
             continue
         try:
             mod = importlib.import_module(module)
