@@ -9,7 +9,7 @@ import torch
 
 from policy.actions import N_ACTIONS
 from policy.explorers import AgentView, Explorer
-from policy.graph import GraphBuilder
+from policy.graph import ExplorationGraph, GraphBuilder
 from policy.infer import CompactGraph, NumpyPolicy, softmax
 from policy.networks import ActorCritic, to_batch
 
@@ -54,21 +54,25 @@ class GNNExplorer(Explorer):
     def reset(self, rng: np.random.Generator) -> None:
         self.rng = rng
 
-    def _obs(self, view: AgentView) -> dict[str, np.ndarray]:
+    def _graph(self, view: AgentView) -> ExplorationGraph:
         ctx = view.context
         if ctx.counts.k != self.builder.k:
             from policy.graph import MapContext
 
             ctx = MapContext.build(view.map.state, view.cell, self.builder.k)
-        return self.builder.build(ctx, view.visits)
+        return self.builder.graph(ctx, view.visits)
 
-    def _probs(self, obs: list[dict[str, np.ndarray]], attention: bool) -> np.ndarray:
+    def _obs(self, view: AgentView) -> dict[str, np.ndarray]:
+        """The padded observation the network was trained on."""
+        return self.builder.pad(self._graph(view))
+
+    def _probs(self, graphs: list[ExplorationGraph], attention: bool) -> np.ndarray:
         if self.fast is not None:
-            logits, att = self.fast.logits(CompactGraph.from_observations(obs))
+            logits, att = self.fast.logits(CompactGraph.from_graphs(graphs))
             if attention:
                 self.last_attention = att
             return softmax(logits)
-        return self._probs_torch(obs, attention)
+        return self._probs_torch([self.builder.pad(g) for g in graphs], attention)
 
     @torch.no_grad()
     def _probs_torch(self, obs: list[dict[str, np.ndarray]], attention: bool) -> np.ndarray:
@@ -89,7 +93,7 @@ class GNNExplorer(Explorer):
                        N_ACTIONS - 1))
 
     def act(self, view: AgentView) -> int:
-        p = self._probs([self._obs(view)], attention=True)[0]
+        p = self._probs([self._graph(view)], attention=True)[0]
         self.last_probs = p
         return self._choose(p)
 
@@ -97,7 +101,7 @@ class GNNExplorer(Explorer):
         """One move per view in one forward pass (attention is not kept)."""
         if not views:
             return []
-        p = self._probs([self._obs(v) for v in views], attention=False)
+        p = self._probs([self._graph(v) for v in views], attention=False)
         self.last_probs = p[-1]
         return [self._choose(row) for row in p]
 

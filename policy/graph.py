@@ -169,25 +169,57 @@ class GraphBuilder:
         target = 3 * (ci + 1) + (cj + 1)
         return target, np.hypot(di - ci, dj - cj)
 
-    def build(self, ctx: MapContext, visits: np.ndarray | None = None) -> dict[str, np.ndarray]:
-        """The padded observation dict (see ``observation_space`` in ``policy.env``)."""
+    def graph(self, ctx: MapContext, visits: np.ndarray | None = None) -> ExplorationGraph:
+        """The graph without padding: waypoint nodes 0..8, then the kept frontier nodes."""
         keep = self.select_frontiers(ctx)
         frontiers = ctx.frontier_cells[keep]
         nf = len(frontiers)
-        x = np.zeros((self.max_nodes, self.n_features), dtype=np.float32)
-        x[: N_ACTIONS + nf] = self.node_features(ctx, keep)
-        node_mask = np.zeros(self.max_nodes, dtype=np.float32)
-        node_mask[: N_ACTIONS + nf] = 1.0
-        edge_index, edge_attr = self._edge_templates()
-        edge_mask = np.zeros(self.max_edges, dtype=np.float32)
+        x = self.node_features(ctx, keep)
         ne = N_WAYPOINT_EDGES
+        edge_index = np.empty((2, ne + nf), dtype=np.int64)
+        edge_attr = np.empty((ne + nf, 1), dtype=np.float32)
+        edge_index[0, :ne] = _WP_SRC
+        edge_index[1, :ne] = _WP_DST
+        edge_attr[:ne, 0] = _WP_DIST
         if nf:
             target, dist = self.frontier_edges(ctx, frontiers)
-            edge_index[0, ne : ne + nf] = N_ACTIONS + np.arange(nf)
-            edge_index[1, ne : ne + nf] = target
-            edge_attr[ne : ne + nf, 0] = dist
-        edge_mask[: ne + nf] = 1.0
-        return padded_observation(x, node_mask, edge_index, edge_attr, edge_mask, ctx.feasible)
+            edge_index[0, ne:] = N_ACTIONS + np.arange(nf)
+            edge_index[1, ne:] = target
+            edge_attr[ne:, 0] = dist
+        return ExplorationGraph(x, edge_index, edge_attr, ctx.feasible)
+
+    def build(self, ctx: MapContext, visits: np.ndarray | None = None) -> dict[str, np.ndarray]:
+        """The padded observation dict (see ``observation_space`` in ``policy.env``)."""
+        return self.pad(self.graph(ctx, visits))
+
+    def pad(self, g: ExplorationGraph) -> dict[str, np.ndarray]:
+        """``g`` in the fixed-shape observation of this builder (zeros and masks after it)."""
+        n, m = g.x.shape[0], g.edge_index.shape[1]
+        x = np.zeros((self.max_nodes, self.n_features), dtype=np.float32)
+        x[:n] = g.x
+        node_mask = np.zeros(self.max_nodes, dtype=np.float32)
+        node_mask[:n] = 1.0
+        edge_index = np.zeros((2, self.max_edges), dtype=np.int64)
+        edge_index[:, :m] = g.edge_index
+        edge_attr = np.zeros((self.max_edges, self.edge_dim), dtype=np.float32)
+        edge_attr[:m] = g.edge_attr
+        edge_mask = np.zeros(self.max_edges, dtype=np.float32)
+        edge_mask[:m] = 1.0
+        return padded_observation(x, node_mask, edge_index, edge_attr, edge_mask, g.feasible)
+
+
+@dataclass
+class ExplorationGraph:
+    """One exploration graph without padding (what ``GraphBuilder.pad`` lays out)."""
+
+    x: np.ndarray
+    """(n, F) float32 node features; node k < 9 is the waypoint of action k."""
+    edge_index: np.ndarray
+    """(2, m) int64 (source, target)."""
+    edge_attr: np.ndarray
+    """(m, edge_dim) float32."""
+    feasible: np.ndarray
+    """(9,) bool moves the safety filter keeps."""
 
 
 def padded_observation(

@@ -34,9 +34,9 @@ from policy.graph import (
     _WP_DST,
     _WP_SRC,
     N_WAYPOINT_EDGES,
+    ExplorationGraph,
     GraphBuilder,
     MapContext,
-    padded_observation,
 )
 from policy.grid import FREE
 
@@ -85,11 +85,12 @@ def free_graph(state: np.ndarray) -> csr_matrix:
     nbr = _TEMPLATES.get(state.shape)
     if nbr is None:
         off = np.array([di * cols + dj for di, dj in _ROW_OFFSETS], dtype=np.int32)
-        nbr = _TEMPLATES[state.shape] = np.arange(n, dtype=np.int32)[:, None] + off[None, :]
-    ok = valid.reshape(len(_ROW_OFFSETS), n).T
-    indices = nbr[ok]
+        nbr = _TEMPLATES[state.shape] = (np.arange(n, dtype=np.int32)[:, None] + off).ravel()
+    # Positions (node * 8 + k) of the valid moves, in row-major order: CSR order.
+    pos = np.flatnonzero(np.ascontiguousarray(valid.reshape(len(_ROW_OFFSETS), n).T))
+    indices = nbr[pos]
     indptr = np.zeros(n + 1, dtype=np.int32)
-    np.cumsum(np.count_nonzero(ok, axis=1), out=indptr[1:])
+    np.cumsum(np.bincount(pos // len(_ROW_OFFSETS), minlength=n), out=indptr[1:])
     return csr_matrix((np.ones(len(indices)), indices, indptr), shape=(n, n))
 
 
@@ -121,8 +122,8 @@ class ExtendedGraphBuilder(GraphBuilder):
         self.n_features = N_FEATURES
         self.edge_dim = 2
 
-    def build(self, ctx: MapContext, visits: np.ndarray | None = None) -> dict[str, np.ndarray]:
-        """The padded observation dict (keys of ``policy.env.observation_space``)."""
+    def graph(self, ctx: MapContext, visits: np.ndarray | None = None) -> ExplorationGraph:
+        """The graph without padding (``build`` pads it into the observation dict)."""
         state = ctx.state
         rows, cols = state.shape
         if visits is None:
@@ -159,8 +160,8 @@ class ExtendedGraphBuilder(GraphBuilder):
             blocked[NULL_ACTION] = False
             d_min[blocked] = np.inf  # moves the filter would not keep lead nowhere
 
-        x = np.zeros((self.max_nodes, self.n_features), dtype=np.float32)
-        x[: N_ACTIONS + nf, :8] = self.node_features(ctx, keep)[:, :8]
+        x = np.zeros((N_ACTIONS + nf, self.n_features), dtype=np.float32)
+        x[:, :8] = self.node_features(ctx, keep)[:, :8]
         cells = np.concatenate([wp, fc], axis=0)
         e = 8  # first extra column
         x[:N_ACTIONS, e] = _scale(d_min)
@@ -195,23 +196,18 @@ class ExtendedGraphBuilder(GraphBuilder):
         x[:n, e + 4] = np.clip(np.log1p(v) / np.log(64.0), 0.0, 1.0)
         x[:n, e + 5] = _window_share(visits > 0, cells, self.k)
 
-        node_mask = np.zeros(self.max_nodes, dtype=np.float32)
-        node_mask[:n] = 1.0
-        edge_index = np.zeros((2, self.max_edges), dtype=np.int64)
-        edge_attr = np.zeros((self.max_edges, 2), dtype=np.float32)
-        edge_mask = np.zeros(self.max_edges, dtype=np.float32)
         ne = N_WAYPOINT_EDGES
+        edge_index = np.empty((2, ne + nf), dtype=np.int64)
+        edge_attr = np.empty((ne + nf, 2), dtype=np.float32)
         edge_index[0, :ne] = _WP_SRC
         edge_index[1, :ne] = _WP_DST
-        edge_attr[:ne, 0] = _WP_DIST / EDGE_SCALE
-        edge_attr[:ne, 1] = _WP_DIST / EDGE_SCALE
+        edge_attr[:ne, :] = (_WP_DIST / EDGE_SCALE)[:, None]
         if nf:
-            edge_index[0, ne : ne + nf] = N_ACTIONS + np.arange(nf)
-            edge_index[1, ne : ne + nf] = att
-            edge_attr[ne : ne + nf, 0] = eu / EDGE_SCALE
-            edge_attr[ne : ne + nf, 1] = np.where(reach, path / EDGE_SCALE, UNREACHABLE)
-        edge_mask[: ne + nf] = 1.0
-        return padded_observation(x, node_mask, edge_index, edge_attr, edge_mask, ctx.feasible)
+            edge_index[0, ne:] = N_ACTIONS + np.arange(nf)
+            edge_index[1, ne:] = att
+            edge_attr[ne:, 0] = eu / EDGE_SCALE
+            edge_attr[ne:, 1] = np.where(reach, path / EDGE_SCALE, UNREACHABLE)
+        return ExplorationGraph(x, edge_index, edge_attr, ctx.feasible)
 
 
 def _scale(d: np.ndarray) -> np.ndarray:

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from policy.actions import N_ACTIONS, NULL_ACTION
+from policy.graph import ExplorationGraph
 from policy.networks import PolicyNet
 
 
@@ -49,37 +50,42 @@ class CompactGraph:
     solo_src: np.ndarray
     """Source and target node of each edge of ``solo``."""
     solo_dst: np.ndarray
+    seg: np.ndarray
+    """Run index of each edge of ``order`` (``np.repeat(arange(runs), counts)``)."""
 
     @classmethod
     def from_observations(cls, obs: list[dict[str, np.ndarray]]) -> CompactGraph:
-        xs, eis, eas, wps, masks = [], [], [], [], []
-        offset = 0
+        """From padded observations (any node order after the 9 waypoints, any padding)."""
+        graphs = []
         for o in obs:
             keep = o["node_mask"] > 0.5
-            n_valid = int(np.count_nonzero(keep))
-            e_keep = o["edge_mask"] > 0.5
-            e_valid = int(np.count_nonzero(e_keep))
-            ei = o["edge_index"]
-            if (keep[:n_valid].all() and e_keep[:e_valid].all()
-                    and (e_valid == 0 or int(ei[:, :e_valid].max()) < n_valid)):
-                # Valid nodes and edges are prefixes (as the builders lay them out).
-                xs.append(o["x"][:n_valid])
-                eis.append(ei[:, :e_valid].astype(np.int64) + offset)
-                eas.append(o["edge_attr"][:e_valid])
-                wps.append(np.arange(N_ACTIONS) + offset)
-            else:
-                new_id = np.cumsum(keep) - 1
-                ei = np.clip(ei.astype(np.int64), 0, keep.shape[0] - 1)
-                ok = e_keep & keep[ei[0]] & keep[ei[1]]
-                xs.append(o["x"][keep])
-                eis.append(new_id[ei[:, ok]] + offset)
-                eas.append(o["edge_attr"][ok])
-                wps.append(new_id[:N_ACTIONS] + offset)
-            masks.append(o["action_mask"] > 0.5)
-            offset += n_valid
-        x = np.concatenate(xs).astype(np.float32, copy=False)
-        ei = np.concatenate(eis, axis=1)
-        ea = np.concatenate(eas).astype(np.float32, copy=False)
+            new_id = np.cumsum(keep) - 1
+            ei = np.clip(o["edge_index"].astype(np.int64), 0, keep.shape[0] - 1)
+            ok = (o["edge_mask"] > 0.5) & keep[ei[0]] & keep[ei[1]]
+            graphs.append(ExplorationGraph(o["x"][keep], new_id[ei[:, ok]], o["edge_attr"][ok],
+                                           o["action_mask"] > 0.5))
+        return cls.from_graphs(graphs)
+
+    @classmethod
+    def from_graphs(cls, graphs: list[ExplorationGraph]) -> CompactGraph:
+        """From unpadded graphs (``GraphBuilder.graph``): node k < 9 is action k's waypoint."""
+        if len(graphs) == 1:
+            g = graphs[0]
+            x, ei, ea = g.x, g.edge_index, g.edge_attr
+            wps = np.arange(N_ACTIONS)[None, :]
+            feasible = np.asarray(g.feasible, dtype=bool)[None, :]
+        else:
+            sizes = np.array([g.x.shape[0] for g in graphs])
+            offsets = np.concatenate([[0], np.cumsum(sizes)[:-1]])
+            x = np.concatenate([g.x for g in graphs])
+            ei = np.concatenate([g.edge_index + o for g, o in zip(graphs, offsets, strict=True)],
+                                axis=1)
+            ea = np.concatenate([g.edge_attr for g in graphs])
+            wps = offsets[:, None] + np.arange(N_ACTIONS)[None, :]
+            feasible = np.stack([np.asarray(g.feasible, dtype=bool) for g in graphs])
+        x = x.astype(np.float32, copy=False)
+        ea = ea.astype(np.float32, copy=False)
+        ei = ei.astype(np.int64, copy=False)
         n = x.shape[0]
         # Self-loops with the mean attribute of the node's incoming edges (0 without any).
         deg = np.bincount(ei[1], minlength=n)
@@ -100,11 +106,11 @@ class CompactGraph:
             order) else np.zeros(0, dtype=np.int64)
         counts = np.diff(np.r_[starts, len(order)])
         solo = np.flatnonzero(~many)
-        return cls(x=x, edge_index=edge_index, waypoints=np.stack(wps),
-                   action_mask=np.stack(masks), order=order, starts=starts,
-                   targets=sorted_dst[starts], counts=counts, attr=edge_attr[order],
-                   solo=solo, order_src=edge_index[0, order], order_dst=sorted_dst,
-                   solo_src=edge_index[0, solo], solo_dst=dst[solo])
+        return cls(x=x, edge_index=edge_index, waypoints=wps, action_mask=feasible, order=order,
+                   starts=starts, targets=sorted_dst[starts], counts=counts,
+                   attr=edge_attr[order], solo=solo, order_src=edge_index[0, order],
+                   order_dst=sorted_dst, solo_src=edge_index[0, solo], solo_dst=dst[solo],
+                   seg=np.repeat(np.arange(len(starts)), counts))
 
 
 class _Layer:
@@ -119,8 +125,8 @@ class _Layer:
         bl = arr(conv.lin_l.bias) if conv.lin_l.bias is not None else zero
         br = arr(conv.lin_r.bias) if conv.lin_r.bias is not None else zero
         # x_l and x_r in one product: [W_l | W_r].
-        self.w_lr = np.concatenate([arr(conv.lin_l.weight).T, arr(conv.lin_r.weight).T], axis=1)
-        self.b_lr = np.concatenate([bl, br])
+        self.wl, self.bl = arr(conv.lin_l.weight).T.copy(), bl
+        self.wr, self.br = arr(conv.lin_r.weight).T.copy(), br
         self.we = arr(conv.lin_edge.weight).T.copy()
         self.att = arr(conv.att).reshape(self.heads, self.ch)
         self.bias = arr(conv.bias) if conv.bias is not None else 0.0
@@ -129,21 +135,21 @@ class _Layer:
 
     def __call__(self, x: np.ndarray, g: CompactGraph) -> tuple[np.ndarray, np.ndarray]:
         n, h, c = x.shape[0], self.heads, self.ch
-        lr = x @ self.w_lr + self.b_lr
-        x_l = lr[:, : h * c].reshape(n, h, c)
-        x_r = lr[:, h * c :].reshape(n, h, c)
+        x_l = (x @ self.wl + self.bl).reshape(n, h, c)
         out = np.empty((n, h, c), dtype=np.float32)
         out[g.solo_dst] = x_l[g.solo_src]
         alpha_all = np.ones((g.edge_index.shape[1], h), dtype=np.float32)
         if len(g.order):
+            # x_r only at the targets of attention (9 per graph), expanded per edge by ``seg``.
+            x_r = (x[g.targets] @ self.wr + self.br).reshape(-1, h, c)
             x_j = x_l[g.order_src]
-            z = x_j + x_r[g.order_dst] + (g.attr @ self.we).reshape(-1, h, c)
+            z = x_j + x_r[g.seg] + (g.attr @ self.we).reshape(-1, h, c)
             z = np.maximum(z, z * self.slope)
-            score = np.einsum("ehc,hc->eh", z, self.att)
+            score = (z * self.att).sum(axis=-1)
             top = np.maximum.reduceat(score, g.starts, axis=0)
-            w = np.exp(score - np.repeat(top, g.counts, axis=0))
+            w = np.exp(score - top[g.seg])
             den = np.add.reduceat(w, g.starts, axis=0) + np.float32(1e-16)
-            alpha = w / np.repeat(den, g.counts, axis=0)
+            alpha = w / den[g.seg]
             out[g.targets] = np.add.reduceat(x_j * alpha[:, :, None], g.starts, axis=0)
             alpha_all[g.order] = alpha
         out = out.reshape(n, h * c) if self.concat else out.mean(axis=1)

@@ -129,11 +129,31 @@ def test_gnn_explorer_numpy_and_torch_paths_agree():
     env = GridExploreEnv(observation="trailblaze")
     env.reset(seed=11)
     for _ in range(40):
-        obs = ex._obs(env.view())
-        p = ex._probs([obs], attention=False)
-        q = ex._probs_torch([obs], attention=False)
+        g = ex._graph(env.view())
+        p = ex._probs([g], attention=False)
+        q = ex._probs_torch([ex.builder.pad(g)], attention=False)
         np.testing.assert_allclose(p, q, atol=1e-5)
         env.step(int(np.argmax(p[0])))
+
+
+def test_compact_graph_of_a_batch_matches_one_by_one():
+    from policy.graph_ext import ExtendedGraphBuilder
+
+    ac = _net("trailblaze", seed=3).eval()
+    fast = NumpyPolicy(ac.policy)
+    env = GridExploreEnv(observation="trailblaze")
+    env.reset(seed=2)
+    builder, graphs = ExtendedGraphBuilder(), []
+    for t in range(30):
+        view = env.view()
+        if t % 7 == 0:
+            graphs.append(builder.graph(view.context, view.visits))
+        env.step(FrontierExplorer().act(view))
+    together, _ = fast.logits(CompactGraph.from_graphs(graphs))
+    alone = np.concatenate([fast.logits(CompactGraph.from_graphs([g]))[0] for g in graphs])
+    padded = fast.logits(CompactGraph.from_observations([builder.pad(g) for g in graphs]))[0]
+    np.testing.assert_allclose(together, alone, atol=1e-6)
+    np.testing.assert_allclose(together, padded, atol=1e-6)
 
 
 def _reference_free_graph(state: np.ndarray) -> set[tuple[int, int]]:
