@@ -77,4 +77,9 @@ def load_run(directory: Path) -> tuple[str, dict[str, np.ndarray]]:
     """(explorer name, {coverage, rate}) from an eval output directory's episodes.npz."""
     with np.load(directory / "episodes.npz") as z:
         rate = z["interventions"] / np.maximum(z["decisions"], 1)
-        return str(z["explorer"]), {"coverage": z["coverage"], "rate": rate}
+        return label(str(z["explorer"])), {"coverage": z["coverage"], "rate": rate}
+
+
+def label(explorer: str) -> str:
+    """Legend name of an explorer: a checkpoint path is shown by its file stem."""
+    return Path(explorer).stem if explorer.endswith(".pt") else explorer

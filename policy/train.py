@@ -393,23 +393,40 @@ def plot_curve(csv_path: Path, png_path: Path, window: int = 20) -> None:
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Options of ``trailblaze train``."""
     d = TrainConfig()
-    parser.add_argument("--reward", required=True, choices=REWARDS)
-    parser.add_argument("--observation", default=d.observation, choices=OBSERVATIONS)
-    parser.add_argument("--timesteps", type=int, default=d.timesteps)
-    parser.add_argument("--out", type=Path, required=True)
-    parser.add_argument("--seed", type=int, default=d.seed)
-    parser.add_argument("--n-envs", type=int, default=d.n_envs)
-    parser.add_argument("--n-steps", type=int, default=d.n_steps)
-    parser.add_argument("--epochs", type=int, default=d.n_epochs)
-    parser.add_argument("--mini-batches", type=int, default=d.mini_batches)
-    parser.add_argument("--vec-env", default=d.vec_env, choices=("dummy", "subproc"))
-    parser.add_argument("--threads", type=int, default=d.threads)
-    parser.add_argument("--imitation-steps", type=int, default=d.imitation_steps)
-    parser.add_argument("--critic-warmup", type=int, default=d.critic_warmup)
-    parser.add_argument("--max-minutes", type=float, default=d.max_minutes)
-    parser.add_argument("--lr", type=float, default=d.learning_rate)
-    parser.add_argument("--save-every", type=int, default=d.save_every)
-    parser.add_argument("--no-progress", action="store_true")
+    parser.add_argument("--reward", required=True, choices=REWARDS,
+                        help="reward formulation (the paper's eight; sga is the paper's own)")
+    parser.add_argument("--observation", default=d.observation, choices=OBSERVATIONS,
+                        help=f"graph observation and network (default {d.observation})")
+    parser.add_argument("--timesteps", type=int, default=d.timesteps,
+                        help=f"PPO environment steps (default {d.timesteps:,}, the paper's)")
+    parser.add_argument("--out", type=Path, required=True, help="output directory")
+    parser.add_argument("--seed", type=int, default=d.seed,
+                        help="seeds networks, PPO and training worlds (default 0)")
+    parser.add_argument("--n-envs", type=int, default=d.n_envs,
+                        help=f"parallel environments (default {d.n_envs}); a rollout is "
+                             "n-steps x n-envs steps")
+    parser.add_argument("--n-steps", type=int, default=d.n_steps,
+                        help=f"rollout length per environment (default {d.n_steps})")
+    parser.add_argument("--epochs", type=int, default=d.n_epochs,
+                        help=f"PPO epochs per rollout (default {d.n_epochs})")
+    parser.add_argument("--mini-batches", type=int, default=d.mini_batches,
+                        help=f"mini-batches per epoch, skrl's meaning (default {d.mini_batches})")
+    parser.add_argument("--vec-env", default=d.vec_env, choices=("dummy", "subproc"),
+                        help="environments in this process (default) or one process each")
+    parser.add_argument("--threads", type=int, default=d.threads,
+                        help=f"torch threads for PPO updates (default {d.threads}; 2 on an "
+                             "otherwise idle 2-core machine is ~1.3x faster)")
+    parser.add_argument("--imitation-steps", type=int, default=d.imitation_steps,
+                        help="nearest-frontier decisions cloned before PPO (default 0: none)")
+    parser.add_argument("--critic-warmup", type=int, default=d.critic_warmup,
+                        help="PPO updates with the actor frozen (use after imitation)")
+    parser.add_argument("--max-minutes", type=float, default=d.max_minutes,
+                        help="stop PPO after this wall time and save (default 0: no limit)")
+    parser.add_argument("--lr", type=float, default=d.learning_rate,
+                        help=f"Adam learning rate (default {d.learning_rate})")
+    parser.add_argument("--save-every", type=int, default=d.save_every,
+                        help="also save snapshots every this many steps (default 0: only at end)")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
 def config_from_args(args: argparse.Namespace) -> TrainConfig:

@@ -185,14 +185,57 @@ def world_from_obstacles(
     return World(grid, c, b, rasterize(grid, c, b, margin), margin)
 
 
-def random_start(world: World, rng: np.random.Generator) -> tuple[int, int]:
-    """A uniformly drawn free cell of the largest connected free region."""
+def random_start(world: World, rng: np.random.Generator,
+                 half_extent: tuple[float, float] = (0.0, 0.0)) -> tuple[int, int]:
+    """A uniformly drawn free cell of the largest connected free region.
+
+    With ``half_extent`` (a body's axis-aligned half extents, metres), only cells whose
+    centre leaves that box clear of every obstacle qualify: draws are repeated from the same
+    stream until one fits, so a seed whose first draw fits keeps its start.
+    """
     region = world.largest_region()
     cells = np.argwhere(region)
     if len(cells) == 0:
         raise WorldError("start", "the arena has no free cell")
-    i, j = cells[rng.integers(len(cells))]
+    if not any(half_extent):
+        i, j = cells[rng.integers(len(cells))]
+        return int(i), int(j)
+    for _ in range(64):
+        i, j = cells[rng.integers(len(cells))]
+        if footprint_clear(world, world.grid.cell_center(int(i), int(j)), half_extent):
+            return int(i), int(j)
+    centres = world.grid.cell_center(cells[:, 0], cells[:, 1])
+    ok = footprint_clear_many(world, centres, half_extent)
+    if not ok.any():
+        raise WorldError("start", f"no free cell leaves the robot's {2 * half_extent[0]:.2f} x "
+                         f"{2 * half_extent[1]:.2f} m footprint clear of obstacles")
+    i, j = cells[ok][rng.integers(int(ok.sum()))]
     return int(i), int(j)
+
+
+def footprint_clear_many(world: World, xy: np.ndarray, half_extent: tuple[float, float]
+                         ) -> np.ndarray:
+    """For each point (n, 2): does an axis-aligned box of ``half_extent`` centred there stay
+    clear of every circle and box of ``world`` (touching counts as a hit)?"""
+    xy = np.asarray(xy, dtype=float).reshape(-1, 2)
+    hx, hy = half_extent
+    ok = np.ones(len(xy), dtype=bool)
+    if len(world.circles):
+        c = world.circles
+        dx = np.maximum(np.abs(xy[:, None, 0] - c[None, :, 0]) - hx, 0.0)
+        dy = np.maximum(np.abs(xy[:, None, 1] - c[None, :, 1]) - hy, 0.0)
+        ok &= (np.hypot(dx, dy) > c[None, :, 2]).all(axis=1)
+    if len(world.boxes):
+        b = world.boxes
+        ox = np.abs(xy[:, None, 0] - b[None, :, 0]) < hx + b[None, :, 2]
+        oy = np.abs(xy[:, None, 1] - b[None, :, 1]) < hy + b[None, :, 3]
+        ok &= ~(ox & oy).any(axis=1)
+    return ok
+
+
+def footprint_clear(world: World, xy, half_extent: tuple[float, float]) -> bool:
+    """``footprint_clear_many`` for one point."""
+    return bool(footprint_clear_many(world, np.asarray(xy, dtype=float), half_extent)[0])
 
 
 def check_start(world: World, cell: tuple[int, int]) -> None:

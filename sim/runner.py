@@ -338,7 +338,9 @@ def run_scenario(
         spec = arena_spec(scenario, rng_arena)
         arena = build_arena(spec, rng_arena)
         if scenario.start == "random":
-            start = random_start(arena.world, rng_start)
+            # A start where the body fits: otherwise it spawns touching an obstacle and its
+            # LiDAR, or the body-aware filter, can leave it no way out.
+            start = random_start(arena.world, rng_start, tuple(scenario.robot.footprint_m))
         else:
             start = (int(scenario.start[0]), int(scenario.start[1]))
             check_start(arena.world, start)

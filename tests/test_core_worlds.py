@@ -167,3 +167,43 @@ def test_invalid_config_names_field(kw, field) -> None:
     with pytest.raises(WorldError) as err:
         generate_world(np.random.default_rng(0), WorldConfig(**kw))
     assert err.value.field == field
+
+
+def test_random_start_with_a_footprint_leaves_the_body_clear():
+    from policy.worlds import footprint_clear, footprint_clear_many
+
+    grid = GridSpec(20, 20)
+    circles = np.array([[5.5, 5.5, 1.3], [12.0, 14.0, 2.0], [15.2, 4.7, 0.8]])
+    boxes = np.array([[3.0, 15.0, 1.0, 2.0]])
+    world = world_from_obstacles(grid, circles=circles, boxes=boxes)
+    half = (0.40, 0.22)
+    starts = set()
+    for seed in range(60):
+        i, j = random_start(world, np.random.default_rng(seed), half)
+        assert world.free[i, j]
+        assert footprint_clear(world, grid.cell_center(i, j), half)
+        starts.add((i, j))
+    assert len(starts) > 20
+    # The check itself: a box just touching a circle or a box counts as a hit.
+    assert not footprint_clear(world, (5.5 + 1.3 + 0.39, 5.5), half)
+    assert footprint_clear(world, (5.5 + 1.3 + 0.41, 5.5), half)
+    assert not footprint_clear(world, (3.0, 15.0 - 2.0 - 0.21), half)
+    assert footprint_clear_many(world, np.array([[9.5, 9.5], [5.5, 5.5]]), half).tolist() == [
+        True, False]
+
+
+def test_random_start_keeps_a_first_draw_that_fits():
+    world = world_from_obstacles(GridSpec(10, 10), circles=np.array([[2.0, 2.0, 1.0]]))
+    for seed in range(20):
+        plain = random_start(world, np.random.default_rng(seed))
+        fitted = random_start(world, np.random.default_rng(seed), (0.4, 0.22))
+        from policy.worlds import footprint_clear
+
+        if footprint_clear(world, world.grid.cell_center(*plain), (0.4, 0.22)):
+            assert fitted == plain
+
+
+def test_random_start_refuses_when_the_body_fits_nowhere():
+    world = world_from_obstacles(GridSpec(3, 3), circles=np.array([[1.5, 1.5, 0.3]]))
+    with pytest.raises(WorldError, match="footprint"):
+        random_start(world, np.random.default_rng(0), (2.0, 2.0))

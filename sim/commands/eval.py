@@ -79,7 +79,7 @@ def _validate(args: argparse.Namespace) -> list[str]:
 
 
 def run(args: argparse.Namespace) -> int:
-    from policy.plots import load_run, plot_sim
+    from policy.plots import label, load_run, plot_sim
 
     out = args.out or Path("runs/eval")
     if args.plot:
@@ -120,7 +120,7 @@ def run(args: argparse.Namespace) -> int:
             raise InputError(str(err), field="--explorer") from None
         d = out if len(names) == 1 else out / Path(name).stem
         m = save(d, cfg, results)
-        runs[name] = {"coverage": np.stack([r.coverage for r in results]),
+        runs[label(name)] = {"coverage": np.stack([r.coverage for r in results]),
                       "rate": np.array([r.interventions / max(r.decisions, 1) for r in results])}
         s95 = m["steps_to_coverage"]["0.95"]
         print(f"{name}: steps to 95 % median {s95['median']} (never {s95['never']}), "
