@@ -444,8 +444,12 @@ def _loop(
 
     if rec is not None:
         rec.set_time(0.0, 0)
-        if text:
-            rec.log_text("scenario", text)
+        import yaml
+
+        effective = yaml.safe_dump(effective_scenario(s), sort_keys=False)
+        rec.log_text("scenario", (text.rstrip() + "\n\n" if text else "") +
+                     "# ---- as run (after command-line / sweep overrides, defaults filled in)\n"
+                     + "\n".join("# " + line if line else "#" for line in effective.splitlines()))
         circles, boxes = arena.world.circles, arena.world.boxes
         rec.log_arena(spec.size, circles, spec.cylinders.height, boxes, spec.boxes.height,
                       _wall_boxes(spec))
@@ -575,4 +579,12 @@ def _summary(s: Scenario, file: str, sha: str, explorer: Any, base: Path | None,
         "target_coverage": s.limits.target_coverage,
         "max_decisions": s.limits.max_decisions,
         "versions": versions(),
+        # What actually ran (the file after command-line or sweep overrides); loads back with
+        # sim.scenario.parse_scenario to re-run the exact configuration.
+        "scenario_effective": effective_scenario(s),
     }
+
+
+def effective_scenario(s: Scenario) -> dict[str, Any]:
+    """The scenario that ran, as plain data (every field, defaults filled in)."""
+    return s.model_dump(mode="json")

@@ -122,3 +122,25 @@ def test_gnn_run_records_probabilities_and_attention(tmp_path: Path) -> None:
         rows[chunk.entity_path.strip("/")] = rows.get(chunk.entity_path.strip("/"), 0) + len(
             chunk)
     assert rows.get("policy/probs") == 3 and rows.get("world/graph/edges") == 3
+
+
+def test_recording_and_summary_carry_the_scenario_as_run(tmp_path: Path) -> None:
+    """Overrides from the command line are in both: the file text alone would not re-run it."""
+    from sim.recording import SCENARIO_ENTITY
+    from sim.scenario import parse_scenario
+
+    rrd = tmp_path / "run.rrd"
+    argv = ["run", str(QUICK), "--explorer", "frontier", "--locomotion", "planar", "--seed", "77",
+            "--max-decisions", "3", "--rrd", str(rrd), "--no-progress"]
+    assert main(argv) == 0
+    summary = read_summary(rrd)
+    again = parse_scenario(summary["scenario_effective"], "summary")
+    assert again.seed == 77 and again.limits.max_decisions == 3 and again.locomotion == "planar"
+    texts = []
+    for chunk in RrdReader(str(rrd)).stream():
+        if chunk.entity_path.strip("/") == SCENARIO_ENTITY:
+            batch = chunk.to_record_batch()
+            col = [n for n in batch.schema.names if n.endswith("TextDocument:text")][0]
+            texts += [v for row in batch.column(col).to_pylist() if row for v in row]
+    assert texts and QUICK.read_text().strip() in texts[-1]
+    assert "# seed: 77" in texts[-1] and "#   max_decisions: 3" in texts[-1]
