@@ -136,3 +136,33 @@ def test_killed_worker_is_not_a_finished_run(tmp_path: Path) -> None:
     assert "BrokenProcessPool" in res.rows[0]["error"]
     assert not result_path(out, "kill", 0).exists()
     assert [s.seed for s in pending(specs, out)[0]] == [0]
+
+
+def test_ctrl_c_ray_sweep_is_resumable(tmp_path: Path) -> None:
+    """The same Ctrl-C on the Ray backend (a local Ray instance started by the sweep)."""
+    pytest.importorskip("ray", reason="Ray is optional: pip install 'trailblaze[ray]'")
+    scen = _long(tmp_path, "big")
+    out = tmp_path / "sweep"
+    args = ["sweep", str(scen), "--seeds", "0:2", "--workers", "2", "--out", str(out),
+            "--locomotion", "planar", "--recordings", "--no-progress", "--backend", "ray"]
+    proc = _cli(args, tmp_path)
+    rrds = [out / "recordings" / "big" / f"{k}.rrd" for k in (0, 1)]
+    _wait_for(rrds, proc, timeout=240.0)
+    time.sleep(2.0)
+    assert proc.poll() is None, proc.communicate()
+    os.killpg(proc.pid, signal.SIGINT)
+    _, err = proc.communicate(timeout=180)
+    assert proc.returncode == 130, err
+    assert "Traceback" not in err and "resume" in err
+    with open(out / "results.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    assert [(r["seed"], r["status"]) for r in rows] == [("0", "interrupted"),
+                                                        ("1", "interrupted")]
+    for k, rrd in enumerate(rrds):
+        _verified(rrd)
+        stored = json.loads(result_path(out, "big", k).read_text())
+        assert stored["status"] == "interrupted" and int(stored["decisions"]) >= 1
+        assert read_summary(rrd)["decisions"] == stored["decisions"]
+    specs = plan([scen], range(2), field_overrides(locomotion="planar"), out, recordings=True)
+    todo, done = pending(specs, out)
+    assert [s.seed for s in todo] == [0, 1] and done == []
