@@ -42,7 +42,9 @@ def table(summary: dict[str, Any]) -> str:
     """Two aligned columns, one row per figure; lists and nested objects shortened."""
     rows = []
     for k, v in summary.items():
-        if k == "coverage_at_decision":
+        if k == "scenario_effective":
+            v = "the scenario as run (see --json)"
+        elif k == "coverage_at_decision":
             tail = ", ".join(f"{x:.3f}" for x in v[-5:])
             v = f"{len(v)} values, last: {tail}" if v else "none"
         elif isinstance(v, float):
