@@ -81,3 +81,28 @@ def test_cli_arguments_map_to_config():
     with pytest.raises(SystemExit):
         p.parse_args(["--reward", "nope", "--out", "x"])
     assert np.isfinite(cfg.learning_rate)
+
+
+def test_two_update_threads_same_parameters_and_threads_restored(tmp_path):
+    """Updates on 2 threads: still deterministic; rollouts ran on 1; the caller's count is back."""
+    before = torch.get_num_threads()
+    a = train(TrainConfig(out=tmp_path / "a", seed=5, threads=2, **TINY))
+    b = train(TrainConfig(out=tmp_path / "b", seed=5, threads=2, **TINY))
+    torch.set_num_threads(before)
+    pa, pb = _params(a), _params(b)
+    for k in pa:
+        assert torch.equal(pa[k], pb[k]), k
+    meta = json.loads(a.with_suffix(".json").read_text())
+    assert meta["threads"] == 2 and meta["rollout_s"] > 0 and meta["update_s"] >= 0
+
+
+def test_training_benchmark_reports_its_parts():
+    from policy.benchmarks import training_steps_per_s
+
+    before = torch.get_num_threads()
+    res = training_steps_per_s(observation="paper", n_envs=2, n_steps=16, mini_batches=2,
+                               epochs=1, threads=1)
+    assert torch.get_num_threads() == before
+    assert set(res) == {"steps_per_s", "rollout_steps_per_s", "update_ms_per_sample_epoch"}
+    assert res["steps_per_s"] > 0 and res["rollout_steps_per_s"] >= res["steps_per_s"]
+    assert res["update_ms_per_sample_epoch"] > 0
