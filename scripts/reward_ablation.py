@@ -99,12 +99,45 @@ def main(argv: list[str] | None = None) -> int:
                "--workers", str(args.workers), "--out", str(dest), "--quiet"]
         print(f"[ablation] eval {r}", flush=True)
         subprocess.run(cmd, check=True)
+    table = results_table(rewards, args.out)
+    (args.out / "table.md").write_text(table + "\n")
+    print(table, flush=True)
     dirs = [str(args.out / "eval" / r) for r in rewards if (args.out / "eval" / r).is_dir()]
     if dirs:
         subprocess.run([sys.executable, "-m", "sim.cli", "eval", "--plot", *dirs,
                         "--out", str(args.out / "fig")], check=True)
         print(f"[ablation] Fig. sim: {args.out / 'fig'}", flush=True)
     return 0
+
+
+def _steps(m: dict, level: str) -> str:
+    s = m["steps_to_coverage"][level]
+    if s["median"] is None:
+        return f"never ({s['never']})"
+    return f"{s['median']:.0f}" + (f" ({s['never']} never)" if s["never"] else "")
+
+
+def results_table(rewards: list[str], out: Path) -> str:
+    """Markdown table: training steps reached, then the evaluation figures per reward."""
+    import json
+
+    head = ("| reward | PPO steps in the cap | steps to 80 % | to 90 % | to 95 % | coverage @250 "
+            "| @500 | @1000 | @2500 | interventions / decision (median) |")
+    lines = [head, "|" + "---|" * 10]
+    for r in rewards:
+        mp = out / "eval" / r / "metrics.json"
+        tp = out / "train" / r / "policy.json"
+        if not mp.is_file() or not tp.is_file():
+            continue
+        m, t = json.loads(mp.read_text()), json.loads(tp.read_text())
+        cov = m["coverage_at_step"]
+        lines.append(
+            f"| {r} | {t['timesteps']:,} | {_steps(m, '0.8')} | {_steps(m, '0.9')} | "
+            f"{_steps(m, '0.95')} | " + " | ".join(
+                f"{cov[k]:.3f}" if cov.get(k) is not None else "-"
+                for k in ("250", "500", "1000", "2500"))
+            + f" | {m['intervention_rate']['median']:.3f} |")
+    return "\n".join(lines)
 
 
 if __name__ == "__main__":
