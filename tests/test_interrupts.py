@@ -74,19 +74,16 @@ def test_sigterm_legged_run(tmp_path: Path) -> None:
     assert read_summary(rrd) == s
 
 
-def test_ctrl_c_sweep_is_resumable(tmp_path: Path) -> None:
-    """Ctrl-C in a terminal (SIGINT to the job's process group) mid-sweep."""
-    scen = _long(tmp_path, "big")
-    out = tmp_path / "sweep"
-    args = ["sweep", str(scen), "--seeds", "0:3", "--workers", "2", "--out", str(out),
-            "--locomotion", "planar", "--recordings", "--no-progress"]
-    proc = _cli(args, tmp_path)
+def _interrupt_two_runs(args: list[str], out: Path, cwd: Path, start_timeout: float) -> None:
+    """Start the sweep, SIGINT its process group once runs 0 and 1 record, check the result:
+    exit 130, one line, both runs stored as interrupted with verifying recordings."""
+    proc = _cli(args, cwd)
     rrds = [out / "recordings" / "big" / f"{k}.rrd" for k in (0, 1)]
-    _wait_for(rrds, proc)
+    _wait_for(rrds, proc, timeout=start_timeout)
     time.sleep(2.0)
     assert proc.poll() is None, proc.communicate()
     os.killpg(proc.pid, signal.SIGINT)
-    _, err = proc.communicate(timeout=120)
+    _, err = proc.communicate(timeout=180)
     assert proc.returncode == 130, err
     assert "Traceback" not in err and "resume" in err
     with open(out / "results.csv", newline="") as f:
@@ -98,6 +95,15 @@ def test_ctrl_c_sweep_is_resumable(tmp_path: Path) -> None:
         stored = json.loads(result_path(out, "big", k).read_text())
         assert stored["status"] == "interrupted" and int(stored["decisions"]) >= 1
         assert read_summary(rrd)["decisions"] == stored["decisions"]
+
+
+def test_ctrl_c_sweep_is_resumable(tmp_path: Path) -> None:
+    """Ctrl-C in a terminal (SIGINT to the job's process group) mid-sweep."""
+    scen = _long(tmp_path, "big")
+    out = tmp_path / "sweep"
+    args = ["sweep", str(scen), "--seeds", "0:3", "--workers", "2", "--out", str(out),
+            "--locomotion", "planar", "--recordings", "--no-progress"]
+    _interrupt_two_runs(args, out, tmp_path, start_timeout=120.0)
     assert not (out / "recordings" / "big" / "2.rrd").exists()
     summary = json.loads((out / "summary.json").read_text())
     assert summary["interrupted"] and summary["not_run"] == 1
@@ -145,24 +151,7 @@ def test_ctrl_c_ray_sweep_is_resumable(tmp_path: Path) -> None:
     out = tmp_path / "sweep"
     args = ["sweep", str(scen), "--seeds", "0:2", "--workers", "2", "--out", str(out),
             "--locomotion", "planar", "--recordings", "--no-progress", "--backend", "ray"]
-    proc = _cli(args, tmp_path)
-    rrds = [out / "recordings" / "big" / f"{k}.rrd" for k in (0, 1)]
-    _wait_for(rrds, proc, timeout=240.0)
-    time.sleep(2.0)
-    assert proc.poll() is None, proc.communicate()
-    os.killpg(proc.pid, signal.SIGINT)
-    _, err = proc.communicate(timeout=180)
-    assert proc.returncode == 130, err
-    assert "Traceback" not in err and "resume" in err
-    with open(out / "results.csv", newline="") as f:
-        rows = list(csv.DictReader(f))
-    assert [(r["seed"], r["status"]) for r in rows] == [("0", "interrupted"),
-                                                        ("1", "interrupted")]
-    for k, rrd in enumerate(rrds):
-        _verified(rrd)
-        stored = json.loads(result_path(out, "big", k).read_text())
-        assert stored["status"] == "interrupted" and int(stored["decisions"]) >= 1
-        assert read_summary(rrd)["decisions"] == stored["decisions"]
+    _interrupt_two_runs(args, out, tmp_path, start_timeout=240.0)
     specs = plan([scen], range(2), field_overrides(locomotion="planar"), out, recordings=True)
     todo, done = pending(specs, out)
     assert [s.seed for s in todo] == [0, 1] and done == []
