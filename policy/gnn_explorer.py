@@ -68,7 +68,7 @@ class GNNExplorer(Explorer):
 
     def _probs(self, graphs: list[ExplorationGraph], attention: bool) -> np.ndarray:
         if self.fast is not None:
-            logits, att = self.fast.logits(CompactGraph.from_graphs(graphs))
+            logits, att = self.fast.logits(CompactGraph.from_graphs(graphs), attention)
             if attention:
                 self.last_attention = att
             return softmax(logits)

@@ -123,13 +123,6 @@ class GraphBuilder:
         self.max_edges = N_WAYPOINT_EDGES + self.max_frontiers
         self.edge_dim = 1
 
-    def _edge_templates(self) -> tuple[np.ndarray, np.ndarray]:
-        """Copies of the edge arrays with the 72 fixed waypoint edges already in place."""
-        tpl = getattr(self, "_tpl", None)
-        if tpl is None or tpl[0].shape[1] != self.max_edges:
-            tpl = self._tpl = _waypoint_edge_templates(self.max_edges, self.edge_dim)
-        return tpl[0].copy(), tpl[1].copy()
-
     def select_frontiers(self, ctx: MapContext) -> np.ndarray:
         """Indices into ``ctx.frontier_cells`` of the frontier nodes (nearest kept if capped)."""
         fc = ctx.frontier_cells
@@ -175,17 +168,11 @@ class GraphBuilder:
         frontiers = ctx.frontier_cells[keep]
         nf = len(frontiers)
         x = self.node_features(ctx, keep)
-        ne = N_WAYPOINT_EDGES
-        edge_index = np.empty((2, ne + nf), dtype=np.int64)
-        edge_attr = np.empty((ne + nf, 1), dtype=np.float32)
-        edge_index[0, :ne] = _WP_SRC
-        edge_index[1, :ne] = _WP_DST
-        edge_attr[:ne, 0] = _WP_DIST
+        edge_index, edge_attr = edge_arrays(nf, _WP_DIST[:, None])
         if nf:
             target, dist = self.frontier_edges(ctx, frontiers)
-            edge_index[0, ne:] = N_ACTIONS + np.arange(nf)
-            edge_index[1, ne:] = target
-            edge_attr[ne:, 0] = dist
+            edge_index[1, N_WAYPOINT_EDGES:] = target
+            edge_attr[N_WAYPOINT_EDGES:, 0] = dist
         return ExplorationGraph(x, edge_index, edge_attr, ctx.feasible)
 
     def build(self, ctx: MapContext, visits: np.ndarray | None = None) -> dict[str, np.ndarray]:
@@ -222,6 +209,20 @@ class ExplorationGraph:
     """(9,) bool moves the safety filter keeps."""
 
 
+def edge_arrays(nf: int, waypoint_attr: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Edge arrays of a graph with ``nf`` frontier nodes: the 72 waypoint <-> waypoint edges
+    (attributes ``waypoint_attr``, (72, D)), then one edge from each frontier node, whose
+    target and attributes the caller fills in."""
+    ne = N_WAYPOINT_EDGES
+    edge_index = np.empty((2, ne + nf), dtype=np.int64)
+    edge_attr = np.empty((ne + nf, waypoint_attr.shape[1]), dtype=np.float32)
+    edge_index[0, :ne] = _WP_SRC
+    edge_index[1, :ne] = _WP_DST
+    edge_index[0, ne:] = N_ACTIONS + np.arange(nf)
+    edge_attr[:ne] = waypoint_attr
+    return edge_index, edge_attr
+
+
 def padded_observation(
     x: np.ndarray,
     node_mask: np.ndarray,
@@ -239,16 +240,6 @@ def padded_observation(
         "edge_mask": edge_mask,
         "action_mask": feasible.astype(np.float32),
     }
-
-
-def _waypoint_edge_templates(max_edges: int, edge_dim: int) -> tuple[np.ndarray, np.ndarray]:
-    """Fresh edge arrays with the fixed waypoint <-> waypoint edges filled in."""
-    edge_index = np.zeros((2, max_edges), dtype=np.int64)
-    edge_attr = np.zeros((max_edges, edge_dim), dtype=np.float32)
-    edge_index[0, :N_WAYPOINT_EDGES] = _WP_SRC
-    edge_index[1, :N_WAYPOINT_EDGES] = _WP_DST
-    edge_attr[:N_WAYPOINT_EDGES, 0] = _WP_DIST
-    return edge_index, edge_attr
 
 
 def to_pyg(obs: dict[str, np.ndarray]):

@@ -31,12 +31,11 @@ from scipy.sparse.csgraph import dijkstra
 from policy.actions import ACTIONS, N_ACTIONS, NULL_ACTION
 from policy.graph import (
     _WP_DIST,
-    _WP_DST,
-    _WP_SRC,
     N_WAYPOINT_EDGES,
     ExplorationGraph,
     GraphBuilder,
     MapContext,
+    edge_arrays,
 )
 from policy.grid import FREE
 
@@ -197,13 +196,8 @@ class ExtendedGraphBuilder(GraphBuilder):
         x[:n, e + 5] = _window_share(visits > 0, cells, self.k)
 
         ne = N_WAYPOINT_EDGES
-        edge_index = np.empty((2, ne + nf), dtype=np.int64)
-        edge_attr = np.empty((ne + nf, 2), dtype=np.float32)
-        edge_index[0, :ne] = _WP_SRC
-        edge_index[1, :ne] = _WP_DST
-        edge_attr[:ne, :] = (_WP_DIST / EDGE_SCALE)[:, None]
+        edge_index, edge_attr = edge_arrays(nf, np.repeat((_WP_DIST / EDGE_SCALE)[:, None], 2, 1))
         if nf:
-            edge_index[0, ne:] = N_ACTIONS + np.arange(nf)
             edge_index[1, ne:] = att
             edge_attr[ne:, 0] = eu / EDGE_SCALE
             edge_attr[ne:, 1] = np.where(reach, path / EDGE_SCALE, UNREACHABLE)

@@ -38,20 +38,15 @@ class CompactGraph:
     """Start of each target's run within ``order``."""
     targets: np.ndarray
     """The target node of each run."""
-    counts: np.ndarray
-    """Edges in each run."""
     attr: np.ndarray
     """(len(order), edge_dim) attributes of those edges."""
-    solo: np.ndarray
-    """Indices of the edges that are their target's only incoming edge (alpha = 1)."""
     order_src: np.ndarray
-    """Source and target node of each edge of ``order``."""
-    order_dst: np.ndarray
+    """Source node of each edge of ``order``."""
     solo_src: np.ndarray
     """Source and target node of each edge of ``solo``."""
     solo_dst: np.ndarray
     seg: np.ndarray
-    """Run index of each edge of ``order`` (``np.repeat(arange(runs), counts)``)."""
+    """Run index of each edge of ``order``."""
 
     @classmethod
     def from_observations(cls, obs: list[dict[str, np.ndarray]]) -> CompactGraph:
@@ -102,15 +97,14 @@ class CompactGraph:
         multi = np.flatnonzero(many)
         order = multi[np.argsort(dst[multi], kind="stable")]
         sorted_dst = dst[order]
-        starts = np.flatnonzero(np.r_[True, sorted_dst[1:] != sorted_dst[:-1]]) if len(
-            order) else np.zeros(0, dtype=np.int64)
-        counts = np.diff(np.r_[starts, len(order)])
+        first = np.ones(len(order), dtype=bool)  # edge starts a new target's run
+        first[1:] = sorted_dst[1:] != sorted_dst[:-1]
+        starts = np.flatnonzero(first)
         solo = np.flatnonzero(~many)
         return cls(x=x, edge_index=edge_index, waypoints=wps, action_mask=feasible, order=order,
-                   starts=starts, targets=sorted_dst[starts], counts=counts,
-                   attr=edge_attr[order], solo=solo, order_src=edge_index[0, order],
-                   order_dst=sorted_dst, solo_src=edge_index[0, solo], solo_dst=dst[solo],
-                   seg=np.repeat(np.arange(len(starts)), counts))
+                   starts=starts, targets=sorted_dst[starts], attr=edge_attr[order],
+                   order_src=edge_index[0, order], solo_src=edge_index[0, solo],
+                   solo_dst=dst[solo], seg=np.cumsum(first) - 1)
 
 
 class _Layer:
@@ -124,7 +118,6 @@ class _Layer:
         zero = np.zeros(self.heads * self.ch, dtype=np.float32)
         bl = arr(conv.lin_l.bias) if conv.lin_l.bias is not None else zero
         br = arr(conv.lin_r.bias) if conv.lin_r.bias is not None else zero
-        # x_l and x_r in one product: [W_l | W_r].
         self.wl, self.bl = arr(conv.lin_l.weight).T.copy(), bl
         self.wr, self.br = arr(conv.lin_r.weight).T.copy(), br
         self.we = arr(conv.lin_edge.weight).T.copy()
@@ -133,12 +126,13 @@ class _Layer:
         self.slope = np.float32(conv.negative_slope)
         self.concat = bool(conv.concat)
 
-    def __call__(self, x: np.ndarray, g: CompactGraph) -> tuple[np.ndarray, np.ndarray]:
+    def __call__(self, x: np.ndarray, g: CompactGraph,
+                 attention: bool = True) -> tuple[np.ndarray, np.ndarray | None]:
         n, h, c = x.shape[0], self.heads, self.ch
         x_l = (x @ self.wl + self.bl).reshape(n, h, c)
         out = np.empty((n, h, c), dtype=np.float32)
         out[g.solo_dst] = x_l[g.solo_src]
-        alpha_all = np.ones((g.edge_index.shape[1], h), dtype=np.float32)
+        alpha_all = np.ones((g.edge_index.shape[1], h), dtype=np.float32) if attention else None
         if len(g.order):
             # x_r only at the targets of attention (9 per graph), expanded per edge by ``seg``.
             x_r = (x[g.targets] @ self.wr + self.br).reshape(-1, h, c)
@@ -151,7 +145,8 @@ class _Layer:
             den = np.add.reduceat(w, g.starts, axis=0) + np.float32(1e-16)
             alpha = w / den[g.seg]
             out[g.targets] = np.add.reduceat(x_j * alpha[:, :, None], g.starts, axis=0)
-            alpha_all[g.order] = alpha
+            if attention:
+                alpha_all[g.order] = alpha
         out = out.reshape(n, h * c) if self.concat else out.mean(axis=1)
         return out + self.bias, alpha_all
 
@@ -173,17 +168,21 @@ class NumpyPolicy:
                 for t in (lin1.weight.T, lin1.bias, lin2.weight.T, lin2.bias)
             )
 
-    def logits(self, g: CompactGraph) -> tuple[np.ndarray, list[tuple[np.ndarray, np.ndarray]]]:
+    def logits(self, g: CompactGraph, attention: bool = True
+               ) -> tuple[np.ndarray, list[tuple[np.ndarray, np.ndarray]]]:
+        """(B, 9) logits and, with ``attention``, (edge_index, alpha) per layer (else [])."""
         att = []
-        h, a = self.conv1(g.x, g)
-        att.append((g.edge_index, a))
-        h = np.maximum(h, 0.0)
+
+        def conv(layer: _Layer, h: np.ndarray) -> np.ndarray:
+            out, alpha = layer(h, g, attention)
+            if attention:
+                att.append((g.edge_index, alpha))
+            return out
+
+        h = np.maximum(conv(self.conv1, g.x), 0.0)
         if self.conv_mid is not None:
-            m, a = self.conv_mid(h, g)
-            att.append((g.edge_index, a))
-            h = h + np.maximum(m, 0.0)
-        h, a = self.conv2(h, g)
-        att.append((g.edge_index, a))
+            h = h + np.maximum(conv(self.conv_mid, h), 0.0)
+        h = conv(self.conv2, h)
         h = h[g.waypoints]  # (B, 9, C)
         if self.head is not None:
             w1, b1, w2, b2 = self.head

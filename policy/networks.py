@@ -159,7 +159,8 @@ def linear(x: Tensor, layer: nn.Module) -> Tensor:
     return _Linear.apply(x, layer.weight, layer.bias)
 
 
-def gatv2(conv: GATv2Conv, x: Tensor, g: GraphBatch) -> tuple[Tensor, Tensor]:
+def gatv2(conv: GATv2Conv, x: Tensor, g: GraphBatch,
+          attention: bool = False) -> tuple[Tensor, Tensor | None]:
     """``conv(x, g.edge_index, g.edge_attr)`` (self-loops already in the batch), computed
     only where it is not known in advance; returns (out, alpha (E, heads)).
 
@@ -175,7 +176,7 @@ def gatv2(conv: GATv2Conv, x: Tensor, g: GraphBatch) -> tuple[Tensor, Tensor]:
     n = x.shape[0]
     x_l = linear(x, conv.lin_l).view(n, heads, ch)
     out = torch.zeros(n, heads, ch, dtype=x_l.dtype)
-    alpha_all = torch.ones(g.edge_index.shape[1], heads, dtype=x_l.dtype)
+    alpha_all = torch.ones(g.edge_index.shape[1], heads, dtype=x_l.dtype) if attention else None
     if g.solo.numel():
         out = out.index_copy(0, g.solo_dst, x_l.index_select(0, g.solo_src))
     if g.multi.numel():
@@ -192,7 +193,8 @@ def gatv2(conv: GATv2Conv, x: Tensor, g: GraphBatch) -> tuple[Tensor, Tensor]:
         den = torch.zeros(n, heads, dtype=w.dtype).index_add(0, m_dst, w) + 1e-16
         alpha = w / den.index_select(0, m_dst)
         out = out.index_add(0, m_dst, x_j * alpha.unsqueeze(-1))
-        alpha_all = alpha_all.index_copy(0, g.multi, alpha.detach())
+        if attention:
+            alpha_all = alpha_all.index_copy(0, g.multi, alpha.detach())
     out = out.reshape(n, heads * ch) if conv.concat else out.mean(dim=1)
     if conv.bias is not None:
         out = out + conv.bias
@@ -235,7 +237,7 @@ class GATStack(nn.Module):
             if self.reference:
                 h, (ei, alpha) = layer(h, g.edge_index, g.edge_attr, return_attention_weights=True)
             else:
-                h, alpha = gatv2(layer, h, g)
+                h, alpha = gatv2(layer, h, g, attention)
                 ei = g.edge_index
             if attention:
                 att.append((ei, alpha))

@@ -37,6 +37,7 @@ from typing import Any
 
 import mujoco
 import numpy as np
+import yaml
 
 from policy.actions import ACTIONS, NULL_ACTION
 from policy.clearance import route as move_route
@@ -444,8 +445,6 @@ def _loop(
 
     if rec is not None:
         rec.set_time(0.0, 0)
-        import yaml
-
         effective = yaml.safe_dump(effective_scenario(s), sort_keys=False)
         rec.log_text("scenario", (text.rstrip() + "\n\n" if text else "") +
                      "# ---- as run (after command-line / sweep overrides, defaults filled in)\n"
