@@ -213,14 +213,21 @@ def edge_arrays(nf: int, waypoint_attr: np.ndarray) -> tuple[np.ndarray, np.ndar
     """Edge arrays of a graph with ``nf`` frontier nodes: the 72 waypoint <-> waypoint edges
     (attributes ``waypoint_attr``, (72, D)), then one edge from each frontier node, whose
     target and attributes the caller fills in."""
+    global _EDGE_INDEX_TPL
     ne = N_WAYPOINT_EDGES
-    edge_index = np.empty((2, ne + nf), dtype=np.int64)
+    if _EDGE_INDEX_TPL.shape[1] < ne + nf:  # grown on demand, copied per graph
+        cap = max(nf, 256)
+        _EDGE_INDEX_TPL = np.empty((2, ne + cap), dtype=np.int64)
+        _EDGE_INDEX_TPL[0, :ne] = _WP_SRC
+        _EDGE_INDEX_TPL[1, :ne] = _WP_DST
+        _EDGE_INDEX_TPL[0, ne:] = N_ACTIONS + np.arange(cap)
+        _EDGE_INDEX_TPL[1, ne:] = 0
     edge_attr = np.empty((ne + nf, waypoint_attr.shape[1]), dtype=np.float32)
-    edge_index[0, :ne] = _WP_SRC
-    edge_index[1, :ne] = _WP_DST
-    edge_index[0, ne:] = N_ACTIONS + np.arange(nf)
     edge_attr[:ne] = waypoint_attr
-    return edge_index, edge_attr
+    return _EDGE_INDEX_TPL[:, : ne + nf].copy(), edge_attr
+
+
+_EDGE_INDEX_TPL = np.empty((2, 0), dtype=np.int64)
 
 
 def padded_observation(
