@@ -22,7 +22,7 @@ test: $(STAMP)
 	$(BIN)/python -m pytest -q -n 2 tests
 
 lint: $(STAMP)
-	$(BIN)/ruff check policy sim tests
+	$(BIN)/ruff check trailblaze policy sim tests scripts
 
 bench: $(STAMP)
 	$(BIN)/trailblaze bench

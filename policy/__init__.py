@@ -1,1 +1,2 @@
-"""Platform-agnostic explorer: grids, graphs, the GATv2 policy, the safety filter, rewards."""
+"""The platform-agnostic explorer (``trailblaze.policy``): mapping, graphs, explorers,
+learning and evaluation. Never imports MuJoCo, Rerun or ``trailblaze.sim``."""

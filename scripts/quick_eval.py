@@ -7,10 +7,10 @@ import json
 import time
 
 import numpy as np
-
-from policy import benchmarks as policy_benchmarks
-from policy.env import GridExploreEnv
-from policy.explorers import Explorer, make_explorer
+from trailblaze.policy.evaluation import benchmarks as policy_benchmarks
+from trailblaze.policy.explorers.base import Explorer
+from trailblaze.policy.explorers.registry import make_explorer
+from trailblaze.policy.learn.env import GridExploreEnv
 
 
 def evaluate(name: str, seeds: list[int], steps: int, greedy: bool = False) -> dict:

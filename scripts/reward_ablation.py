@@ -19,7 +19,7 @@ import sys
 import time
 from pathlib import Path
 
-from policy.rewards import REWARDS
+from trailblaze.policy.learn.rewards import REWARDS
 
 
 def _train_cmd(reward: str, out: Path, args: argparse.Namespace) -> list[str]:
@@ -94,7 +94,7 @@ def main(argv: list[str] | None = None) -> int:
         if not (dest / "metrics.json").is_file():
             evals.append((r, dest, ckpt))
     for r, dest, ckpt in evals:
-        cmd = [sys.executable, "-m", "sim.cli", "eval", "--explorer", str(ckpt),
+        cmd = [sys.executable, "-m", "trailblaze.sim.cli", "eval", "--explorer", str(ckpt),
                "--episodes", str(args.episodes), "--steps", str(args.steps),
                "--workers", str(args.workers), "--out", str(dest), "--quiet"]
         print(f"[ablation] eval {r}", flush=True)
@@ -104,7 +104,7 @@ def main(argv: list[str] | None = None) -> int:
     print(table, flush=True)
     dirs = [str(args.out / "eval" / r) for r in rewards if (args.out / "eval" / r).is_dir()]
     if dirs:
-        subprocess.run([sys.executable, "-m", "sim.cli", "eval", "--plot", *dirs,
+        subprocess.run([sys.executable, "-m", "trailblaze.sim.cli", "eval", "--plot", *dirs,
                         "--out", str(args.out / "fig")], check=True)
         print(f"[ablation] Fig. sim: {args.out / 'fig'}", flush=True)
     return 0

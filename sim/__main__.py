@@ -1,5 +1,5 @@
 """``python -m sim`` is the ``trailblaze`` command."""
 
-from sim.cli import main
+from trailblaze.sim.cli import main
 
 raise SystemExit(main())

@@ -1,4 +1,4 @@
-"""The ``trailblaze`` command line: one subcommand per module in ``sim.commands``.
+"""The ``trailblaze`` command line: one subcommand per module in ``trailblaze.sim.commands``.
 
 Exit codes (DESIGN.md): 0 the job completed, 1 it ended abnormally (robot fell, physics
 diverged), 2 bad input (one line naming the file / option and the allowed values).
@@ -12,8 +12,8 @@ import inspect
 import os
 import sys
 
-from sim.commands import COMMANDS
-from sim.errors import InputError
+from trailblaze.sim.commands import COMMANDS
+from trailblaze.sim.errors import InputError
 
 EPILOG = """examples:
   trailblaze run scenarios/quick.yaml --rrd runs/quick.rrd   one physics run, recorded
@@ -45,13 +45,13 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     for name in COMMANDS:
         try:
-            mod = importlib.import_module(f"sim.commands.{name}")
+            mod = importlib.import_module(f"trailblaze.sim.commands.{name}")
             if "full" in inspect.signature(mod.add_parser).parameters:
                 p = mod.add_parser(sub, full=(command == name))
             else:
                 p = mod.add_parser(sub)
         except ModuleNotFoundError as err:
-            if err.name and err.name.startswith("sim.commands"):
+            if err.name and err.name.startswith("trailblaze.sim.commands"):
                 continue  # not built yet
             raise
         p.set_defaults(_run=mod.run)

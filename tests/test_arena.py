@@ -9,10 +9,9 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-
-from policy.worlds import WorldError, rasterize
-from sim import go1_constants as C
-from sim.arena import (
+from trailblaze.policy.mapping.worlds import WorldError, rasterize
+from trailblaze.sim.go1 import constants as C
+from trailblaze.sim.world.arena import (
     FLOOR_GEOM_GROUP,
     WALL_NAMES,
     ArenaSpec,

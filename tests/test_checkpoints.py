@@ -9,12 +9,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 import torch
-
-from policy.env import GridExploreEnv
-from policy.gnn_explorer import SHIPPED, GNNExplorer, load_gnn_explorer
-from policy.graph_ext import N_FEATURES
-from policy.networks import PAPER_NET, ActorCritic, trailblaze_net
-from policy.train import CheckpointError, load_checkpoint, save_checkpoint
+from trailblaze.policy.explorers.gnn import SHIPPED, GNNExplorer, load_gnn_explorer
+from trailblaze.policy.graph.extended import N_FEATURES
+from trailblaze.policy.learn.env import GridExploreEnv
+from trailblaze.policy.learn.networks import PAPER_NET, ActorCritic, trailblaze_net
+from trailblaze.policy.learn.train import CheckpointError, load_checkpoint, save_checkpoint
 
 torch.set_num_threads(1)
 

@@ -3,12 +3,16 @@
 from __future__ import annotations
 
 import numpy as np
-
-from policy.actions import action_index
-from policy.clearance import candidate_routes, clear_moves, route, segment_distance
-from policy.explorers import AgentView
-from policy.grid import FREE, GridSpec
-from policy.occupancy import OccupancyMap, Scan, uniform_angles
+from trailblaze.policy.explorers.base import AgentView
+from trailblaze.policy.mapping.actions import action_index
+from trailblaze.policy.mapping.clearance import (
+    candidate_routes,
+    clear_moves,
+    route,
+    segment_distance,
+)
+from trailblaze.policy.mapping.grid import FREE, GridSpec
+from trailblaze.policy.mapping.occupancy import OccupancyMap, Scan, uniform_angles
 
 
 def _scan_circle(grid: GridSpec, origin: np.ndarray, c: np.ndarray, r: float) -> Scan:
@@ -74,7 +78,7 @@ def test_hit_points_are_merged_not_grown_by_rescans() -> None:
 
 
 def test_blocked_paths_steer_the_planner_round_an_obstacle() -> None:
-    from policy.explorers import bfs_distance
+    from trailblaze.policy.explorers.classical import bfs_distance
 
     grid = GridSpec(5, 6)
     # A thin cylinder on the border of (2, 2) and (2, 3): both centres are 0.3 m from its

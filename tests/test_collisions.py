@@ -7,10 +7,9 @@ import math
 import mujoco
 import numpy as np
 import pytest
-
-from sim import go1_constants as C
-from sim.arena import ArenaSpec, CylinderSpec, build_arena, build_world
-from sim.collisions import CollisionMonitor
+from trailblaze.sim.go1 import constants as C
+from trailblaze.sim.world.arena import ArenaSpec, CylinderSpec, build_arena, build_world
+from trailblaze.sim.world.collisions import CollisionMonitor
 
 SPEC = ArenaSpec(size=(8.0, 6.0), cylinders=CylinderSpec(count=0), circles=((5.5, 3.5, 0.5),))
 CONTROL_STEPS = 5  # physics steps per control step (0.02 s)

@@ -1,4 +1,4 @@
-"""The Gymnasium grid world Trailblaze/GridExplore-v0 (policy.env)."""
+"""The Gymnasium grid world Trailblaze/GridExplore-v0 (trailblaze.policy.learn.env)."""
 
 from __future__ import annotations
 
@@ -7,12 +7,13 @@ import warnings
 import gymnasium as gym
 import numpy as np
 import pytest
+from trailblaze.policy.explorers.classical import FrontierExplorer
+from trailblaze.policy.learn.env import GridEnvConfig, GridExploreEnv
+from trailblaze.policy.mapping.frontiers import coverage
+from trailblaze.policy.mapping.grid import FREE
+from trailblaze.policy.mapping.worlds import WorldConfig
 
-from policy.env import ENV_ID, GridEnvConfig, GridExploreEnv
-from policy.explorers import FrontierExplorer
-from policy.frontiers import coverage
-from policy.grid import FREE
-from policy.worlds import WorldConfig
+from trailblaze.envs import GRID_ENV_ID as ENV_ID
 
 SMALL = GridEnvConfig(
     world=WorldConfig(rows=12, cols=12, circles=5, radius=(0.5, 1.5)),

@@ -1,4 +1,4 @@
-"""Classical explorers (policy.explorers): nearest frontier, random, the BFS they rely on."""
+"""Classical explorers (policy.explorers.classical): nearest frontier, random, their BFS."""
 
 from __future__ import annotations
 
@@ -7,13 +7,13 @@ from collections import deque
 import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
-
-from policy.actions import ACTIONS, NULL_ACTION
-from policy.env import GridEnvConfig, GridExploreEnv
-from policy.explorers import FrontierExplorer, RandomExplorer, bfs_distance, make_explorer
-from policy.grid import GridSpec
-from policy.safety_filter import feasible_actions
-from policy.worlds import WorldConfig, generate_world, world_from_obstacles
+from trailblaze.policy.explorers.classical import FrontierExplorer, RandomExplorer, bfs_distance
+from trailblaze.policy.explorers.registry import make_explorer
+from trailblaze.policy.learn.env import GridEnvConfig, GridExploreEnv
+from trailblaze.policy.mapping.actions import ACTIONS, NULL_ACTION
+from trailblaze.policy.mapping.grid import GridSpec
+from trailblaze.policy.mapping.safety_filter import feasible_actions
+from trailblaze.policy.mapping.worlds import WorldConfig, generate_world, world_from_obstacles
 
 
 def brute_bfs(free, goal):

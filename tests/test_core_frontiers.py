@@ -1,13 +1,12 @@
-"""Frontiers, coverage, the window counts Gamma and the potential Phi (policy.frontiers)."""
+"""Frontiers, coverage, the window counts Gamma and the potential Phi (policy.mapping.frontiers)."""
 
 from __future__ import annotations
 
 import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
-
-from policy.frontiers import WindowCounts, coverage, frontier_mask, potential
-from policy.grid import FREE, OCCUPIED, UNKNOWN
+from trailblaze.policy.mapping.frontiers import WindowCounts, coverage, frontier_mask, potential
+from trailblaze.policy.mapping.grid import FREE, OCCUPIED, UNKNOWN
 
 SETTINGS = settings(max_examples=50, deadline=None)
 

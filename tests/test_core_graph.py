@@ -1,4 +1,4 @@
-"""The exploration graph observation (policy.graph): nodes, features, edges, cap, PyG form."""
+"""The exploration graph observation (policy.graph.paper): nodes, features, edges, cap, PyG form."""
 
 from __future__ import annotations
 
@@ -6,11 +6,18 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-
-from policy.actions import ACTIONS, NULL_ACTION
-from policy.graph import AGENT, BLOCKED, FRONTIER, TRAVERSABLE, GraphBuilder, MapContext, to_pyg
-from policy.grid import FREE, OCCUPIED, UNKNOWN
-from policy.safety_filter import feasible_actions
+from trailblaze.policy.graph.paper import (
+    AGENT,
+    BLOCKED,
+    FRONTIER,
+    TRAVERSABLE,
+    GraphBuilder,
+    MapContext,
+    to_pyg,
+)
+from trailblaze.policy.mapping.actions import ACTIONS, NULL_ACTION
+from trailblaze.policy.mapping.grid import FREE, OCCUPIED, UNKNOWN
+from trailblaze.policy.mapping.safety_filter import feasible_actions
 
 SETTINGS = settings(max_examples=40, deadline=None)
 

@@ -1,4 +1,4 @@
-"""Grid geometry: the one world <-> cell conversion and its round trip (policy.grid)."""
+"""Grid geometry: the one world <-> cell conversion and its round trip (policy.mapping.grid)."""
 
 from __future__ import annotations
 
@@ -6,8 +6,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-
-from policy.grid import FREE, OCCUPIED, UNKNOWN, GridSpec
+from trailblaze.policy.mapping.grid import FREE, OCCUPIED, UNKNOWN, GridSpec
 
 SETTINGS = settings(max_examples=60, deadline=None)
 

@@ -1,4 +1,4 @@
-"""Scan integration into the occupancy map and the grid LiDAR (policy.occupancy, grid_lidar)."""
+"""Scan integration into the occupancy map and the grid LiDAR (policy.mapping)."""
 
 from __future__ import annotations
 
@@ -6,10 +6,9 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-
-from policy.grid import FREE, OCCUPIED, UNKNOWN, GridSpec
-from policy.grid_lidar import GridLidar
-from policy.occupancy import OccupancyMap, Scan
+from trailblaze.policy.mapping.grid import FREE, OCCUPIED, UNKNOWN, GridSpec
+from trailblaze.policy.mapping.grid_lidar import GridLidar
+from trailblaze.policy.mapping.occupancy import OccupancyMap, Scan
 
 SETTINGS = settings(max_examples=25, deadline=None)
 

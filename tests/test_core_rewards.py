@@ -1,4 +1,4 @@
-"""The paper's eight reward formulations (policy.rewards) on hand-built step outcomes."""
+"""The paper's eight reward formulations (policy.learn.rewards) on hand-built step outcomes."""
 
 from __future__ import annotations
 
@@ -7,8 +7,7 @@ from dataclasses import replace
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-
-from policy.rewards import REWARDS, RewardConfig, StepOutcome, reward, reward_terms
+from trailblaze.policy.learn.rewards import REWARDS, RewardConfig, StepOutcome, reward, reward_terms
 
 BASE = StepOutcome(intervened=False, coverage=0.5, target_coverage=0.98, n_discovered=0,
                    potential_prev=2.0, potential=3.5, frontiers_prev=5, frontiers=4)

@@ -1,4 +1,4 @@
-"""Ground-truth worlds: the centre rasterization rule, generation, starts (policy.worlds)."""
+"""Ground-truth worlds: centre rasterization, generation, starts (policy.mapping.worlds)."""
 
 from __future__ import annotations
 
@@ -7,9 +7,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy import ndimage
-
-from policy.grid import GridSpec
-from policy.worlds import (
+from trailblaze.policy.mapping.grid import GridSpec
+from trailblaze.policy.mapping.worlds import (
     WorldConfig,
     WorldError,
     check_start,
@@ -170,7 +169,7 @@ def test_invalid_config_names_field(kw, field) -> None:
 
 
 def test_random_start_with_a_footprint_leaves_the_body_clear():
-    from policy.worlds import footprint_clear, footprint_clear_many
+    from trailblaze.policy.mapping.worlds import footprint_clear, footprint_clear_many
 
     grid = GridSpec(20, 20)
     circles = np.array([[5.5, 5.5, 1.3], [12.0, 14.0, 2.0], [15.2, 4.7, 0.8]])
@@ -197,7 +196,7 @@ def test_random_start_keeps_a_first_draw_that_fits():
     for seed in range(20):
         plain = random_start(world, np.random.default_rng(seed))
         fitted = random_start(world, np.random.default_rng(seed), (0.4, 0.22))
-        from policy.worlds import footprint_clear
+        from trailblaze.policy.mapping.worlds import footprint_clear
 
         if footprint_clear(world, world.grid.cell_center(*plain), (0.4, 0.22)):
             assert fitted == plain

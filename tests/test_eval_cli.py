@@ -6,8 +6,7 @@ import json
 
 import numpy as np
 import pytest
-
-from sim.cli import main
+from trailblaze.sim.cli import main
 
 TINY = ["eval", "--explorer", "frontier", "--episodes", "3", "--steps", "2500", "--size", "10",
         "10", "--obstacles", "3", "--lidar-range", "3", "--seed", "7", "--workers", "1", "--quiet"]

@@ -15,13 +15,12 @@ import numpy as np
 import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-
-from policy.frontiers import frontier_mask
-from policy.grid import FREE, OCCUPIED, UNKNOWN, GridSpec
-from policy.occupancy import OccupancyMap, Scan
-from policy.worlds import rasterize
-from sim.errors import InputError
-from sim.scenario import Scenario, load_scenario, parse_scenario
+from trailblaze.policy.mapping.frontiers import frontier_mask
+from trailblaze.policy.mapping.grid import FREE, OCCUPIED, UNKNOWN, GridSpec
+from trailblaze.policy.mapping.occupancy import OccupancyMap, Scan
+from trailblaze.policy.mapping.worlds import rasterize
+from trailblaze.sim.errors import InputError
+from trailblaze.sim.run.scenario import Scenario, load_scenario, parse_scenario
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = {"dicts": 200, "mutations": 300, "text": 300, "grid": 200, "rasterize": 150,

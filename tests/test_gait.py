@@ -7,10 +7,9 @@ import math
 import mujoco
 import numpy as np
 import pytest
-
-from sim import go1_constants as C
-from sim import leg_ik
-from sim.gait import GaitParams, TrotGait
+from trailblaze.sim.go1 import constants as C
+from trailblaze.sim.go1 import ik as leg_ik
+from trailblaze.sim.go1.gait import GaitParams, TrotGait
 
 L1 = leg_ik.LEG_SIDE * C.THIGH_OFFSET_Y
 

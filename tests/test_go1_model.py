@@ -8,10 +8,15 @@ import warnings
 import mujoco
 import numpy as np
 import pytest
-
-from sim import go1_constants as C
-from sim.locomotion import FALL_MAX_TILT_RAD, FALL_MIN_TRUNK_HEIGHT_M, Walker
-from sim.robot import attach_robot, flat_world_spec, place_robot, robot_spec, trunk_pose
+from trailblaze.sim.go1 import constants as C
+from trailblaze.sim.go1.model import (
+    attach_robot,
+    flat_world_spec,
+    place_robot,
+    robot_spec,
+    trunk_pose,
+)
+from trailblaze.sim.go1.walker import FALL_MAX_TILT_RAD, FALL_MIN_TRUNK_HEIGHT_M, Walker
 
 
 def _compile(spec: mujoco.MjSpec) -> mujoco.MjModel:

@@ -1,6 +1,6 @@
 """Hostile and broken inputs end with exit 2 (input) or a clean run status: one line, no traceback.
 
-Every case goes through the real command line (``sim.cli.main``). ``N_CASES`` counts the
+Every case goes through the real command line (``trailblaze.sim.cli.main``). ``N_CASES`` counts the
 inputs tried here (docs/RELIABILITY.md adds the fuzzers' examples).
 """
 
@@ -15,8 +15,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
-from sim.cli import main
+from trailblaze.sim.cli import main
 
 ROOT = Path(__file__).resolve().parent.parent
 QUICK = ROOT / "scenarios" / "quick.yaml"
@@ -190,7 +189,7 @@ class _Payload:
 
 def _checkpoint(kind: str, tmp_path: Path, marker: Path) -> Path:
     torch = pytest.importorskip("torch")
-    from policy.networks import ActorCritic, NetConfig
+    from trailblaze.policy.learn.networks import ActorCritic, NetConfig
 
     pt = tmp_path / f"{kind}.pt"
     meta = pt.with_suffix(".json")
@@ -228,7 +227,7 @@ def _checkpoint(kind: str, tmp_path: Path, marker: Path) -> Path:
 @pytest.mark.parametrize("kind", CHECKPOINTS)
 def test_bad_checkpoint_is_exit_2(kind: str, tmp_path: Path,
                                   capsys: pytest.CaptureFixture[str]) -> None:
-    pytest.importorskip("policy.train", reason="checkpoint loader not built yet")
+    pytest.importorskip("trailblaze.policy.learn.train", reason="checkpoint loader not built yet")
     marker = tmp_path / "pwned"
     pt = _checkpoint(kind, tmp_path, marker)
     p = tmp_path / "gnn.yaml"
@@ -249,15 +248,15 @@ def test_bad_checkpoint_is_exit_2(kind: str, tmp_path: Path,
 def test_diverging_physics_ends_clean(mode: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
                                       capsys: pytest.CaptureFixture[str]) -> None:
     """A huge velocity kicked into the robot mid-run: status fell (physics diverged), exit 1."""
-    import sim.runner
-    from sim.recording import read_summary
+    import trailblaze.sim.run.runner
+    from trailblaze.sim.run.recording import read_summary
 
-    class Kicked(sim.runner.Walker):
+    class Kicked(trailblaze.sim.run.runner.Walker):
         def walk_to(self, *a, **kw):  # type: ignore[no-untyped-def]
             self.data.qvel[:] = 1e30
             return super().walk_to(*a, **kw)
 
-    monkeypatch.setattr(sim.runner, "Walker", Kicked)
+    monkeypatch.setattr(trailblaze.sim.run.runner, "Walker", Kicked)
     p = tmp_path / "ok.yaml"
     p.write_text(OK.replace("planar", mode))
     rrd, out = tmp_path / "d.rrd", tmp_path / "d.json"

@@ -5,13 +5,18 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import torch
-
-from policy.env import GridExploreEnv
-from policy.explorers import FrontierExplorer
-from policy.graph_ext import N_FEATURES, _window_share, free_graph
-from policy.grid import FREE, OCCUPIED, UNKNOWN
-from policy.infer import CompactGraph, NumpyPolicy
-from policy.networks import PAPER_NET, ActorCritic, GATStack, to_batch, trailblaze_net
+from trailblaze.policy.explorers.classical import FrontierExplorer
+from trailblaze.policy.graph.extended import N_FEATURES, _window_share, free_graph
+from trailblaze.policy.learn.env import GridExploreEnv
+from trailblaze.policy.learn.infer import CompactGraph, NumpyPolicy
+from trailblaze.policy.learn.networks import (
+    PAPER_NET,
+    ActorCritic,
+    GATStack,
+    to_batch,
+    trailblaze_net,
+)
+from trailblaze.policy.mapping.grid import FREE, OCCUPIED, UNKNOWN
 
 torch.set_num_threads(1)
 
@@ -123,7 +128,7 @@ def test_compact_graph_general_layout_matches_prefix_layout():
 
 
 def test_gnn_explorer_numpy_and_torch_paths_agree():
-    from policy.gnn_explorer import load_gnn_explorer
+    from trailblaze.policy.explorers.gnn import load_gnn_explorer
 
     ex = load_gnn_explorer("sga")
     env = GridExploreEnv(observation="trailblaze")
@@ -137,7 +142,7 @@ def test_gnn_explorer_numpy_and_torch_paths_agree():
 
 
 def test_compact_graph_of_a_batch_matches_one_by_one():
-    from policy.graph_ext import ExtendedGraphBuilder
+    from trailblaze.policy.graph.extended import ExtendedGraphBuilder
 
     ac = _net("trailblaze", seed=3).eval()
     fast = NumpyPolicy(ac.policy)

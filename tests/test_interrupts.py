@@ -13,9 +13,8 @@ import time
 from pathlib import Path
 
 import pytest
-
-from sim.recording import read_summary
-from sim.sweep import field_overrides, pending, plan, result_path, run_sweep
+from trailblaze.sim.run.recording import read_summary
+from trailblaze.sim.run.sweep import field_overrides, pending, plan, result_path, run_sweep
 
 ROOT = Path(__file__).resolve().parent.parent
 QUICK = ROOT / "scenarios" / "quick.yaml"

@@ -8,9 +8,8 @@ import warnings
 import mujoco
 import numpy as np
 import pytest
-
-from sim.locomotion import MoveResult, Walker, WalkerConfig
-from sim.robot import RobotMode, flat_world_spec, place_robot
+from trailblaze.sim.go1.model import RobotMode, flat_world_spec, place_robot
+from trailblaze.sim.go1.walker import MoveResult, Walker, WalkerConfig
 
 NEIGHBOURS = [(1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1)]
 
@@ -163,7 +162,7 @@ def test_rotated_start_heading_is_held_while_walking_sideways() -> None:
 def _runner_like_moves(
     walker: Walker, seed: int, n: int
 ) -> list[tuple[tuple[int, int], MoveResult, float, float]]:
-    """Decision sequence like sim/runner.py's loop, robot starting at rest at (0.5, 0.5).
+    """Decision sequence like sim/run/runner.py's loop, robot starting at rest at (0.5, 0.5).
 
     Returns (step, result, max tilt [rad], arrival error [m]) per walked move.
 

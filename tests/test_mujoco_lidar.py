@@ -8,14 +8,20 @@ import math
 import mujoco
 import numpy as np
 import pytest
-
-from policy.grid import FREE, OCCUPIED, UNKNOWN
-from policy.grid_lidar import GridLidar
-from policy.occupancy import OccupancyMap
-from sim import go1_constants as C
-from sim.arena import ArenaSpec, BoxSpec, CylinderSpec, WallSpec, build_arena, build_world
-from sim.lidar import MujocoLidar, ring_sensor_ids
-from sim.robot import place_robot
+from trailblaze.policy.mapping.grid import FREE, OCCUPIED, UNKNOWN
+from trailblaze.policy.mapping.grid_lidar import GridLidar
+from trailblaze.policy.mapping.occupancy import OccupancyMap
+from trailblaze.sim.go1 import constants as C
+from trailblaze.sim.go1.model import place_robot
+from trailblaze.sim.world.arena import (
+    ArenaSpec,
+    BoxSpec,
+    CylinderSpec,
+    WallSpec,
+    build_arena,
+    build_world,
+)
+from trailblaze.sim.world.lidar import MujocoLidar, ring_sensor_ids
 
 METHODS = ("multiray", "rangefinder")
 # 16 x 12 m, one cylinder 3 m east of the start; west/north/south walls beyond 5 m.

@@ -5,11 +5,16 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import torch
-
-from policy.env import GridExploreEnv
-from policy.explorers import FrontierExplorer
-from policy.graph_ext import N_FEATURES
-from policy.networks import PAPER_NET, ActorCritic, move_mask, to_batch, trailblaze_net
+from trailblaze.policy.explorers.classical import FrontierExplorer
+from trailblaze.policy.graph.extended import N_FEATURES
+from trailblaze.policy.learn.env import GridExploreEnv
+from trailblaze.policy.learn.networks import (
+    PAPER_NET,
+    ActorCritic,
+    move_mask,
+    to_batch,
+    trailblaze_net,
+)
 
 torch.set_num_threads(1)
 

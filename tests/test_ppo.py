@@ -9,10 +9,9 @@ import json
 import numpy as np
 import pytest
 import torch
-
-from policy.env import GridExploreEnv
-from policy.ppo import GraphActorCriticPolicy, skrl_batch_size
-from policy.train import TrainConfig, add_arguments, config_from_args, train
+from trailblaze.policy.learn.env import GridExploreEnv
+from trailblaze.policy.learn.ppo import GraphActorCriticPolicy, skrl_batch_size
+from trailblaze.policy.learn.train import TrainConfig, add_arguments, config_from_args, train
 
 TINY = {"n_envs": 2, "n_steps": 32, "mini_batches": 4, "n_epochs": 2, "timesteps": 64,
         "progress": False}
@@ -97,7 +96,7 @@ def test_two_update_threads_same_parameters_and_threads_restored(tmp_path):
 
 
 def test_training_benchmark_reports_its_parts():
-    from policy.benchmarks import training_steps_per_s
+    from trailblaze.policy.evaluation.benchmarks import training_steps_per_s
 
     before = torch.get_num_threads()
     res = training_steps_per_s(observation="paper", n_envs=2, n_steps=16, mini_batches=2,

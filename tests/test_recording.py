@@ -9,9 +9,8 @@ from pathlib import Path
 
 import pytest
 from rerun.chunk import RrdReader
-
-from sim.cli import main
-from sim.recording import Recorder, read_summary
+from trailblaze.sim.cli import main
+from trailblaze.sim.run.recording import Recorder, read_summary
 
 ROOT = Path(__file__).resolve().parent.parent
 QUICK = ROOT / "scenarios" / "quick.yaml"
@@ -99,9 +98,8 @@ def test_gnn_run_records_probabilities_and_attention(tmp_path: Path) -> None:
     import hashlib
 
     import torch
-
-    from policy.networks import ActorCritic
-    from policy.train import TrainConfig, net_config_for, save_checkpoint
+    from trailblaze.policy.learn.networks import ActorCritic
+    from trailblaze.policy.learn.train import TrainConfig, net_config_for, save_checkpoint
 
     cfg = TrainConfig(observation="trailblaze")
     net = net_config_for(cfg)
@@ -126,8 +124,8 @@ def test_gnn_run_records_probabilities_and_attention(tmp_path: Path) -> None:
 
 def test_recording_and_summary_carry_the_scenario_as_run(tmp_path: Path) -> None:
     """Overrides from the command line are in both: the file text alone would not re-run it."""
-    from sim.recording import SCENARIO_ENTITY
-    from sim.scenario import parse_scenario
+    from trailblaze.sim.run.recording import SCENARIO_ENTITY
+    from trailblaze.sim.run.scenario import parse_scenario
 
     rrd = tmp_path / "run.rrd"
     argv = ["run", str(QUICK), "--explorer", "frontier", "--locomotion", "planar", "--seed", "77",

@@ -7,11 +7,10 @@ from pathlib import Path
 import pytest
 import yaml
 from rerun.chunk import RrdReader
-
-from sim.recording import read_summary
-from sim.runner import run_scenario
-from sim.scenario import Scenario, load_scenario, override, parse_scenario
-from sim.sweep import field_overrides, plan, run_sweep
+from trailblaze.sim.run.recording import read_summary
+from trailblaze.sim.run.runner import run_scenario
+from trailblaze.sim.run.scenario import Scenario, load_scenario, override, parse_scenario
+from trailblaze.sim.run.sweep import field_overrides, plan, run_sweep
 
 ROOT = Path(__file__).resolve().parent.parent
 QUICK = ROOT / "scenarios" / "quick.yaml"
@@ -91,7 +90,7 @@ def test_sweep_worker_matches_a_direct_run(tmp_path: Path) -> None:
     res = run_sweep(specs, out, workers=1, progress=False, handle_signals=False)
     import json
 
-    from sim.sweep import result_path
+    from trailblaze.sim.run.sweep import result_path
 
     swept = json.loads(result_path(out, "quick", 5).read_text())
     direct = run_scenario(_scenario("random", "planar", 5, 4), scenario_path=QUICK,

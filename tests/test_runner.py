@@ -12,11 +12,10 @@ import time
 from pathlib import Path
 
 import pytest
-
-from sim.cli import main
-from sim.recording import read_summary
-from sim.runner import run_scenario
-from sim.scenario import load_scenario, override
+from trailblaze.sim.cli import main
+from trailblaze.sim.run.recording import read_summary
+from trailblaze.sim.run.runner import run_scenario
+from trailblaze.sim.run.scenario import load_scenario, override
 
 ROOT = Path(__file__).resolve().parent.parent
 QUICK = ROOT / "scenarios" / "quick.yaml"

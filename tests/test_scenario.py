@@ -8,10 +8,9 @@ import sys
 from pathlib import Path
 
 import pytest
-
-from sim.cli import main
-from sim.errors import InputError
-from sim.scenario import Scenario, load_scenario, parse_scenario
+from trailblaze.sim.cli import main
+from trailblaze.sim.errors import InputError
+from trailblaze.sim.run.scenario import Scenario, load_scenario, parse_scenario
 
 ROOT = Path(__file__).resolve().parent.parent
 SCENARIOS = sorted((ROOT / "scenarios").glob("*.yaml"))

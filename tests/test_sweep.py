@@ -8,9 +8,8 @@ import sys
 from pathlib import Path
 
 import pytest
-
-from sim.cli import main
-from sim.sweep import (
+from trailblaze.sim.cli import main
+from trailblaze.sim.run.sweep import (
     RESULT_COLUMNS,
     field_overrides,
     parse_seeds,
@@ -118,7 +117,7 @@ def test_sweep_cli(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     rows = _csv(out / "results.csv")
     assert [r["seed"] for r in rows] == ["3", "4"] and {r["status"] for r in rows} == {
         "budget_spent"}
-    from sim.recording import read_summary
+    from trailblaze.sim.run.recording import read_summary
 
     assert read_summary(out / "recordings" / "tiny" / "4.rrd")["seed"] == 4
     err = capsys.readouterr().err

@@ -23,10 +23,10 @@ examples:
 
 # (part name, module, function) — a part whose module is missing is skipped.
 PARTS = (
-    ("grid", "policy.benchmarks", "run_all"),
-    ("world", "sim.bench_world", "world_benchmarks"),
-    ("locomotion", "sim.bench_locomotion", "locomotion_benchmarks"),
-    ("train", "policy.benchmarks", "training_benchmarks"),
+    ("grid", "trailblaze.policy.evaluation.benchmarks", "run_all"),
+    ("world", "trailblaze.sim.bench.world", "world_benchmarks"),
+    ("locomotion", "trailblaze.sim.bench.locomotion", "locomotion_benchmarks"),
+    ("train", "trailblaze.policy.evaluation.benchmarks", "training_benchmarks"),
 )
 DEFAULT_PARTS = ("grid", "world", "locomotion")
 """Parts run without --only; ``train`` (a few minutes of PPO) runs only when named."""

@@ -6,7 +6,7 @@ import argparse
 import json
 from pathlib import Path
 
-from sim.errors import InputError
+from trailblaze.sim.errors import InputError
 
 HELP = """Evaluate one or more explorers on the same random grid worlds (the paper's
 Gymnasium setting: 50 x 50 cells of 1 m, 45 circles of radius 1-3 m, LiDAR 5 m, 2,500 steps).
@@ -51,7 +51,7 @@ def add_parser(sub) -> argparse.ArgumentParser:
 
 
 def _validate(args: argparse.Namespace) -> list[str]:
-    from policy.explorers import BASELINES
+    from trailblaze.policy.explorers.registry import BASELINES
 
     names = [n.strip() for n in str(args.explorer).split(",") if n.strip()]
     if not names:
@@ -79,7 +79,7 @@ def _validate(args: argparse.Namespace) -> list[str]:
 
 
 def run(args: argparse.Namespace) -> int:
-    from policy.plots import label, load_run, plot_sim
+    from trailblaze.policy.evaluation.plots import label, load_run, plot_sim
 
     out = args.out or Path("runs/eval")
     if args.plot:
@@ -94,8 +94,8 @@ def run(args: argparse.Namespace) -> int:
             print(p)
         return 0
     names = _validate(args)
-    from policy.evaluate import EvalConfig, evaluate, save
-    from policy.worlds import WorldConfig, WorldError, generate_world
+    from trailblaze.policy.evaluation.evaluate import EvalConfig, evaluate, save
+    from trailblaze.policy.mapping.worlds import WorldConfig, WorldError, generate_world
 
     try:  # fail fast, with the option named, if no world of this kind can be drawn
         import numpy as np

@@ -6,7 +6,7 @@ import argparse
 import json
 from typing import Any
 
-from sim.errors import InputError
+from trailblaze.sim.errors import InputError
 
 HELP = "print the summary stored in a recording (.rrd)"
 
@@ -23,7 +23,7 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
 
 
 def run(args: argparse.Namespace) -> int:
-    from sim.recording import read_summary
+    from trailblaze.sim.run.recording import read_summary
 
     try:
         summary = read_summary(args.rrd)

@@ -8,7 +8,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from sim.errors import InputError
+from trailblaze.sim.errors import InputError
 
 HELP = "one headless physics run of a scenario file"
 DESCRIPTION = """\
@@ -72,7 +72,7 @@ _OPTION = {"seed": "--seed", "explorer": "--explorer", "locomotion": "--locomoti
 
 
 def run(args: argparse.Namespace) -> int:
-    from sim.scenario import load_scenario, override, schema
+    from trailblaze.sim.run.scenario import load_scenario, override, schema
 
     if args.schema:
         print(json.dumps(schema(), indent=2))
@@ -93,7 +93,7 @@ def run(args: argparse.Namespace) -> int:
     summary_path = Path(args.summary) if args.summary else rrd.with_name(
         "summary.json" if rrd.name == "run.rrd" else rrd.stem + ".summary.json")
 
-    from sim.runner import run_scenario
+    from trailblaze.sim.run.runner import run_scenario
 
     bar = None if args.no_progress else _bar(scenario.limits.max_decisions)
     try:

@@ -52,8 +52,8 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
 
 
 def run(args: argparse.Namespace) -> int:
-    from sim.errors import InputError
-    from sim.sweep import field_overrides, parse_seeds, plan, run_sweep
+    from trailblaze.sim.errors import InputError
+    from trailblaze.sim.run.sweep import field_overrides, parse_seeds, plan, run_sweep
 
     seeds = parse_seeds(args.seeds)
     if args.workers is not None and args.workers < 1:

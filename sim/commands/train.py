@@ -25,19 +25,19 @@ examples:
 
 
 def add_parser(sub, full: bool = True) -> argparse.ArgumentParser:
-    """The ``train`` parser. Its options come from ``policy.train``, which imports torch and
+    """The ``train`` parser. Its options come from ``policy.learn.train``, which imports torch and
     stable-baselines3 (seconds); the CLI asks for them (``full``) only when ``train`` is the
     command being run, so every other command starts fast."""
     p = sub.add_parser("train", help="PPO training of the GNN explorer", description=HELP,
                        formatter_class=argparse.RawDescriptionHelpFormatter)
     if full:
-        from policy import train
+        from trailblaze.policy.learn import train
 
         train.add_arguments(p)
     return p
 
 
 def run(args: argparse.Namespace) -> int:
-    from policy import train
+    from trailblaze.policy.learn import train
 
     return int(train.main(args) or 0)

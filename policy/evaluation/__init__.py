@@ -1,0 +1,1 @@
+"""Grid-world evaluation (the paper's Fig. sim metrics and plots) and throughput benchmarks."""

@@ -1,0 +1,201 @@
+"""The Gymnasium grid world ``Trailblaze/GridExplore-v0``: the paper's training environment.
+
+Discrete(9) moves (``policy.mapping.actions``), the exploration graph as a padded Dict observation
+(``policy.graph.paper``), the safety filter applied to every move, one of the eight rewards
+(``trailblaze.policy.learn.rewards``) with each term in ``info``; terminated at rho >= rho* (0.98),
+truncated after ``max_steps`` (2,500) decisions.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+from trailblaze.policy.explorers.base import AgentView
+from trailblaze.policy.graph.paper import GraphBuilder, MapContext
+from trailblaze.policy.learn.rewards import RewardConfig, StepOutcome, reward_terms
+from trailblaze.policy.mapping.actions import ACTIONS, N_ACTIONS, NULL_ACTION
+from trailblaze.policy.mapping.frontiers import WindowCounts, coverage
+from trailblaze.policy.mapping.grid_lidar import GridLidar
+from trailblaze.policy.mapping.occupancy import OccupancyMap
+from trailblaze.policy.mapping.safety_filter import filter_action
+from trailblaze.policy.mapping.worlds import World, WorldConfig, generate_world, random_start
+
+OBSERVATIONS = ("paper", "trailblaze")
+
+
+@dataclass(frozen=True)
+class GridEnvConfig:
+    """Everything that defines a grid-world episode (paper defaults)."""
+
+    world: WorldConfig = WorldConfig()
+    """Random arena generator settings."""
+    lidar_range: float = 5.0
+    """LiDAR range l, metres."""
+    lidar_beams: int = 360
+    """Beams per 360-degree scan."""
+    reward: str = "sga"
+    """One of the eight reward formulations."""
+    literal_potential: bool = False
+    """Use the potential-field sign as printed in the paper (see ``policy.learn.rewards``)."""
+    observation: str = "paper"
+    """``paper`` (the paper's graph) or ``trailblaze`` (our extended graph)."""
+    max_frontiers: int = 256
+    """Frontier nodes kept in the padded observation (the nearest ones)."""
+    k: int = 3
+    """Half-width of the (2k+1)^2 neighbourhood of the node features."""
+    target_coverage: float = 0.98
+    """rho*: the episode terminates when coverage reaches it."""
+    max_steps: int = 2500
+    """n_s*: decisions before truncation."""
+    terminate_on_coverage: bool = True
+    """Stop at rho*; evaluation sets False to run the whole step budget, as the paper did."""
+
+
+def make_graph_builder(cfg: GridEnvConfig) -> GraphBuilder:
+    """The observation builder named by ``cfg.observation``."""
+    if cfg.observation == "paper":
+        return GraphBuilder(cfg.max_frontiers, cfg.k)
+    if cfg.observation == "trailblaze":
+        from trailblaze.policy.graph.extended import ExtendedGraphBuilder
+
+        return ExtendedGraphBuilder(cfg.max_frontiers, cfg.k)
+    raise ValueError(
+        f"observation must be one of {', '.join(OBSERVATIONS)}; got {cfg.observation!r}"
+    )
+
+
+def observation_space(builder: GraphBuilder) -> spaces.Dict:
+    """Fixed-shape Dict space of the padded graph (SB3 has no Graph space)."""
+    n, e, f = builder.max_nodes, builder.max_edges, builder.n_features
+    return spaces.Dict(
+        {
+            "x": spaces.Box(0.0, 1.0, (n, f), np.float32),
+            "node_mask": spaces.Box(0.0, 1.0, (n,), np.float32),
+            "edge_index": spaces.Box(0, n - 1, (2, e), np.int64),
+            "edge_attr": spaces.Box(0.0, 1e4, (e, builder.edge_dim), np.float32),
+            "edge_mask": spaces.Box(0.0, 1.0, (e,), np.float32),
+            "action_mask": spaces.Box(0.0, 1.0, (N_ACTIONS,), np.float32),
+        }
+    )
+
+
+class GridExploreEnv(gym.Env):
+    """Grid-world exploration with a safety filter (the paper's Gymnasium environment)."""
+
+    metadata = {"render_modes": []}
+
+    def __init__(self, config: GridEnvConfig | None = None, **overrides: Any) -> None:
+        cfg = config or GridEnvConfig()
+        if overrides:
+            from dataclasses import replace
+
+            cfg = replace(cfg, **overrides)
+        self.cfg = cfg
+        self.reward_cfg = RewardConfig(cfg.reward, literal_potential=cfg.literal_potential)
+        self.builder = make_graph_builder(cfg)
+        self.lidar = GridLidar(cfg.lidar_range, cfg.lidar_beams)
+        self.action_space = spaces.Discrete(N_ACTIONS)
+        self.observation_space = observation_space(self.builder)
+        self.world: World | None = None
+
+    # -- episode -----------------------------------------------------------------------------
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        options = options or {}
+        self.world = options.get("world") or generate_world(self.np_random, self.cfg.world)
+        start = options.get("start")
+        self.cell = tuple(start) if start is not None else random_start(self.world, self.np_random)
+        self.map = OccupancyMap(self.world.grid, self.cfg.lidar_range + 1)
+        self.visits = np.zeros(self.world.grid.shape, dtype=np.int32)
+        self._scanned = np.zeros(self.world.grid.shape, dtype=bool)
+        self.steps = 0
+        self.interventions = 0
+        self._scan()
+        self.visits[self.cell] += 1
+        self._counts = WindowCounts(self.map.state, self.cfg.k)
+        self._ctx = MapContext.build(self.map.state, self.cell, self.cfg.k, self._counts)
+        self._potential = self._ctx.potential()
+        self.coverage = coverage(self.map.state, self.world.occupied)
+        return self._obs(), self._info(0, {"reward_unsafe": 0.0, "reward_exp": 0.0,
+                                            "reward_step": 0.0}, NULL_ACTION, NULL_ACTION)
+
+    def _scan(self) -> int:
+        # A scan from a cell already scanned from is the same scan again, and integrating a
+        # scan twice changes nothing: skip it (exact in the grid world).
+        if self._scanned[self.cell]:
+            return 0
+        self._scanned[self.cell] = True
+        g = self.world.grid
+        origin = np.array([g.origin[0] + (self.cell[1] + 0.5) * g.resolution,
+                           g.origin[1] + (self.cell[0] + 0.5) * g.resolution])
+        return self.map.integrate(self.lidar.scan(self.world.occupied, self.world.grid, origin))
+
+    def view(self) -> AgentView:
+        """The explorer's view of the current state (for the classical explorers)."""
+        return AgentView(self.map, self.cell, self.visits, self.steps, self._ctx)
+
+    def step(self, action):
+        a_pi = int(action)
+        if not 0 <= a_pi < N_ACTIONS:
+            raise ValueError(f"action must be in 0..8, got {action}")
+        prev_ctx, prev_phi = self._ctx, self._potential
+        a_sigma = filter_action(a_pi, prev_ctx.feasible)
+        intervened = a_sigma != a_pi
+        n_d = 0
+        if a_sigma != NULL_ACTION:
+            di, dj = ACTIONS[a_sigma]
+            self.cell = (self.cell[0] + int(di), self.cell[1] + int(dj))
+            n_d = self._scan()
+            if n_d:
+                self._counts.update(self.map.state, self.map.dirty)
+            self._ctx = MapContext.build(
+                self.map.state, self.cell, self.cfg.k, self._counts, reuse=prev_ctx
+            )
+            self._potential = self._ctx.potential()
+            if n_d:
+                self.coverage = coverage(self.map.state, self.world.occupied)
+        self.visits[self.cell] += 1
+        self.steps += 1
+        self.interventions += int(intervened)
+        outcome = StepOutcome(
+            intervened=intervened,
+            coverage=self.coverage,
+            target_coverage=self.cfg.target_coverage,
+            n_discovered=n_d,
+            potential_prev=prev_phi,
+            potential=self._potential,
+            frontiers_prev=len(prev_ctx.frontier_cells),
+            frontiers=len(self._ctx.frontier_cells),
+        )
+        terms = reward_terms(self.reward_cfg, outcome)
+        if a_sigma == NULL_ACTION:
+            self._ctx = MapContext.build(  # visits changed; the map did not
+                self.map.state, self.cell, self.cfg.k, self._counts, reuse=prev_ctx
+            )
+        r = float(sum(terms.values()))
+        terminated = bool(
+            self.cfg.terminate_on_coverage and self.coverage >= self.cfg.target_coverage
+        )
+        truncated = bool(not terminated and self.steps >= self.cfg.max_steps)
+        return self._obs(), r, terminated, truncated, self._info(n_d, terms, a_pi, a_sigma)
+
+    def _obs(self) -> dict[str, np.ndarray]:
+        return self.builder.build(self._ctx, self.visits)
+
+    def _info(self, n_d: int, terms: dict, a_pi: int, a_sigma: int) -> dict[str, Any]:
+        return {
+            "coverage": self.coverage,
+            "n_discovered": n_d,
+            "intervened": a_pi != a_sigma,
+            "a_pi": a_pi,
+            "a_sigma": a_sigma,
+            "frontiers": len(self._ctx.frontier_cells),
+            "steps": self.steps,
+            "interventions": self.interventions,
+            "cell": self.cell,
+            **terms,
+        }

@@ -1,0 +1,106 @@
+"""Body clearance of a move: a real robot sweeps a corridor between cell centres, not a point.
+
+The centre rasterization rule lets an obstacle reach almost to a free cell's centre, or sit
+on the border between two free cells, so a move the grid calls safe can make a body of
+real size touch an obstacle. With ``OccupancyMap(clearance=(hx, hy))`` the map keeps every
+LiDAR hit point, and a move is clear only if the robot's footprint box (half extents hx, hy;
+the walker keeps the body facing +x) swept along its path holds none of them (hits already
+inside the footprint where the robot stands are ignored, so it can always leave). Paths are
+the ones the robot walks: straight to an axial neighbour's centre; a diagonal via one of
+its two orthogonal neighbours (as in the paper's lab: "the robot sequentially traverses two
+adjacent cells"), whichever is clear, the (i + di, j) one first.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from trailblaze.policy.mapping.actions import ACTIONS, N_ACTIONS, NULL_ACTION
+from trailblaze.policy.mapping.grid import FREE
+from trailblaze.policy.mapping.occupancy import OccupancyMap
+
+
+def segment_distance(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """(n,) distance from each of (n, 2) ``points`` to the segment from ``a`` to ``b``."""
+    ab = b - a
+    denom = float(ab @ ab)
+    t = np.zeros(len(points)) if denom == 0 else np.clip((points - a) @ ab / denom, 0.0, 1.0)
+    return np.hypot(*(points - (a + t[:, None] * ab)).T)
+
+
+def candidate_routes(state: np.ndarray, cell: tuple[int, int], a: int) -> list[list[tuple]]:
+    """The cell sequences (after ``cell``) the robot may walk for move ``a``."""
+    di, dj = (int(v) for v in ACTIONS[a])
+    i, j = cell
+    target = (i + di, j + dj)
+    if not (di and dj):
+        return [[target]]
+    rows, cols = state.shape
+    out = []
+    for mid in ((i + di, j), (i, j + dj)):
+        if 0 <= mid[0] < rows and 0 <= mid[1] < cols and state[mid] == FREE:
+            out.append([mid, target])
+    return out
+
+
+def _swept_box_holds(pts: np.ndarray, p: np.ndarray, q: np.ndarray, hx: float, hy: float):
+    """Bool (n,): points strictly inside the footprint box swept from ``p`` to ``q`` (an
+    axis-aligned path, so the swept region is itself a box)."""
+    lo = np.minimum(p, q) - (hx, hy)
+    hi = np.maximum(p, q) + (hx, hy)
+    return np.all((pts > lo) & (pts < hi), axis=1)
+
+
+def _route_clear(amap: OccupancyMap, pts: np.ndarray, cell: tuple, route: list[tuple]) -> bool:
+    if len(pts) == 0:
+        return True
+    g = amap.grid
+    hx, hy = amap.footprint
+    corners = [g.cell_center(*cell)] + [g.cell_center(*c) for c in route]
+    # Hits already inside the footprint where the robot stands (seen only after it got
+    # there) do not freeze it: any move may still leave.
+    here = _swept_box_holds(pts, corners[0], corners[0], hx, hy)
+    pts = pts[~here]
+    return not any(
+        _swept_box_holds(pts, p, q, hx, hy).any()
+        for p, q in zip(corners[:-1], corners[1:], strict=True)
+    )
+
+
+def _nearby_hits(amap: OccupancyMap, cell: tuple[int, int]) -> np.ndarray:
+    g = amap.grid
+    c = g.cell_center(*cell)
+    reach = 1.5 * g.resolution + amap.clearance
+    pts = amap.hit_points()
+    near = np.all(np.abs(pts - c) <= reach, axis=1)
+    return pts[near]
+
+
+def clear_moves(amap: OccupancyMap, cell: tuple[int, int]) -> np.ndarray:
+    """Bool (9,): moves with at least one clear path (the null move always is)."""
+    state = amap.nav_state()
+    pts = _nearby_hits(amap, cell)
+    ok = np.zeros(N_ACTIONS, dtype=bool)
+    ok[NULL_ACTION] = True
+    rows, cols = state.shape
+    for a in range(N_ACTIONS):
+        if a == NULL_ACTION:
+            continue
+        ti, tj = cell[0] + int(ACTIONS[a][0]), cell[1] + int(ACTIONS[a][1])
+        if not (0 <= ti < rows and 0 <= tj < cols) or state[ti, tj] != FREE:
+            continue
+        ok[a] = any(_route_clear(amap, pts, cell, r) for r in candidate_routes(state, cell, a))
+    return ok
+
+
+def route(amap: OccupancyMap, cell: tuple[int, int], a: int) -> list[tuple[int, int]]:
+    """The cells to walk through for move ``a``: the first clear candidate path (the first
+    candidate if none is clear or the map keeps no clearance)."""
+    state = amap.nav_state()
+    routes = candidate_routes(state, cell, a) or [[(cell[0] + int(ACTIONS[a][0]),
+                                                   cell[1] + int(ACTIONS[a][1]))]]
+    if amap.clearance > 0:
+        pts = _nearby_hits(amap, cell)
+        for r in routes:
+            if _route_clear(amap, pts, cell, r):
+                return r
+    return routes[0]

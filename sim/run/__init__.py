@@ -1,0 +1,1 @@
+"""Runs: scenario files, one physics episode, the runner, sweeps, recording."""

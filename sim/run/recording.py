@@ -1,0 +1,435 @@
+"""Rerun recordings of physics runs (the only module that imports rerun) and reading them back.
+
+Entity paths follow the frame tree (world frame: x east, y north, z up, metres):
+
+* ``world/arena/floor|walls|cylinders|boxes``: static geometry.
+* ``world/robot/bodies/boxes|capsules|spheres|cylinders``: the robot's MuJoCo geoms at their
+  world poses, logged at the scenario's body pose rate on ``sim_time``.
+* ``world/robot/lidar``: hit points of each scan; ``world/robot/trajectory``: the trunk path.
+* ``world/map``: known-occupied cells (boxes); ``world/frontiers``: frontier cell centres.
+* ``world/graph/nodes|edges``: the exploration graph; edge colour and width show the GATv2
+  attention weight alpha (last layer, mean over heads) when the explorer is a GNN.
+* ``world/collisions``: contact point of every collision so far.
+* ``world/path``: the waypoint cells visited; ``world/decision/a_pi|a_sigma``: the proposed
+  and the filtered move (a_pi red when the filter intervened); ``world/interventions``.
+* ``map/occupancy``: the agent's map as a segmentation image (row 0 at the top = north).
+* ``policy/probs``: the explorer's action probabilities (BarChart, index = action).
+* ``metrics/coverage|interventions|collisions|decisions``: time series (Scalars).
+* ``scenario``: the scenario file text; ``summary``: the run's summary JSON (static), read
+  back by ``read_summary``.
+
+Timelines: ``sim_time`` (duration, seconds of simulated time) and ``decision`` (sequence).
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import mujoco
+import numpy as np
+import rerun as rr
+import rerun.blueprint as rrb
+from rerun.chunk import RrdReader
+from trailblaze.policy.mapping.actions import ACTIONS
+from trailblaze.policy.mapping.grid import FREE, OCCUPIED, GridSpec
+
+APPLICATION_ID = "trailblaze"
+SUMMARY_ENTITY = "summary"
+SCENARIO_ENTITY = "scenario"
+_FLOOR_RGB = (200, 200, 190)
+_OBSTACLE_RGB = (140, 115, 90)
+_WALL_RGB = (150, 150, 165)
+_ROBOT_RGB = (60, 90, 160)
+MAX_STRIP_POINTS = 1000
+"""Points kept in the path / trajectory strips (thinned evenly beyond this)."""
+_GRAPH_Z = 0.15  # m: height at which the map overlays are drawn
+# Segmentation classes of the map image.
+_CLS_UNKNOWN, _CLS_FREE, _CLS_OCCUPIED, _CLS_FRONTIER, _CLS_AGENT = range(5)
+
+
+def blueprint() -> rrb.Blueprint:
+    """Default viewer layout: 3D world left; map image, action probabilities, time series and
+    the summary text on the right."""
+    return rrb.Blueprint(
+        rrb.Horizontal(
+            rrb.Spatial3DView(name="world", origin="world"),
+            rrb.Vertical(
+                rrb.Spatial2DView(name="map", origin="map"),
+                rrb.Horizontal(  # coverage is 0..1, the counts grow into the hundreds
+                    rrb.TimeSeriesView(name="coverage", origin="metrics",
+                                       contents="$origin/coverage"),
+                    rrb.TimeSeriesView(
+                        name="decisions, interventions, collisions", origin="metrics",
+                        contents=["$origin/decisions", "$origin/interventions",
+                                  "$origin/collisions"]),
+                ),
+                rrb.Horizontal(
+                    rrb.BarChartView(name="action probabilities", origin="policy/probs"),
+                    rrb.Tabs(
+                        rrb.TextDocumentView(name="summary", origin=SUMMARY_ENTITY),
+                        rrb.TextDocumentView(name="scenario", origin=SCENARIO_ENTITY),
+                    ),
+                ),
+                row_shares=[3, 2, 2],
+            ),
+            column_shares=[3, 2],
+        ),
+        collapse_panels=True,
+    )
+
+
+def _quat_xyzw(mat9: np.ndarray) -> np.ndarray:
+    """(n, 4) quaternions (x, y, z, w) of (n, 9) row-major rotation matrices."""
+    out = np.zeros((len(mat9), 4))
+    q = np.zeros(4)
+    for k, m in enumerate(mat9):
+        mujoco.mju_mat2Quat(q, m)
+        out[k] = (q[1], q[2], q[3], q[0])
+    return out
+
+
+class RobotGeoms:
+    """The robot's visual geoms by primitive type (ids looked up once from the model)."""
+
+    def __init__(self, model: mujoco.MjModel, group: int) -> None:
+        gid = np.flatnonzero(model.geom_group == group)
+        t = model.geom_type[gid]
+        self.boxes = gid[t == mujoco.mjtGeom.mjGEOM_BOX]
+        self.capsules = gid[t == mujoco.mjtGeom.mjGEOM_CAPSULE]
+        self.spheres = gid[t == mujoco.mjtGeom.mjGEOM_SPHERE]
+        self.cylinders = gid[t == mujoco.mjtGeom.mjGEOM_CYLINDER]
+        self.all = np.sort(np.concatenate([self.boxes, self.capsules, self.spheres,
+                                           self.cylinders]))
+        self.size = np.array(model.geom_size)
+
+
+class Recorder:
+    """Writes one run to an .rrd file; ``close`` flushes it so the file verifies."""
+
+    def __init__(self, path: str | Path, recording_id: str | None = None) -> None:
+        self.path = Path(path)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self.rec = rr.RecordingStream(APPLICATION_ID, recording_id=recording_id)
+        self.rec.save(str(self.path), default_blueprint=blueprint())
+        self._decision = 0
+        self._sim_time = 0.0
+        self._occ_key: bytes | None = None
+        self._trail: list[tuple[float, float, float]] = []
+        self._geoms: RobotGeoms | None = None
+        self._poses: list[tuple[float, int, np.ndarray, np.ndarray, np.ndarray]] = []
+        self._closed = False
+
+    # ------------------------------------------------------------------ time
+    def set_time(self, sim_time_s: float, decision: int) -> None:
+        """Set both timelines for what is logged next."""
+        self._sim_time = float(sim_time_s)
+        self._decision = int(decision)
+        self.rec.set_time("sim_time", duration=self._sim_time)
+        self.rec.set_time("decision", sequence=self._decision)
+
+    # ------------------------------------------------------------------ static content
+    def log_text(self, entity: str, text: str, markdown: bool = False) -> None:
+        """A static text document."""
+        media = rr.MediaType.MARKDOWN if markdown else rr.MediaType.TEXT
+        self.rec.log(entity, rr.TextDocument(text, media_type=media), static=True)
+
+    def log_arena(
+        self,
+        size_m: tuple[float, float],
+        circles: np.ndarray,
+        cylinder_height_m: float,
+        boxes: np.ndarray,
+        box_height_m: float,
+        walls: np.ndarray | None,
+    ) -> None:
+        """Floor, obstacles and walls (walls: (4, 6) centre xyz + half sizes), all static."""
+        w, h = size_m
+        rec = self.rec
+        rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
+        rec.log(
+            "world/arena/floor",
+            rr.Boxes3D(centers=[[w / 2, h / 2, -0.005]], half_sizes=[[w / 2, h / 2, 0.005]],
+                       colors=[_FLOOR_RGB], fill_mode="solid"),
+            static=True,
+        )
+        if len(circles):
+            c = np.asarray(circles, dtype=float)
+            rec.log(
+                "world/arena/cylinders",
+                rr.Cylinders3D(
+                    lengths=np.full(len(c), cylinder_height_m),
+                    radii=c[:, 2],
+                    centers=np.column_stack([c[:, :2], np.full(len(c), cylinder_height_m / 2)]),
+                    colors=[_OBSTACLE_RGB],
+                    fill_mode="solid",
+                ),
+                static=True,
+            )
+        if len(boxes):
+            b = np.asarray(boxes, dtype=float)
+            rec.log(
+                "world/arena/boxes",
+                rr.Boxes3D(
+                    centers=np.column_stack([b[:, :2], np.full(len(b), box_height_m / 2)]),
+                    half_sizes=np.column_stack([b[:, 2:4], np.full(len(b), box_height_m / 2)]),
+                    colors=[_OBSTACLE_RGB],
+                    fill_mode="solid",
+                ),
+                static=True,
+            )
+        if walls is not None and len(walls):
+            wl = np.asarray(walls, dtype=float)
+            rec.log(
+                "world/arena/walls",
+                rr.Boxes3D(centers=wl[:, :3], half_sizes=wl[:, 3:6], colors=[_WALL_RGB],
+                           fill_mode="solid"),
+                static=True,
+            )
+
+    def log_map_legend(self) -> None:
+        """Class colours of the map image (static)."""
+        self.rec.log(
+            "map",
+            rr.AnnotationContext(
+                [
+                    (_CLS_UNKNOWN, "unknown", (90, 90, 90)),
+                    (_CLS_FREE, "free", (235, 235, 235)),
+                    (_CLS_OCCUPIED, "occupied", (20, 20, 20)),
+                    (_CLS_FRONTIER, "frontier", (40, 170, 230)),
+                    (_CLS_AGENT, "agent", (230, 60, 40)),
+                ]
+            ),
+            static=True,
+        )
+
+    # ------------------------------------------------------------------ per control step
+    def log_robot(self, data: mujoco.MjData, geoms: RobotGeoms) -> None:
+        """Buffer the robot's geom poses now (call at the body pose rate).
+
+        Sizes and colours are logged once (static); the poses are sent in columns by
+        ``flush_robot`` (each decision and on close), which costs a fraction of one ``log``
+        call per pose.
+        """
+        if self._geoms is None:
+            self._geoms = geoms
+            self._log_robot_static(geoms)
+        xpos, xmat, size = data.geom_xpos, data.geom_xmat, geoms.size
+        g = geoms.capsules
+        zaxis = xmat[g].reshape(-1, 3, 3)[:, :, 2]
+        # Rerun capsules start at their origin and extend along +z; MuJoCo's are centred.
+        start = xpos[g] - zaxis * size[g, 1][:, None]
+        self._poses.append((self._sim_time, self._decision, xpos[geoms.all].copy(),
+                            _quat_xyzw(xmat[geoms.all]), start))
+
+    def _log_robot_static(self, geoms: RobotGeoms) -> None:
+        size, rec = geoms.size, self.rec
+        if len(geoms.boxes):
+            rec.log("world/robot/bodies/boxes", rr.Boxes3D.from_fields(
+                half_sizes=size[geoms.boxes], colors=[_ROBOT_RGB], fill_mode="solid"),
+                static=True)
+        if len(geoms.capsules):
+            g = geoms.capsules
+            rec.log("world/robot/bodies/capsules", rr.Capsules3D.from_fields(
+                lengths=2 * size[g, 1], radii=size[g, 0], colors=[_ROBOT_RGB]), static=True)
+        if len(geoms.spheres):
+            g = geoms.spheres
+            rec.log("world/robot/bodies/spheres", rr.Ellipsoids3D.from_fields(
+                half_sizes=np.repeat(size[g, :1], 3, axis=1), colors=[(40, 40, 40)],
+                fill_mode="solid"), static=True)
+        if len(geoms.cylinders):
+            g = geoms.cylinders
+            rec.log("world/robot/bodies/cylinders", rr.Cylinders3D.from_fields(
+                lengths=2 * size[g, 1], radii=size[g, 0], colors=[_ROBOT_RGB],
+                fill_mode="solid"), static=True)
+
+    def flush_robot(self) -> None:
+        """Send the buffered body poses as columns on both timelines."""
+        if not self._poses or self._geoms is None:
+            return
+        geoms, poses = self._geoms, self._poses
+        self._poses = []
+        idx = [rr.TimeColumn("sim_time", duration=[p[0] for p in poses]),
+               rr.TimeColumn("decision", sequence=[p[1] for p in poses])]
+        pos = np.stack([p[2] for p in poses])  # (T, n_all, 3)
+        quat = np.stack([p[3] for p in poses])
+        start = np.stack([p[4] for p in poses])
+        t = len(poses)
+
+        def part(col: Any, n: int) -> Any:
+            return col.partition(lengths=[n] * t)
+
+        for name, g, arch in (("boxes", geoms.boxes, rr.Boxes3D),
+                              ("spheres", geoms.spheres, rr.Ellipsoids3D),
+                              ("cylinders", geoms.cylinders, rr.Cylinders3D),
+                              ("capsules", geoms.capsules, rr.Capsules3D)):
+            n = len(g)
+            if not n:
+                continue
+            k = np.searchsorted(geoms.all, g)  # rows of these geoms in the buffered arrays
+            if name == "capsules":
+                cols = arch.columns(translations=start.reshape(-1, 3),
+                                    quaternions=quat[:, k].reshape(-1, 4))
+            elif name == "spheres":
+                cols = arch.columns(centers=pos[:, k].reshape(-1, 3))
+            else:
+                cols = arch.columns(centers=pos[:, k].reshape(-1, 3),
+                                    quaternions=quat[:, k].reshape(-1, 4))
+            self.rec.send_columns(f"world/robot/bodies/{name}", indexes=idx,
+                                  columns=part(cols, n))
+
+    def add_trail_point(self, xyz: np.ndarray) -> None:
+        """Remember a trunk position for the trajectory strip (logged with each decision)."""
+        self._trail.append((float(xyz[0]), float(xyz[1]), float(xyz[2])))
+
+    # ------------------------------------------------------------------ per scan / decision
+    def log_scan(self, origin_xyz: np.ndarray, points_xy: np.ndarray, hits: np.ndarray) -> None:
+        """LiDAR hit points (world metres) at the scan plane height."""
+        p = np.asarray(points_xy)[np.asarray(hits)]
+        z = np.full((len(p), 1), float(origin_xyz[2]))
+        self.rec.log("world/robot/lidar", rr.Points3D(np.hstack([p, z]), colors=[(230, 40, 40)],
+                                                      radii=0.02))
+
+    def log_map(self, grid: GridSpec, state: np.ndarray, frontier: np.ndarray,
+                cell: tuple[int, int]) -> None:
+        """The agent's map: image (north up), known-occupied cells in 3D, frontiers."""
+        seg = np.full(state.shape, _CLS_UNKNOWN, dtype=np.uint8)
+        seg[state == FREE] = _CLS_FREE
+        seg[state == OCCUPIED] = _CLS_OCCUPIED
+        seg[frontier] = _CLS_FRONTIER
+        seg[cell] = _CLS_AGENT
+        self.rec.log("map/occupancy", rr.SegmentationImage(np.flipud(seg)))
+        occ = state == OCCUPIED
+        key = np.packbits(occ).tobytes()
+        if key != self._occ_key:
+            self._occ_key = key
+            ij = np.argwhere(occ)
+            c = grid.cell_center(ij[:, 0], ij[:, 1]).reshape(-1, 2)
+            r = grid.resolution / 2
+            self.rec.log("world/map", rr.Boxes3D(
+                centers=np.column_stack([c, np.full(len(c), 0.01)]),
+                half_sizes=[[r * 0.95, r * 0.95, 0.01]], colors=[(30, 30, 30)],
+                fill_mode="solid"))
+        fc = np.argwhere(frontier)
+        fxy = grid.cell_center(fc[:, 0], fc[:, 1]).reshape(-1, 2)
+        self.rec.log("world/frontiers", rr.Points3D(
+            np.column_stack([fxy, np.full(len(fxy), _GRAPH_Z)]), colors=[(40, 170, 230)],
+            radii=0.08 * grid.resolution))
+
+    def log_graph(self, grid: GridSpec, node_cells: np.ndarray, edge_index: np.ndarray,
+                  alpha: np.ndarray | None) -> None:
+        """Exploration graph; with ``alpha`` (E,) in [0, 1] edges are coloured/sized by it."""
+        xy = grid.cell_center(node_cells[:, 0], node_cells[:, 1]).reshape(-1, 2)
+        xyz = np.column_stack([xy, np.full(len(xy), _GRAPH_Z)])
+        n_wp = min(9, len(xyz))
+        colors = np.tile(np.array([[40, 170, 230]], np.uint8), (len(xyz), 1))
+        colors[:n_wp] = (250, 160, 30)
+        self.rec.log("world/graph/nodes", rr.Points3D(xyz, colors=colors,
+                                                      radii=0.06 * grid.resolution))
+        ei = np.asarray(edge_index, dtype=np.int64).reshape(2, -1)
+        strips = np.stack([xyz[ei[0]], xyz[ei[1]]], axis=1)
+        if alpha is None:
+            self.rec.log("world/graph/edges", rr.LineStrips3D(strips, colors=[(150, 150, 150)],
+                                                               radii=0.01))
+            return
+        a = np.clip(np.asarray(alpha, dtype=float).reshape(-1), 0.0, 1.0)
+        col = np.column_stack([255 * a, 60 + 0 * a, 255 * (1 - a)]).astype(np.uint8)
+        self.rec.log("world/graph/edges", rr.LineStrips3D(strips, colors=col,
+                                                           radii=0.005 + 0.04 * a))
+
+    def log_decision(self, grid: GridSpec, cell: tuple[int, int], a_pi: int, a_sigma: int,
+                     path_cells: list[tuple[int, int]], probs: np.ndarray | None) -> None:
+        """a_pi / a_sigma arrows from the agent's cell, the waypoint path, probabilities."""
+        o = grid.cell_center(*cell)
+        start = [[o[0], o[1], _GRAPH_Z + 0.05]]
+        res = grid.resolution
+
+        def vec(a: int) -> list[list[float]]:
+            di, dj = ACTIONS[a]
+            return [[float(dj) * res * 0.9, float(di) * res * 0.9, 0.0]]
+
+        intervened = a_pi != a_sigma
+        self.rec.log("world/decision/a_pi", rr.Arrows3D(
+            origins=start, vectors=vec(a_pi), colors=[(230, 40, 40) if intervened else
+                                                      (250, 160, 30)], radii=0.03,
+            labels=["a_pi (filtered)" if intervened else "a_pi"]))
+        self.rec.log("world/decision/a_sigma", rr.Arrows3D(
+            origins=start, vectors=vec(a_sigma), colors=[(40, 200, 80)], radii=0.04,
+            labels=["a_sigma"]))
+        if intervened:
+            self.rec.log("world/interventions", rr.Points3D(start, colors=[(230, 40, 40)],
+                                                            radii=0.12 * res))
+        self.flush_robot()
+        if path_cells:
+            p = _thin(np.asarray(path_cells))
+            pxy = grid.cell_center(p[:, 0], p[:, 1]).reshape(-1, 2)
+            self.rec.log("world/path", rr.LineStrips3D(
+                [np.column_stack([pxy, np.full(len(pxy), _GRAPH_Z)])], colors=[(250, 160, 30)],
+                radii=0.03))
+        if len(self._trail) > 1:
+            self.rec.log("world/robot/trajectory", rr.LineStrips3D(
+                [_thin(np.asarray(self._trail))], colors=[(60, 90, 160)], radii=0.015))
+        if probs is not None:
+            self.rec.log("policy/probs", rr.BarChart(np.asarray(probs, dtype=np.float64)))
+
+    def log_collisions(self, points_xyz: np.ndarray) -> None:
+        """Every collision so far at its deepest contact point (world metres)."""
+        self.rec.log("world/collisions", rr.Points3D(np.asarray(points_xyz).reshape(-1, 3),
+                                                     colors=[(255, 0, 200)], radii=0.06))
+
+    def log_metrics(self, **values: float) -> None:
+        """One Scalars sample per keyword at ``metrics/<name>``."""
+        for name, v in values.items():
+            self.rec.log(f"metrics/{name}", rr.Scalars(float(v)))
+
+    def log_summary(self, summary: dict[str, Any]) -> None:
+        """The run's summary as static JSON text at ``summary`` (what ``inspect`` reads)."""
+        self.log_text(SUMMARY_ENTITY, json.dumps(summary, indent=2))
+
+    def close(self) -> None:
+        """Flush everything to the file and close the sink (idempotent)."""
+        if self._closed:
+            return
+        self._closed = True
+        self.flush_robot()
+        self.rec.flush()
+        self.rec.disconnect()
+
+
+def _thin(points: np.ndarray, most: int = MAX_STRIP_POINTS) -> np.ndarray:
+    """At most ``most`` points of a polyline (even stride, last point kept): the strips are
+    re-logged every decision, so their size must stay bounded."""
+    if len(points) <= most:
+        return points
+    keep = np.unique(np.append(np.linspace(0, len(points) - 1, most).astype(np.int64),
+                               len(points) - 1))
+    return points[keep]
+
+
+def read_summary(path: str | Path) -> dict[str, Any]:
+    """The summary stored in a recording (the latest one if logged more than once).
+
+    Raises FileNotFoundError, or ValueError when the file is not a recording or holds no
+    summary (e.g. the run was killed before it ended).
+    """
+    p = Path(path)
+    if not p.is_file():
+        raise FileNotFoundError(str(p))
+    try:
+        stream = RrdReader(str(p)).stream()
+        text = None
+        for chunk in stream:
+            if chunk.entity_path.strip("/") != SUMMARY_ENTITY:
+                continue
+            batch = chunk.to_record_batch()
+            col = [n for n in batch.schema.names if n.endswith("TextDocument:text")]
+            if col:
+                values = [v for row in batch.column(col[0]).to_pylist() if row for v in row]
+                if values:
+                    text = values[-1]
+    except Exception as err:  # OSError, ValueError and the reader's own (pyo3) error types
+        raise ValueError(f"not a readable Rerun recording: {err}") from None
+    if text is None:
+        raise ValueError("the recording holds no summary (did the run end?)")
+    return json.loads(text)

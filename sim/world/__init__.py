@@ -1,0 +1,1 @@
+"""The world around the robot: procedural MJCF arenas, the MuJoCo LiDAR, collisions."""

@@ -1,0 +1,223 @@
+"""The physics world's 2D LiDAR: MuJoCo ray casts from the robot's LiDAR site into a ``Scan``.
+
+Two methods, both returning ``occupancy.Scan`` so ``OccupancyMap.integrate`` is the same
+call as in the grid world:
+
+* ``"multiray"`` (default): one ``mujoco.mj_multiRay`` call. Rays are **levelled**: they
+  start at the site's world position, lie in the horizontal plane and are spread over 360
+  degrees from the site's yaw (the heading of its x axis). Ranges are therefore horizontal
+  distances, trunk pitch/roll never points a beam at the floor, and rays test only geom
+  group ``WORLD_GEOM_GROUP`` (0: obstacles and walls), so they can never hit the robot
+  (group 3) or the floor (group 1, ``trailblaze.sim.world.arena.FLOOR_GEOM_GROUP``).
+* ``"rangefinder"``: a ring of ``rangefinder`` sensors on sites attached to the LiDAR site's
+  body (what MJCF ``<replicate count="N" euler="0 0 1">`` of a site + rangefinder gives;
+  MjSpec has no replicate element, so ``add_rangefinder_ring`` adds the N copies). These
+  beams are **body-fixed**: they tilt with the trunk. Each range is projected onto the
+  horizontal plane and the beam angle is its world heading; a beam ending below
+  ``floor_clearance`` is taken as a floor hit and reported as a miss. MuJoCo's rangefinder
+  ignores geom groups and excludes only the site's own body, so it relies on the robot's
+  other geoms lying below the LiDAR plane (true for the Go1 in any walking pose).
+
+Cost: 360 rangefinders evaluated on every ``mj_step`` dominate the step (~300 us per step on
+the 2-core dev machine vs ~45 us without them). The ring is therefore *parked*: its sensors'
+``model.sensor_needstage`` is set to ``mjSTAGE_NONE`` so ``mj_sensorPos`` skips them, and
+``scan`` un-parks them for one ``mj_sensorPos`` call. The IMU sensors keep working. This edits
+the shared ``MjModel`` in place (ids looked up by name); it is not thread-safe.
+
+Both methods use the kinematics currently in ``data`` (``site_xpos``/``geom_xpos``): after
+``mj_step`` these are from the start of the step (one timestep behind ``qpos``); call
+``mujoco.mj_kinematics`` first if that matters.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Literal
+
+import mujoco
+import numpy as np
+from trailblaze.policy.mapping.occupancy import Scan, uniform_angles
+from trailblaze.sim.go1 import constants as C
+
+LidarMethod = Literal["multiray", "rangefinder"]
+_RAY_DATA_DIST = 1 << int(mujoco.mjtRayDataField.mjRAYDATA_DIST)
+
+
+def ring_site_name(site: str, k: int) -> str:
+    """Name of the k-th rangefinder site of the ring on LiDAR site ``site``."""
+    return f"{site}_ray{k:03d}"
+
+
+def ring_sensor_name(site: str, k: int) -> str:
+    """Name of the k-th rangefinder sensor of the ring on LiDAR site ``site``."""
+    return f"{site}_range{k:03d}"
+
+
+def _quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    out = np.zeros(4)
+    mujoco.mju_mulQuat(out, np.asarray(a, float), np.asarray(b, float))
+    return out
+
+
+def add_rangefinder_ring(
+    spec: mujoco.MjSpec, beams: int = 360, max_range: float = 5.0, site: str = C.LIDAR_SITE
+) -> None:
+    """Add ``beams`` rangefinders around the z axis of LiDAR site ``site`` (in place).
+
+    Ring site k sits at the LiDAR site and its z axis (the rangefinder's beam) points along
+    the site's x axis rotated by k * 360/beams degrees about the site's z axis. Sensor
+    cutoff = ``max_range`` [m]: farther geoms are ignored and read as max_range.
+    """
+    if beams < 1:
+        raise ValueError(f"rangefinder beams must be >= 1, got {beams}")
+    if not max_range > 0:
+        raise ValueError(f"lidar range must be > 0 m, got {max_range}")
+    lidar = spec.site(site)
+    if lidar is None:
+        raise ValueError(f"no site named {site!r} in the spec")
+    body = lidar.parent
+    base = np.asarray(lidar.quat, dtype=float)
+    z_to_x = np.array([math.cos(math.pi / 4), 0.0, math.sin(math.pi / 4), 0.0])
+    for k, a in enumerate(uniform_angles(beams)):
+        yaw = np.array([math.cos(a / 2), 0.0, 0.0, math.sin(a / 2)])
+        name = ring_site_name(site, k)
+        body.add_site(
+            name=name,
+            pos=list(lidar.pos),
+            quat=list(_quat_mul(_quat_mul(base, yaw), z_to_x)),
+            group=C.ROBOT_GEOM_GROUP,
+            size=[0.005, 0.005, 0.005],
+        )
+        spec.add_sensor(
+            name=ring_sensor_name(site, k),
+            type=mujoco.mjtSensor.mjSENS_RANGEFINDER,
+            objtype=mujoco.mjtObj.mjOBJ_SITE,
+            objname=name,
+            cutoff=float(max_range),
+            intprm=[_RAY_DATA_DIST, 0, 0],
+        )
+
+
+def ring_sensor_ids(model: mujoco.MjModel, site: str = C.LIDAR_SITE) -> np.ndarray:
+    """Sensor ids of the rangefinder ring on ``site``, in beam order (empty if none)."""
+    ids = []
+    while True:
+        sid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SENSOR, ring_sensor_name(site, len(ids)))
+        if sid < 0:
+            return np.asarray(ids, dtype=np.int64)
+        ids.append(sid)
+
+
+def park_rangefinders(model: mujoco.MjModel, sensor_ids: np.ndarray) -> None:
+    """Stop ``mj_step`` from evaluating these sensors (see module docstring)."""
+    model.sensor_needstage[np.asarray(sensor_ids, dtype=np.int64)] = int(
+        mujoco.mjtStage.mjSTAGE_NONE
+    )
+
+
+class MujocoLidar:
+    """360-degree planar LiDAR on the robot's LiDAR site; ``scan(data)`` returns a ``Scan``.
+
+    beams: number of beams; max_range: range l [m], misses and anything farther read as
+    max_range; site: full name of the LiDAR site; method: "multiray" or "rangefinder" (the
+    model must have been built with a ring of exactly ``beams`` rangefinders, e.g.
+    ``build_world(..., rangefinder_beams=beams)``); geomgroups: geom groups the multiray
+    beams test; floor_clearance: rangefinder beams ending below this height [m] are misses.
+    """
+
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        beams: int = 360,
+        max_range: float = 5.0,
+        site: str = C.LIDAR_SITE,
+        method: LidarMethod = "multiray",
+        geomgroups: tuple[int, ...] = (C.WORLD_GEOM_GROUP,),
+        floor_clearance: float = 0.05,
+    ) -> None:
+        if beams < 1:
+            raise ValueError(f"lidar beams must be >= 1, got {beams}")
+        if not max_range > 0:
+            raise ValueError(f"lidar range must be > 0 m, got {max_range}")
+        if method not in ("multiray", "rangefinder"):
+            raise ValueError(f"lidar method must be 'multiray' or 'rangefinder', got {method!r}")
+        self.model = model
+        self.beams = int(beams)
+        self.max_range = float(max_range)
+        self.method: LidarMethod = method
+        self.floor_clearance = float(floor_clearance)
+        self.site_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, site)
+        if self.site_id < 0:
+            raise ValueError(f"no site named {site!r} in the model")
+        self.body_id = int(model.site_bodyid[self.site_id])
+        self.offsets = uniform_angles(self.beams)
+        """Beam angles relative to the site's heading, radians."""
+        self._vec = np.zeros((self.beams, 3))
+        self._dist = np.zeros(self.beams)
+        self.geomid = np.full(self.beams, -1, dtype=np.int32)
+        """Geom hit by each multiray beam in the last scan (-1: none)."""
+        self._groups = np.zeros(6, dtype=np.uint8)
+        self._groups[list(geomgroups)] = 1
+        if method == "rangefinder":
+            ids = ring_sensor_ids(model, site)
+            if len(ids) != self.beams:
+                raise ValueError(
+                    f"method 'rangefinder' needs a ring of {self.beams} rangefinders on {site!r}, "
+                    f"the model has {len(ids)}; build it with rangefinder_beams={self.beams}"
+                )
+            self._sensors = ids
+            self._adr = model.sensor_adr[ids].astype(np.int64)
+            self._ring_sites = model.sensor_objid[ids].astype(np.int64)
+            park_rangefinders(model, ids)
+
+    def heading(self, data: mujoco.MjData) -> float:
+        """World yaw of the site's x axis, radians."""
+        m = data.site_xmat[self.site_id]
+        return math.atan2(m[3], m[0])
+
+    def scan(self, data: mujoco.MjData) -> Scan:
+        """One 360-degree scan from the site's current pose (world frame, metres)."""
+        if self.method == "rangefinder":
+            return self._scan_rangefinder(data)
+        origin = np.array(data.site_xpos[self.site_id], dtype=float)
+        angles = self.heading(data) + self.offsets
+        self._vec[:, 0] = np.cos(angles)
+        self._vec[:, 1] = np.sin(angles)
+        mujoco.mj_multiRay(
+            self.model,
+            data,
+            origin,
+            self._vec.ravel(),
+            self._groups,
+            1,
+            self.body_id,
+            self.geomid,
+            self._dist,
+            None,
+            self.beams,
+            self.max_range,
+        )
+        ranges = self._dist.copy()
+        ranges[(ranges < 0) | (ranges >= self.max_range)] = self.max_range
+        return Scan(origin[:2], angles, ranges, self.max_range)
+
+    def _scan_rangefinder(self, data: mujoco.MjData) -> Scan:
+        m = self.model
+        m.sensor_needstage[self._sensors] = int(mujoco.mjtStage.mjSTAGE_POS)
+        try:
+            mujoco.mj_sensorPos(m, data)
+        finally:
+            park_rangefinders(m, self._sensors)
+        dist = np.array(data.sensordata[self._adr], dtype=float)
+        zaxis = data.site_xmat[self._ring_sites].reshape(-1, 3, 3)[:, :, 2]
+        origin = np.array(data.site_xpos[self.site_id], dtype=float)
+        hit = (dist >= 0) & (dist < self.max_range)
+        horiz = np.hypot(zaxis[:, 0], zaxis[:, 1])
+        ranges = np.where(hit, dist * horiz, self.max_range)
+        end_z = origin[2] + np.where(hit, dist, 0.0) * zaxis[:, 2]
+        ranges[hit & (end_z < self.floor_clearance)] = self.max_range
+        ranges[ranges >= self.max_range] = self.max_range
+        # Unwrapped, starting at the site heading, so a level ring is exactly uniform.
+        angles = np.unwrap(np.arctan2(zaxis[:, 1], zaxis[:, 0]))
+        angles += 2 * np.pi * np.round((self.heading(data) - angles[0]) / (2 * np.pi))
+        return Scan(origin[:2], angles, ranges, self.max_range)
