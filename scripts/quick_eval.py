@@ -7,6 +7,7 @@ import json
 import time
 
 import numpy as np
+
 from trailblaze.policy.evaluation import benchmarks as policy_benchmarks
 from trailblaze.policy.explorers.base import Explorer
 from trailblaze.policy.explorers.registry import make_explorer

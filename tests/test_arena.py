@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+
 from trailblaze.policy.mapping.worlds import WorldError, rasterize
 from trailblaze.sim.go1 import constants as C
 from trailblaze.sim.world.arena import (

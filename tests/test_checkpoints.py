@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import torch
+
 from trailblaze.policy.explorers.gnn import SHIPPED, GNNExplorer, load_gnn_explorer
 from trailblaze.policy.graph.extended import N_FEATURES
 from trailblaze.policy.learn.env import GridExploreEnv

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+
 from trailblaze.policy.explorers.base import AgentView
 from trailblaze.policy.mapping.actions import action_index
 from trailblaze.policy.mapping.clearance import (

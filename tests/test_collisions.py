@@ -7,6 +7,7 @@ import math
 import mujoco
 import numpy as np
 import pytest
+
 from trailblaze.sim.go1 import constants as C
 from trailblaze.sim.world.arena import ArenaSpec, CylinderSpec, build_arena, build_world
 from trailblaze.sim.world.collisions import CollisionMonitor

@@ -7,13 +7,13 @@ import warnings
 import gymnasium as gym
 import numpy as np
 import pytest
+
+from trailblaze.envs import GRID_ENV_ID as ENV_ID
 from trailblaze.policy.explorers.classical import FrontierExplorer
 from trailblaze.policy.learn.env import GridEnvConfig, GridExploreEnv
 from trailblaze.policy.mapping.frontiers import coverage
 from trailblaze.policy.mapping.grid import FREE
 from trailblaze.policy.mapping.worlds import WorldConfig
-
-from trailblaze.envs import GRID_ENV_ID as ENV_ID
 
 SMALL = GridEnvConfig(
     world=WorldConfig(rows=12, cols=12, circles=5, radius=(0.5, 1.5)),

@@ -7,6 +7,7 @@ from collections import deque
 import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
+
 from trailblaze.policy.explorers.classical import FrontierExplorer, RandomExplorer, bfs_distance
 from trailblaze.policy.explorers.registry import make_explorer
 from trailblaze.policy.learn.env import GridEnvConfig, GridExploreEnv

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
+
 from trailblaze.policy.mapping.frontiers import WindowCounts, coverage, frontier_mask, potential
 from trailblaze.policy.mapping.grid import FREE, OCCUPIED, UNKNOWN
 

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+
 from trailblaze.policy.graph.paper import (
     AGENT,
     BLOCKED,

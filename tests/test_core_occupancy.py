@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+
 from trailblaze.policy.mapping.grid import FREE, OCCUPIED, UNKNOWN, GridSpec
 from trailblaze.policy.mapping.grid_lidar import GridLidar
 from trailblaze.policy.mapping.occupancy import OccupancyMap, Scan

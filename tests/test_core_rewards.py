@@ -7,6 +7,7 @@ from dataclasses import replace
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+
 from trailblaze.policy.learn.rewards import REWARDS, RewardConfig, StepOutcome, reward, reward_terms
 
 BASE = StepOutcome(intervened=False, coverage=0.5, target_coverage=0.98, n_discovered=0,

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+
 from trailblaze.policy.mapping.actions import ACTIONS, COSINE, NULL_ACTION, action_index
 from trailblaze.policy.mapping.grid import FREE, OCCUPIED, UNKNOWN
 from trailblaze.policy.mapping.safety_filter import feasible_actions, filter_action, safety_filter

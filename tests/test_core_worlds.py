@@ -7,6 +7,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy import ndimage
+
 from trailblaze.policy.mapping.grid import GridSpec
 from trailblaze.policy.mapping.worlds import (
     WorldConfig,

@@ -6,6 +6,7 @@ import json
 
 import numpy as np
 import pytest
+
 from trailblaze.sim.cli import main
 
 TINY = ["eval", "--explorer", "frontier", "--episodes", "3", "--steps", "2500", "--size", "10",

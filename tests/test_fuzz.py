@@ -15,6 +15,7 @@ import numpy as np
 import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+
 from trailblaze.policy.mapping.frontiers import frontier_mask
 from trailblaze.policy.mapping.grid import FREE, OCCUPIED, UNKNOWN, GridSpec
 from trailblaze.policy.mapping.occupancy import OccupancyMap, Scan

@@ -7,6 +7,7 @@ import math
 import mujoco
 import numpy as np
 import pytest
+
 from trailblaze.sim.go1 import constants as C
 from trailblaze.sim.go1 import ik as leg_ik
 from trailblaze.sim.go1.gait import GaitParams, TrotGait

@@ -8,6 +8,7 @@ import warnings
 import mujoco
 import numpy as np
 import pytest
+
 from trailblaze.sim.go1 import constants as C
 from trailblaze.sim.go1.model import (
     attach_robot,

@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+
 from trailblaze.sim.cli import main
 
 ROOT = Path(__file__).resolve().parent.parent

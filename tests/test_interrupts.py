@@ -13,6 +13,7 @@ import time
 from pathlib import Path
 
 import pytest
+
 from trailblaze.sim.run.recording import read_summary
 from trailblaze.sim.run.sweep import field_overrides, pending, plan, result_path, run_sweep
 

@@ -8,6 +8,7 @@ import warnings
 import mujoco
 import numpy as np
 import pytest
+
 from trailblaze.sim.go1.model import RobotMode, flat_world_spec, place_robot
 from trailblaze.sim.go1.walker import MoveResult, Walker, WalkerConfig
 

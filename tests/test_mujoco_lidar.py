@@ -8,6 +8,7 @@ import math
 import mujoco
 import numpy as np
 import pytest
+
 from trailblaze.policy.mapping.grid import FREE, OCCUPIED, UNKNOWN
 from trailblaze.policy.mapping.grid_lidar import GridLidar
 from trailblaze.policy.mapping.occupancy import OccupancyMap

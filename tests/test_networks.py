@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import torch
+
 from trailblaze.policy.explorers.classical import FrontierExplorer
 from trailblaze.policy.graph.extended import N_FEATURES
 from trailblaze.policy.learn.env import GridExploreEnv

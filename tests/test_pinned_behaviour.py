@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+
 from trailblaze.policy.evaluation.evaluate import EvalConfig, evaluate, metrics
 from trailblaze.policy.learn.env import GridExploreEnv
 from trailblaze.sim.run.runner import run_scenario

@@ -9,6 +9,7 @@ import json
 import numpy as np
 import pytest
 import torch
+
 from trailblaze.policy.learn.env import GridExploreEnv
 from trailblaze.policy.learn.ppo import GraphActorCriticPolicy, skrl_batch_size
 from trailblaze.policy.learn.train import TrainConfig, add_arguments, config_from_args, train

@@ -9,6 +9,7 @@ from pathlib import Path
 
 import pytest
 from rerun.chunk import RrdReader
+
 from trailblaze.sim.cli import main
 from trailblaze.sim.run.recording import Recorder, read_summary
 
@@ -98,6 +99,7 @@ def test_gnn_run_records_probabilities_and_attention(tmp_path: Path) -> None:
     import hashlib
 
     import torch
+
     from trailblaze.policy.learn.networks import ActorCritic
     from trailblaze.policy.learn.train import TrainConfig, net_config_for, save_checkpoint
 

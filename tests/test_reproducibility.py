@@ -7,6 +7,7 @@ from pathlib import Path
 import pytest
 import yaml
 from rerun.chunk import RrdReader
+
 from trailblaze.sim.run.recording import read_summary
 from trailblaze.sim.run.runner import run_scenario
 from trailblaze.sim.run.scenario import Scenario, load_scenario, override, parse_scenario

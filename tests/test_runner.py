@@ -12,6 +12,7 @@ import time
 from pathlib import Path
 
 import pytest
+
 from trailblaze.sim.cli import main
 from trailblaze.sim.run.recording import read_summary
 from trailblaze.sim.run.runner import run_scenario

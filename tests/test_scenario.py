@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 
 import pytest
+
 from trailblaze.sim.cli import main
 from trailblaze.sim.errors import InputError
 from trailblaze.sim.run.scenario import Scenario, load_scenario, parse_scenario

@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 
 import pytest
+
 from trailblaze.sim.cli import main
 from trailblaze.sim.run.sweep import (
     RESULT_COLUMNS,

@@ -8,6 +8,7 @@ from __future__ import annotations
 import time
 
 import numpy as np
+
 from trailblaze.policy.explorers.classical import FrontierExplorer
 from trailblaze.policy.learn.env import GridEnvConfig, GridExploreEnv
 from trailblaze.policy.mapping.actions import NULL_ACTION
@@ -82,6 +83,7 @@ def latency_ms(name: str, decisions: int = 300, seed: int = 123) -> dict[str, fl
     """Median and p95 wall time of one ``act`` (graph build + forward), one torch thread,
     along an episode of the explorer's own moves on a nominal world."""
     import torch
+
     from trailblaze.policy.explorers.registry import make_explorer
 
     torch.set_num_threads(1)
@@ -110,6 +112,7 @@ def training_steps_per_s(observation: str = "paper", n_envs: int = 16, n_steps: 
     from pathlib import Path
 
     import torch
+
     from trailblaze.policy.learn.train import TrainConfig, train
 
     with tempfile.TemporaryDirectory() as tmp:

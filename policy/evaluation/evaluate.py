@@ -19,6 +19,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np
+
 from trailblaze.policy.explorers.base import Explorer
 from trailblaze.policy.explorers.registry import make_explorer
 from trailblaze.policy.learn.env import GridEnvConfig, GridExploreEnv

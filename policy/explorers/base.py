@@ -11,6 +11,7 @@ from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
 
 import numpy as np
+
 from trailblaze.policy.graph.paper import MapContext
 from trailblaze.policy.mapping.clearance import clear_moves
 from trailblaze.policy.mapping.occupancy import OccupancyMap

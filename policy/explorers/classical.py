@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+
 from trailblaze.policy.explorers.base import AgentView, Explorer
 from trailblaze.policy.mapping.actions import ACTIONS, DIAGONAL, N_ACTIONS, NULL_ACTION
 from trailblaze.policy.mapping.grid import FREE

@@ -6,12 +6,12 @@ from pathlib import Path
 
 import numpy as np
 import torch
+
 from trailblaze.policy.explorers.base import AgentView, Explorer
 from trailblaze.policy.graph.paper import ExplorationGraph, GraphBuilder
 from trailblaze.policy.learn.infer import CompactGraph, NumpyPolicy, softmax
 from trailblaze.policy.learn.networks import ActorCritic, to_batch
 from trailblaze.policy.mapping.actions import N_ACTIONS
-
 from trailblaze.resources import CHECKPOINT_DIR
 
 SHIPPED = {"sga": CHECKPOINT_DIR / "sga.pt", "sga-paper": CHECKPOINT_DIR / "sga-paper.pt"}

@@ -27,6 +27,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
+
 from trailblaze.policy.graph.paper import (
     _WP_DIST,
     N_WAYPOINT_EDGES,

@@ -24,6 +24,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+
 from trailblaze.policy.mapping.actions import ACTIONS, N_ACTIONS, NULL_ACTION
 from trailblaze.policy.mapping.frontiers import WindowCounts, potential
 from trailblaze.policy.mapping.safety_filter import feasible_actions

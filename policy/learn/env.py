@@ -14,6 +14,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
+
 from trailblaze.policy.explorers.base import AgentView
 from trailblaze.policy.graph.paper import GraphBuilder, MapContext
 from trailblaze.policy.learn.rewards import RewardConfig, StepOutcome, reward_terms

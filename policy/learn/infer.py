@@ -13,6 +13,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+
 from trailblaze.policy.graph.paper import ExplorationGraph
 from trailblaze.policy.learn.networks import PolicyNet
 from trailblaze.policy.mapping.actions import N_ACTIONS, NULL_ACTION

@@ -15,6 +15,7 @@ from dataclasses import asdict, dataclass
 import torch
 from torch import Tensor, nn
 from torch_geometric.nn import GATv2Conv
+
 from trailblaze.policy.mapping.actions import N_ACTIONS, NULL_ACTION
 
 Attention = list[tuple[Tensor, Tensor]]

@@ -17,6 +17,7 @@ from stable_baselines3 import PPO
 from stable_baselines3.common.distributions import CategoricalDistribution
 from stable_baselines3.common.policies import ActorCriticPolicy
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
+
 from trailblaze.policy.learn.networks import ActorCritic, NetConfig, to_batch
 
 

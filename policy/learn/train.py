@@ -21,6 +21,7 @@ import torch
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
+
 from trailblaze.policy.learn.env import OBSERVATIONS, GridExploreEnv, make_graph_builder
 from trailblaze.policy.learn.networks import PAPER_NET, ActorCritic, NetConfig, trailblaze_net
 from trailblaze.policy.learn.ppo import GraphActorCriticPolicy, GraphPPO, imitate, skrl_batch_size

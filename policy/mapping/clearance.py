@@ -14,6 +14,7 @@ adjacent cells"), whichever is clear, the (i + di, j) one first.
 from __future__ import annotations
 
 import numpy as np
+
 from trailblaze.policy.mapping.actions import ACTIONS, N_ACTIONS, NULL_ACTION
 from trailblaze.policy.mapping.grid import FREE
 from trailblaze.policy.mapping.occupancy import OccupancyMap

@@ -7,6 +7,7 @@ policy trained on one resolution reads the same numbers on another.
 from __future__ import annotations
 
 import numpy as np
+
 from trailblaze.policy.mapping.grid import FREE, UNKNOWN
 
 

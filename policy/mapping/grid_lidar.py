@@ -7,6 +7,7 @@ a beam that meets neither within ``max_range`` is a miss and reports ``max_range
 from __future__ import annotations
 
 import numpy as np
+
 from trailblaze.policy.mapping.grid import GridSpec
 from trailblaze.policy.mapping.occupancy import Scan, uniform_angles
 

@@ -26,6 +26,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+
 from trailblaze.policy.mapping.grid import FREE, OCCUPIED, UNKNOWN, GridSpec
 
 _NUDGE_M = 1e-3

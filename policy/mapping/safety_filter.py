@@ -15,6 +15,7 @@ Decisions the paper leaves open, fixed here:
 from __future__ import annotations
 
 import numpy as np
+
 from trailblaze.policy.mapping.actions import COSINE, NULL_ACTION
 from trailblaze.policy.mapping.grid import FREE
 

@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from scipy import ndimage
+
 from trailblaze.policy.mapping.grid import GridSpec
 
 # 4-connectivity: with the corner rule (a diagonal move needs one free orthogonal

@@ -10,6 +10,7 @@ import warnings
 
 import mujoco
 import numpy as np
+
 from trailblaze.sim.go1 import constants as C
 from trailblaze.sim.go1.model import RobotMode, flat_world_spec, place_robot
 from trailblaze.sim.go1.walker import Walker, WalkerConfig

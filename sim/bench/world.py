@@ -12,6 +12,7 @@ from collections.abc import Callable
 
 import mujoco
 import numpy as np
+
 from trailblaze.sim.world.arena import ArenaSpec, build_arena, build_world
 from trailblaze.sim.world.lidar import MujocoLidar, ring_sensor_ids
 

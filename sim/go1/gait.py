@@ -11,6 +11,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
+
 from trailblaze.sim.go1 import constants as C
 from trailblaze.sim.go1.ik import HIP_POS, LEG_SIDE
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+
 from trailblaze.sim.go1 import constants as C
 
 L_THIGH: float = C.THIGH_LENGTH

@@ -7,6 +7,7 @@ from typing import Literal
 
 import mujoco
 import numpy as np
+
 from trailblaze.sim.go1 import constants as C
 
 RobotMode = Literal["legged", "planar"]

@@ -25,6 +25,7 @@ from typing import Literal
 
 import mujoco
 import numpy as np
+
 from trailblaze.sim.go1 import constants as C
 from trailblaze.sim.go1 import ik as leg_ik
 from trailblaze.sim.go1.gait import GaitParams, TrotGait

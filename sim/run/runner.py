@@ -24,22 +24,20 @@ from __future__ import annotations
 
 import hashlib
 import json
-import platform
 import signal
 import threading
 import time
 import traceback
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from importlib import metadata
 from pathlib import Path
 from typing import Any
 
 import mujoco
 import numpy as np
 import yaml
+
 from trailblaze.policy.explorers.base import AgentView
-from trailblaze.policy.explorers.registry import make_explorer
 from trailblaze.policy.graph.paper import GraphBuilder
 from trailblaze.policy.mapping.actions import ACTIONS, NULL_ACTION
 from trailblaze.policy.mapping.clearance import route as move_route
@@ -47,24 +45,19 @@ from trailblaze.policy.mapping.frontiers import coverage, frontier_mask
 from trailblaze.policy.mapping.occupancy import OccupancyMap
 from trailblaze.policy.mapping.safety_filter import filter_action
 from trailblaze.policy.mapping.worlds import WorldError, check_start, random_start
-from trailblaze.sim.errors import InputError
 from trailblaze.sim.go1 import constants as C
 from trailblaze.sim.go1.walker import Walker
+from trailblaze.sim.run.provenance import checkpoint_identity, versions
 from trailblaze.sim.run.recording import Recorder, RobotGeoms
 from trailblaze.sim.run.scenario import Scenario
+from trailblaze.sim.run.setup import arena_spec, input_error, load_explorer, wall_boxes
 from trailblaze.sim.world.arena import (
-    WALL_NAMES,
     ArenaSpec,
-    BoxSpec,
-    CylinderSpec,
-    WallSpec,
     build_arena,
     build_world,
 )
 from trailblaze.sim.world.collisions import CollisionMonitor
 from trailblaze.sim.world.lidar import MujocoLidar
-
-from trailblaze.resources import CHECKPOINT_DIR
 
 STATUSES = ("target_reached", "budget_spent", "fell", "interrupted", "error")
 EXIT_CODES = {"target_reached": 0, "budget_spent": 0, "fell": 1, "error": 1, "interrupted": 130}
@@ -75,7 +68,6 @@ MAX_EVENTS = 200
 """Collision events listed in the summary (the count is never capped)."""
 ROBOT_PREFIX = "go1/"
 """Name prefix of the robot's elements in the world model (an empty one makes MuJoCo warn)."""
-_PACKAGES = ("trailblaze", "mujoco", "numpy", "torch", "rerun-sdk", "pydantic")
 
 
 @dataclass(frozen=True)
@@ -115,140 +107,6 @@ class _Stop:
     requested: bool = False
     signal_name: str = ""
     handlers: dict[int, Any] = field(default_factory=dict)
-
-
-def arena_spec(s: Scenario, rng: np.random.Generator) -> ArenaSpec:
-    """The arena spec of a scenario's arena; cell-snapped boxes are drawn here from rng."""
-    a = s.arena
-    ob = a.obstacles
-    circles = tuple(
-        (e.center_m[0], e.center_m[1], float(e.radius_m or 0.0))
-        for e in ob.explicit if e.shape == "cylinder"
-    )
-    boxes = tuple(
-        (e.center_m[0], e.center_m[1], *(e.half_extent_m or (0.0, 0.0)))
-        for e in ob.explicit if e.shape == "box"
-    )
-    n_cyl, n_boxes = ob.cylinders.count, ob.boxes.count
-    k_cyl = n_cyl if ob.cylinders.snap_to_cells else 0
-    k_box = n_boxes if ob.boxes.snap_to_cells else 0
-    if k_cyl + k_box:
-        # Snapped obstacles: distinct cells drawn jointly, then sizes; cylinders first.
-        rows, cols = a.shape
-        flat = rng.choice(rows * cols, size=k_cyl + k_box, replace=False)
-        cx = (flat % cols + 0.5) * a.cell_size_m
-        cy = (flat // cols + 0.5) * a.cell_size_m
-        r = rng.uniform(*ob.cylinders.radius_m, size=k_cyl)
-        half = rng.uniform(*ob.boxes.half_extent_m, size=(k_box, 2))
-        circles += tuple((float(x), float(y), float(v))
-                         for x, y, v in zip(cx[:k_cyl], cy[:k_cyl], r, strict=True))
-        boxes += tuple((float(x), float(y), float(h[0]), float(h[1]))
-                       for x, y, h in zip(cx[k_cyl:], cy[k_cyl:], half, strict=True))
-        n_cyl -= k_cyl
-        n_boxes -= k_box
-    return ArenaSpec(
-        size=tuple(a.size_m),
-        cell=a.cell_size_m,
-        cylinders=CylinderSpec(n_cyl, tuple(ob.cylinders.radius_m),
-                               ob.cylinders.height_m),
-        boxes=BoxSpec(n_boxes, tuple(ob.boxes.half_extent_m), ob.boxes.height_m),
-        circles=circles,
-        box_list=boxes,
-        walls=WallSpec(a.walls.enabled, a.walls.thickness_m, a.walls.height_m),
-        min_free_fraction=a.min_free_fraction,
-    )
-
-
-_FIELD = {
-    "cylinders": "arena.obstacles.cylinders", "boxes": "arena.obstacles.boxes",
-    "circles": "arena.obstacles.explicit", "box_list": "arena.obstacles.explicit",
-    "obstacles": "arena.obstacles", "size": "arena.size_m", "cell": "arena.cell_size_m",
-    "walls": "arena.walls", "min_free_fraction": "arena.min_free_fraction", "start": "start",
-}
-
-
-def _input_error(err: WorldError, file: str) -> InputError:
-    head = err.field.split(".")[0]
-    field_path = _FIELD.get(err.field, _FIELD.get(head, "arena"))
-    msg = str(err).split(": ", 1)[-1]
-    return InputError(msg, file=file, field=field_path)
-
-
-def _sha256(path: Path) -> str:
-    return hashlib.sha256(path.read_bytes()).hexdigest()
-
-
-def versions() -> dict[str, str]:
-    """Versions of Python and the packages a run depends on."""
-    out = {"python": platform.python_version()}
-    for p in _PACKAGES:
-        try:
-            out[p] = metadata.version(p)
-        except metadata.PackageNotFoundError:
-            out[p] = "absent"
-    return out
-
-
-def checkpoint_identity(s: Scenario, explorer: Any, base: Path | None) -> dict[str, str] | None:
-    """{"path", "sha256"} of the GNN checkpoint the explorer loaded; None for baselines."""
-    if s.explorer.name not in ("sga", "sga-paper"):
-        return None
-    path = getattr(explorer, "checkpoint_path", None)
-    if path is None:
-        path = resolve_checkpoint(s, base)
-    p = Path(path)
-    return {"path": str(p), "sha256": _sha256(p) if p.is_file() else "missing"}
-
-
-def resolve_checkpoint(s: Scenario, base: Path | None) -> Path:
-    """The checkpoint file a GNN explorer of this scenario loads (relative to the scenario)."""
-    if s.explorer.checkpoint is None:
-        return CHECKPOINT_DIR / f"{s.explorer.name}.pt"
-    p = Path(s.explorer.checkpoint)
-    if not p.is_absolute() and base is not None and not p.exists():
-        p = base / p
-    return p
-
-
-def _load_explorer(s: Scenario, file: str, base: Path | None) -> Any:
-    name = s.explorer.name
-    if name in ("frontier", "random"):
-        return make_explorer(name)
-    ckpt = resolve_checkpoint(s, base)
-    if not ckpt.is_file() and s.explorer.checkpoint is None:
-        raise InputError(f"the shipped checkpoint of {name!r} ({ckpt}) is missing; train it or "
-                         f"choose frontier / random / a checkpoint path", file=file,
-                         field="explorer.name")
-    if not ckpt.is_file():
-        raise InputError(f"checkpoint {str(ckpt)!r} does not exist", file=file,
-                         field="explorer.checkpoint")
-    target = str(ckpt) if s.explorer.checkpoint is not None else name
-    import torch
-
-    # One small graph per decision: extra intra-op threads only contend (measured on 2 cores:
-    # ~450 ms per act with 2 threads beside a training job, ~8 ms with 1).
-    torch.set_num_threads(1)
-    try:
-        return make_explorer(target, greedy=s.explorer.greedy)
-    except Exception as err:  # CheckpointError and friends: a bad file is bad input
-        msg = str(err).splitlines()[0] if str(err) else type(err).__name__
-        raise InputError(f"cannot load explorer {target!r}: {msg}", file=file,
-                         field="explorer.checkpoint") from None
-
-
-def _wall_boxes(spec: ArenaSpec) -> np.ndarray | None:
-    """(4, 6) centre + half sizes of the walls, as trailblaze.sim.world.arena builds them."""
-    if not spec.walls.enabled:
-        return None
-    w, h = spec.size
-    t, hw = spec.walls.thickness, spec.walls.height
-    assert len(WALL_NAMES) == 4
-    return np.array([
-        [-t / 2, h / 2, hw / 2, t / 2, h / 2 + t, hw / 2],
-        [w + t / 2, h / 2, hw / 2, t / 2, h / 2 + t, hw / 2],
-        [w / 2, -t / 2, hw / 2, w / 2, t / 2, hw / 2],
-        [w / 2, h + t / 2, hw / 2, w / 2, t / 2, hw / 2],
-    ])
 
 
 def _graph(explorer: Any, view: AgentView,
@@ -347,8 +205,8 @@ def run_scenario(
             start = (int(scenario.start[0]), int(scenario.start[1]))
             check_start(arena.world, start)
     except WorldError as err:
-        raise _input_error(err, file) from None
-    explorer = _load_explorer(scenario, file, base)
+        raise input_error(err, file) from None
+    explorer = load_explorer(scenario, file, base)
     explorer.reset(rng_explorer)
 
     t_wall0 = time.perf_counter()
@@ -452,7 +310,7 @@ def _loop(
                      + "\n".join("# " + line if line else "#" for line in effective.splitlines()))
         circles, boxes = arena.world.circles, arena.world.boxes
         rec.log_arena(spec.size, circles, spec.cylinders.height, boxes, spec.boxes.height,
-                      _wall_boxes(spec))
+                      wall_boxes(spec))
         rec.log_map_legend()
 
     def on_step() -> None:

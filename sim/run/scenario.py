@@ -14,6 +14,7 @@ from typing import Annotated, Any, Literal
 
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
 from trailblaze.sim.errors import InputError
 
 EXPLORER_NAMES = ("sga", "sga-paper", "frontier", "random")

@@ -36,6 +36,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+
 from trailblaze.sim.errors import InputError
 
 RESULT_COLUMNS = (
@@ -163,7 +164,7 @@ def _check_checkpoint(s: Any, path: Path) -> None:
     """A GNN explorer's checkpoint must exist before a sweep starts (every run would fail)."""
     if s.explorer.name not in ("sga", "sga-paper"):
         return
-    from trailblaze.sim.run.runner import resolve_checkpoint
+    from trailblaze.sim.run.setup import resolve_checkpoint
 
     ckpt = resolve_checkpoint(s, path.resolve().parent)
     if not ckpt.is_file():

@@ -21,6 +21,7 @@ from typing import NamedTuple
 
 import mujoco
 import numpy as np
+
 from trailblaze.policy.mapping.grid import GridSpec
 from trailblaze.policy.mapping.worlds import (
     World,

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 import mujoco
 import numpy as np
+
 from trailblaze.sim.go1 import constants as C
 
 

@@ -36,6 +36,7 @@ from typing import Literal
 
 import mujoco
 import numpy as np
+
 from trailblaze.policy.mapping.occupancy import Scan, uniform_angles
 from trailblaze.sim.go1 import constants as C
 
