@@ -5,6 +5,13 @@ from __future__ import annotations
 from trailblaze.policy.explorers.base import Explorer
 from trailblaze.policy.explorers.classical import FrontierExplorer, RandomExplorer
 
+LEARNED = ("sga", "sga-paper")
+"""Names of the shipped learned policies (a checkpoint each in ``policy/checkpoints``)."""
+BASELINES = ("frontier", "random")
+"""Names of the classical explorers."""
+EXPLORER_NAMES = LEARNED + BASELINES
+"""Every explorer a user can name (besides a checkpoint path)."""
+
 
 def make_explorer(name: str, **kwargs) -> Explorer:
     """An explorer by name: ``frontier``, ``random``, or a GNN (``sga``, ``sga-paper``, path)."""
@@ -19,4 +26,3 @@ def make_explorer(name: str, **kwargs) -> Explorer:
     return load_gnn_explorer(name, **kwargs)
 
 
-BASELINES = ("frontier", "random")
