@@ -1,0 +1,233 @@
+"""The file contracts, defined once: the run summary, eval ``metrics.json``, ``bench --json``.
+
+``docs/DESIGN.md`` ("File contracts") describes every key named here; ``tests/test_contracts.py``
+checks that real outputs of the runner, the evaluation and the benchmarks conform, and that
+the doc names every key. Both halves may import this module: it imports only ``typing``.
+
+A contract's required keys are always written; its optional keys are the extras the code
+writes today (they may grow; a reader must ignore keys it does not know). ``problems(obj,
+Contract)`` lists where a value breaks a contract (an empty list: it conforms).
+"""
+
+from __future__ import annotations
+
+import types
+import typing
+from typing import Any, Literal, TypedDict, Union
+
+Status = Literal["target_reached", "budget_spent", "fell", "interrupted", "error"]
+"""How a physics run ended (``RunSummary.status``)."""
+STATUSES: tuple[str, ...] = typing.get_args(Status)
+EXIT_CODES: dict[str, int] = {"target_reached": 0, "budget_spent": 0, "fell": 1, "error": 1,
+                              "interrupted": 130}
+"""Exit code of ``trailblaze run`` per status (2, bad input, has no status: nothing ran)."""
+Locomotion = Literal["legged", "planar"]
+
+
+# ---- the run summary: ``trailblaze run --summary P.json``, ``trailblaze inspect --json``
+
+
+class CheckpointIdentity(TypedDict):
+    path: str
+    sha256: str
+    """sha256 of the weights file, or ``"missing"``."""
+
+
+class CollisionEvent(TypedDict):
+    time_s: float
+    body: str
+    obstacle: str
+    position_m: list[float]
+
+
+class _RunSummaryRequired(TypedDict):
+    scenario: str
+    scenario_sha256: str
+    seed: int
+    explorer: str
+    """Explorer name, or the checkpoint path the scenario named."""
+    locomotion: Locomotion
+    status: Status
+    coverage: float
+    decisions: int
+    interventions: int
+    collisions: int
+    coverage_at_decision: list[float]
+    distance_m: float
+    sim_time_s: float
+    wall_time_s: float
+    real_time_factor: float
+
+
+class RunSummary(_RunSummaryRequired, total=False):
+    """One physics run (``trailblaze.sim.run.runner.run_scenario``)."""
+
+    reason: str
+    scenario_path: str
+    greedy: bool
+    checkpoint: CheckpointIdentity | None
+    start_cell: list[int]
+    final_cell: list[int]
+    move_timeouts: int
+    collision_events: list[CollisionEvent]
+    target_coverage: float
+    max_decisions: int
+    versions: dict[str, str]
+    scenario_effective: dict[str, Any]
+
+
+# ---- grid-world evaluation: ``trailblaze eval --out DIR`` -> ``DIR/metrics.json``
+
+COVERAGE_LEVELS: tuple[str, ...] = ("0.8", "0.9", "0.95")
+"""Keys of ``EvalMetrics.steps_to_coverage``."""
+REPORT_STEPS: tuple[str, ...] = ("250", "500", "1000", "2500")
+"""Keys of ``EvalMetrics.coverage_at_step``."""
+
+
+class Quartiles(TypedDict):
+    """Median and quartiles of a rate (linear interpolation, ``numpy.percentile``)."""
+
+    median: float
+    q1: float
+    q3: float
+
+
+class StepQuartiles(TypedDict):
+    """Steps to a coverage level over all episodes, ``numpy.quantile(..., method="lower")``;
+    null where the quantile falls among the episodes that never got there."""
+
+    median: float | None
+    q1: float | None
+    q3: float | None
+    never: int
+
+
+class _EvalMetricsRequired(TypedDict):
+    explorer: str
+    episodes: int
+    seed: int
+    size: list[int]
+    obstacles: int
+    steps_to_coverage: dict[str, StepQuartiles]
+    """Keyed by ``COVERAGE_LEVELS``."""
+    coverage_at_step: dict[str, float | None]
+    """Keyed by ``REPORT_STEPS``; null past the step budget."""
+    intervention_rate: Quartiles
+
+
+class EvalMetrics(_EvalMetricsRequired, total=False):
+    """One explorer's evaluation (``trailblaze.policy.evaluation.evaluate.metrics``)."""
+
+    steps: int
+    final_coverage_median: float
+    wall_s_per_episode: float
+    config: dict[str, Any]
+
+
+# ---- throughput: ``trailblaze bench --json`` (one flat object of numbers)
+
+
+class BenchFigures(TypedDict, total=False):
+    """Every figure ``trailblaze bench`` emits; which appear depends on the parts run."""
+
+    # part "grid" (trailblaze.policy.evaluation.benchmarks.run_all)
+    grid_env_steps_per_s: float
+    grid_env_steps_per_s_exploring: float
+    grid_env_steps_per_s_random_moves: float
+    frontier_cap: int
+    frontier_cap_hit_rate: float
+    frontiers_max: int
+    decision_latency_ms: float
+    decision_latency_ms_p95: float
+    decision_latency_ms_sga_paper: float
+    decision_latency_ms_sga_paper_p95: float
+    decision_latency_ms_frontier: float
+    decision_latency_ms_frontier_p95: float
+    # part "world" (trailblaze.sim.bench.world.world_benchmarks)
+    arena_build_ms: float
+    lidar_scan_ms: float
+    lidar_scan_ms_multiray: float
+    lidar_scan_ms_rangefinder: float
+    physics_steps_per_s_nominal: float
+    physics_steps_per_s_nominal_ring_parked: float
+    physics_steps_per_s_nominal_ring_live: float
+    # part "locomotion" (trailblaze.sim.bench.locomotion.locomotion_benchmarks)
+    physics_steps_per_s: float
+    real_time_factor_legged: float
+    real_time_factor_planar: float
+    move_time_axial_s_median: float
+    move_time_diagonal_s_median: float
+    arrival_error_m_median: float
+    arrival_error_m_max: float
+    falls_in_40_moves: float
+    timeouts_in_40_moves: float
+    # part "train", only with --only train (policy.evaluation.benchmarks.training_benchmarks)
+    train_paper_steps_per_s: float
+    train_paper_rollout_steps_per_s: float
+    train_paper_update_ms_per_sample_epoch: float
+    train_sga_steps_per_s: float
+    train_sga_rollout_steps_per_s: float
+    train_sga_update_ms_per_sample_epoch: float
+
+
+BENCH_REQUIRED_KEYS: tuple[str, ...] = (
+    "grid_env_steps_per_s", "grid_env_steps_per_s_exploring", "decision_latency_ms",
+    "lidar_scan_ms", "physics_steps_per_s", "real_time_factor_legged",
+    "real_time_factor_planar",
+)
+"""Always in ``trailblaze bench --json`` with the default parts (grid, world, locomotion)."""
+
+
+# ---- checking a value against a contract
+
+
+def problems(value: Any, tp: Any = RunSummary, path: str = "$") -> list[str]:
+    """Where ``value`` breaks the type ``tp`` (a contract above or a plain annotation).
+
+    Missing required keys and wrongly typed values are problems; extra keys are not. As in
+    Python's typing an ``int`` passes for ``float``; a ``bool`` passes for neither.
+    """
+    if tp is Any:
+        return []
+    if typing.is_typeddict(tp):
+        if not isinstance(value, dict):
+            return [f"{path}: expected an object, got {type(value).__name__}"]
+        hints = typing.get_type_hints(tp)
+        out = [f"{path}.{k}: missing" for k in sorted(tp.__required_keys__) if k not in value]
+        for k, sub in hints.items():
+            if k in value:
+                out += problems(value[k], sub, f"{path}.{k}")
+        return out
+    origin, args = typing.get_origin(tp), typing.get_args(tp)
+    if origin is Literal:
+        return [] if value in args else [f"{path}: {value!r} not one of {list(args)}"]
+    if origin in (Union, types.UnionType):
+        options = [problems(value, a, path) for a in args
+                   if value is None or a is not type(None)]
+        return [] if any(not p for p in options) else min(options, key=len)
+    if origin is list:
+        if not isinstance(value, list):
+            return [f"{path}: expected a list, got {type(value).__name__}"]
+        return [p for i, v in enumerate(value) for p in problems(v, args[0], f"{path}[{i}]")]
+    if origin is dict:
+        if not isinstance(value, dict):
+            return [f"{path}: expected an object, got {type(value).__name__}"]
+        return [p for k, v in value.items()
+                for p in problems(k, args[0], f"{path} key") + problems(v, args[1],
+                                                                       f"{path}.{k}")]
+    if tp is type(None):
+        return [] if value is None else [f"{path}: expected null, got {value!r}"]
+    if tp is float:
+        ok = isinstance(value, (int, float)) and not isinstance(value, bool)
+    elif tp is int:
+        ok = isinstance(value, int) and not isinstance(value, bool)
+    else:
+        ok = isinstance(value, tp)
+    return [] if ok else [f"{path}: expected {tp.__name__}, got {type(value).__name__}"]
+
+
+__all__ = [
+    "BENCH_REQUIRED_KEYS", "COVERAGE_LEVELS", "EXIT_CODES", "REPORT_STEPS", "STATUSES",
+    "BenchFigures", "CheckpointIdentity", "CollisionEvent", "EvalMetrics", "Locomotion",
+    "Quartiles", "RunSummary", "Status", "StepQuartiles", "problems",
+]
