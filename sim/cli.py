@@ -1,6 +1,6 @@
 """The ``trailblaze`` command line: one subcommand per module in ``trailblaze.sim.commands``.
 
-Exit codes (DESIGN.md): 0 the job completed, 1 it ended abnormally (robot fell, physics
+Exit codes (docs/DESIGN.md): 0 the job completed, 1 it ended abnormally (robot fell, physics
 diverged), 2 bad input (one line naming the file / option and the allowed values).
 """
 

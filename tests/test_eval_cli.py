@@ -68,7 +68,7 @@ def test_same_seed_same_metrics(tmp_path) -> None:
     assert main([*args, str(tmp_path / "b")]) == 0
     a = json.loads((tmp_path / "a" / "metrics.json").read_text())
     b = json.loads((tmp_path / "b" / "metrics.json").read_text())
-    # The DESIGN.md keys are always there; report steps past --steps are null.
+    # The docs/DESIGN.md keys are always there; report steps past --steps are null.
     assert set(a["coverage_at_step"]) == {"250", "500", "1000", "2500"}
     assert a["coverage_at_step"]["250"] is not None
     assert a["coverage_at_step"]["500"] is None and a["coverage_at_step"]["2500"] is None

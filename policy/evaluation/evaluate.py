@@ -1,4 +1,4 @@
-"""Grid-world evaluation: episodes in parallel workers, metrics as in DESIGN.md, Fig. sim plots.
+"""Grid-world evaluation: episodes in parallel workers, metrics (docs/DESIGN.md), Fig. sim plots.
 
 Every explorer is evaluated on the same worlds: episode e draws its world and start from
 seed ``seed + e``. As in the paper, episodes run the whole step budget (no stop at rho*).
@@ -161,7 +161,7 @@ def _quantiles(v: np.ndarray) -> dict:
 
 
 def metrics(cfg: EvalConfig, results: list[EpisodeResult]) -> dict:
-    """The DESIGN.md metrics.json object."""
+    """The docs/DESIGN.md metrics.json object."""
     cov = np.stack([r.coverage for r in results])
     rate = np.array([r.interventions / max(r.decisions, 1) for r in results])
     q = np.percentile(rate, [25, 50, 75])

@@ -1,6 +1,6 @@
 """Grid geometry: the one conversion between world metres and grid cells, and the cell states.
 
-Convention (DESIGN.md): world x east, y north. Cell (i, j) is row i, column j; row i grows
+Convention (docs/DESIGN.md): world x east, y north. Cell (i, j) is row i, column j; row i grows
 with y and column j with x. Cell (i, j) covers
 ``[x0 + j*res, x0 + (j+1)*res) x [y0 + i*res, y0 + (i+1)*res)`` and its centre is at
 ``(x0 + (j + 0.5) res, y0 + (i + 0.5) res)``.

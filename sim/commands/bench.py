@@ -10,7 +10,7 @@ import sys
 
 HELP = """Measure throughput on this machine, one core (torch and BLAS set to one thread).
 
-Figures (DESIGN.md names): grid_env_steps_per_s, decision_latency_ms, physics_steps_per_s,
+Figures (docs/DESIGN.md names): grid_env_steps_per_s, decision_latency_ms, physics_steps_per_s,
 lidar_scan_ms, real_time_factor_legged, real_time_factor_planar, and more. Record them in
 docs/BENCHMARKS.md with the command that produced them.
 

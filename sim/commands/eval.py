@@ -11,7 +11,7 @@ from trailblaze.sim.errors import InputError
 HELP = """Evaluate one or more explorers on the same random grid worlds (the paper's
 Gymnasium setting: 50 x 50 cells of 1 m, 45 circles of radius 1-3 m, LiDAR 5 m, 2,500 steps).
 
-Writes OUT/metrics.json (DESIGN.md keys) and OUT/episodes.npz for one explorer; for several
+Writes OUT/metrics.json (docs/DESIGN.md keys) and OUT/episodes.npz for one explorer; for several
 (comma-separated), OUT/<explorer>/ each plus comparison plots in OUT. Plots: coverage.png
 (median coverage per step, +-1 std), coverage_box.png (coverage after 1,000 steps),
 interventions_box.png (safety-filter intervention rate), fig_sim.png (all three).

@@ -1,6 +1,6 @@
 """The physics run loop: scan, map, explore, filter, walk; ends with a summary and a recording.
 
-One decision (DESIGN.md): LiDAR scan (MuJoCo rays) -> ``OccupancyMap.integrate`` ->
+One decision (docs/DESIGN.md): LiDAR scan (MuJoCo rays) -> ``OccupancyMap.integrate`` ->
 ``explorer.act(AgentView)`` = a_pi -> safety filter = a_sigma -> the walker walks to the
 centre of the cell ``cell + a_sigma``. A diagonal move goes through the centre of one of its
 two orthogonal neighbours (the two-cell route of the paper's lab; the corner rule makes one of
@@ -61,7 +61,7 @@ from trailblaze.sim.world.lidar import MujocoLidar
 
 STATUSES = ("target_reached", "budget_spent", "fell", "interrupted", "error")
 EXIT_CODES = {"target_reached": 0, "budget_spent": 0, "fell": 1, "error": 1, "interrupted": 130}
-"""Exit code per status (DESIGN.md; interrupted uses the shell's 128 + SIGINT)."""
+"""Exit code per status (docs/DESIGN.md; interrupted uses the shell's 128 + SIGINT)."""
 SETTLE_S = 0.4
 """Sim time the legged robot stands before the first scan, seconds."""
 MAX_EVENTS = 200
@@ -177,7 +177,7 @@ def run_scenario(
     on_progress: Callable[[Progress], None] | None = None,
     handle_signals: bool = True,
 ) -> RunResult:
-    """Run one scenario headless; returns the summary (DESIGN.md keys and more).
+    """Run one scenario headless; returns the summary (docs/DESIGN.md keys and more).
 
     scenario_path: the YAML file (for its text, sha256 and relative checkpoint paths).
     rrd_path: recording file (None: no recording); summary_path: summary JSON file (None:
@@ -408,7 +408,7 @@ def _loop(
 
 def _summary(s: Scenario, file: str, sha: str, explorer: Any, base: Path | None,
              st: _RunState, wall: float) -> dict[str, Any]:
-    """The summary dict: DESIGN.md's keys first, then the extras."""
+    """The summary dict: docs/DESIGN.md's keys first, then the extras."""
     explorer_name = s.explorer.checkpoint or s.explorer.name
     return {
         "scenario": s.name,

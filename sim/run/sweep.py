@@ -2,7 +2,7 @@
 
 Layout of a sweep folder ``DIR`` (docs/RELIABILITY.md):
 
-* ``DIR/runs/<scenario>/<seed>.json``: the run's summary (DESIGN.md keys) plus ``error`` and
+* ``DIR/runs/<scenario>/<seed>.json``: the run's summary (docs/DESIGN.md keys) plus ``error`` and
   ``sweep`` (what identifies the run: scenario sha256, seed, overrides). Written by the
   parent only, atomically (temp file + ``os.replace``), so a file that exists is whole.
 * ``DIR/recordings/<scenario>/<seed>.rrd`` with ``recordings=True``.
