@@ -17,7 +17,7 @@ ROOT = Path(__file__).resolve().parent.parent
 HALVES = {"trailblaze": ROOT / "trailblaze", "trailblaze.policy": ROOT / "policy",
           "trailblaze.sim": ROOT / "sim"}
 MAX_LINES = 400
-OUTSIDE = r"\.\./" + "shared|(?<![\w/])shared/(DESIGN|STYLE)"
+OUTSIDE = r"\.\./" + r"shared|(?<![\w/])shared/(DESIGN|STYLE)"
 """A path out of the repository, to the workplace's shared folder."""
 
 
