@@ -16,6 +16,8 @@ import numpy as np
 from gymnasium import spaces
 
 from trailblaze.policy.explorers.base import AgentView
+from trailblaze.policy.graph import OBSERVATIONS  # noqa: F401 - its home moved; re-exported
+from trailblaze.policy.graph.builders import make_graph_builder
 from trailblaze.policy.graph.paper import GraphBuilder, MapContext
 from trailblaze.policy.learn.rewards import RewardConfig, StepOutcome, reward_terms
 from trailblaze.policy.mapping.actions import ACTIONS, N_ACTIONS, NULL_ACTION
@@ -24,8 +26,6 @@ from trailblaze.policy.mapping.grid_lidar import GridLidar
 from trailblaze.policy.mapping.occupancy import OccupancyMap
 from trailblaze.policy.mapping.safety_filter import filter_action
 from trailblaze.policy.mapping.worlds import World, WorldConfig, generate_world, random_start
-
-OBSERVATIONS = ("paper", "trailblaze")
 
 
 @dataclass(frozen=True)
@@ -54,19 +54,6 @@ class GridEnvConfig:
     """n_s*: decisions before truncation."""
     terminate_on_coverage: bool = True
     """Stop at rho*; evaluation sets False to run the whole step budget, as the paper did."""
-
-
-def make_graph_builder(cfg: GridEnvConfig) -> GraphBuilder:
-    """The observation builder named by ``cfg.observation``."""
-    if cfg.observation == "paper":
-        return GraphBuilder(cfg.max_frontiers, cfg.k)
-    if cfg.observation == "trailblaze":
-        from trailblaze.policy.graph.extended import ExtendedGraphBuilder
-
-        return ExtendedGraphBuilder(cfg.max_frontiers, cfg.k)
-    raise ValueError(
-        f"observation must be one of {', '.join(OBSERVATIONS)}; got {cfg.observation!r}"
-    )
 
 
 def observation_space(builder: GraphBuilder) -> spaces.Dict:
