@@ -16,10 +16,11 @@ import torch
 from scripts.quick_eval import evaluate_explorer
 from trailblaze.policy.explorers.gnn import GNNExplorer
 from trailblaze.policy.graph.extended import ExtendedGraphBuilder
+from trailblaze.policy.learn.config import TrainConfig
 from trailblaze.policy.learn.env import GridExploreEnv
+from trailblaze.policy.learn.imitation import collect_demonstrations, imitate
 from trailblaze.policy.learn.networks import ActorCritic, trailblaze_net
-from trailblaze.policy.learn.ppo import GraphActorCriticPolicy, imitate
-from trailblaze.policy.learn.train import TrainConfig, collect_demonstrations
+from trailblaze.policy.learn.ppo import GraphActorCriticPolicy
 
 VARIANTS = {
     "full": ([], []),

@@ -106,14 +106,16 @@ def training_steps_per_s(observation: str = "paper", n_envs: int = 16, n_steps: 
                          mini_batches: int = 64, epochs: int = 8, threads: int = 2,
                          rollouts: int = 1) -> dict[str, float]:
     """PPO training throughput: ``rollouts`` rollouts of ``n_steps * n_envs`` env steps and
-    their updates, through ``policy.learn.train.train`` (the real loop, outputs in a temp dir)."""
+    their updates, through ``policy.learn.training.train`` (the real loop, outputs in a temp
+    dir)."""
     import json
     import tempfile
     from pathlib import Path
 
     import torch
 
-    from trailblaze.policy.learn.train import TrainConfig, train
+    from trailblaze.policy.learn.config import TrainConfig
+    from trailblaze.policy.learn.training import train  # deferred: torch + SB3 take seconds
 
     with tempfile.TemporaryDirectory() as tmp:
         cfg = TrainConfig(reward="sga", observation=observation,

@@ -8,24 +8,25 @@ import numpy as np
 import torch
 
 from trailblaze.policy.explorers.base import AgentView, Explorer
-from trailblaze.policy.graph.paper import ExplorationGraph, GraphBuilder
+from trailblaze.policy.graph.builders import builder_for
+from trailblaze.policy.graph.paper import ExplorationGraph, MapContext
+from trailblaze.policy.learn.checkpoints import load_checkpoint
 from trailblaze.policy.learn.infer import CompactGraph, NumpyPolicy, softmax
 from trailblaze.policy.learn.networks import ActorCritic, to_batch
 from trailblaze.policy.mapping.actions import N_ACTIONS
 from trailblaze.resources import CHECKPOINT_DIR
 
-SHIPPED = {"sga": CHECKPOINT_DIR / "sga.pt", "sga-paper": CHECKPOINT_DIR / "sga-paper.pt"}
-"""Shipped checkpoint of each explorer name."""
 
+def shipped_checkpoint(name: str) -> Path | None:
+    """The shipped checkpoint of a learned explorer's name (``registry.LEARNED``); None for a
+    path (or a bare name that is a file here).
 
-def builder_for(meta: dict) -> GraphBuilder:
-    """The observation builder a checkpoint was trained with."""
-    mf, k = int(meta.get("max_frontiers", 256)), int(meta.get("k", 3))
-    if meta.get("observation", "paper") == "trailblaze":
-        from trailblaze.policy.graph.extended import ExtendedGraphBuilder
-
-        return ExtendedGraphBuilder(mf, k)
-    return GraphBuilder(mf, k)
+    A name is the file stem in ``CHECKPOINT_DIR``; the registry holds the list of names (it
+    imports this module, so this module does not import it)."""
+    if not name or Path(name).name != name or Path(name).suffix:
+        return None
+    path = CHECKPOINT_DIR / f"{name}.pt"
+    return path if path.is_file() or not Path(name).exists() else None
 
 
 class GNNExplorer(Explorer):
@@ -57,8 +58,6 @@ class GNNExplorer(Explorer):
     def _graph(self, view: AgentView) -> ExplorationGraph:
         ctx = view.context
         if ctx.counts.k != self.builder.k:
-            from trailblaze.policy.graph.paper import MapContext
-
             ctx = MapContext.build(view.map.state, view.cell, self.builder.k)
         return self.builder.graph(ctx, view.visits)
 
@@ -109,10 +108,9 @@ class GNNExplorer(Explorer):
 def load_gnn_explorer(name_or_path: str | Path, greedy: bool = False, device: str = "cpu",
                       **kw) -> GNNExplorer:
     """``sga`` or ``sga-paper`` (shipped checkpoints), or a path to ``*.pt`` + ``*.json``."""
-    from trailblaze.policy.learn.train import load_checkpoint
-
     key = str(name_or_path)
-    path = SHIPPED.get(key, Path(key))
-    name = key if key in SHIPPED else path.stem
+    shipped = shipped_checkpoint(key)
+    path = shipped or Path(key)
+    name = key if shipped else path.stem
     ac, meta = load_checkpoint(path)
     return GNNExplorer(ac, meta, name=kw.pop("name", name), greedy=greedy, device=device)

@@ -3,14 +3,14 @@
 SB3 has no graph space, so the policy receives the padded Dict observation and turns it into
 a sparse PyG batch itself (``policy.learn.networks.to_batch``). The paper trained with skrl, whose
 ``mini_batches = 64`` is the number of mini-batches per epoch: SB3's ``batch_size`` is
-therefore ``n_steps * n_envs // 64`` (``skrl_batch_size``).
+therefore ``n_steps * n_envs // 64`` (``policy.learn.config.skrl_batch_size``).
+Behaviour cloning of the actor is ``policy.learn.imitation``.
 """
 
 from __future__ import annotations
 
 from typing import Any
 
-import numpy as np
 import torch
 from gymnasium import spaces
 from stable_baselines3 import PPO
@@ -19,14 +19,6 @@ from stable_baselines3.common.policies import ActorCriticPolicy
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 
 from trailblaze.policy.learn.networks import ActorCritic, NetConfig, to_batch
-
-
-def skrl_batch_size(n_steps: int, n_envs: int, mini_batches: int = 64) -> int:
-    """SB3 batch size equivalent to skrl's ``mini_batches`` (a count per epoch)."""
-    total = n_steps * n_envs
-    if total % mini_batches:
-        raise ValueError(f"n_steps * n_envs = {total} is not divisible by {mini_batches}")
-    return total // mini_batches
 
 
 class _NoFeatures(BaseFeaturesExtractor):
@@ -102,28 +94,3 @@ class GraphPPO(PPO):
             for p in actor:
                 p.requires_grad_(True)
             self._updates_done += 1
-
-
-def imitate(policy: GraphActorCriticPolicy, obs: dict[str, np.ndarray], actions: np.ndarray,
-            epochs: int, batch_size: int, lr: float, rng: np.random.Generator) -> list[float]:
-    """Behaviour cloning of the actor on (obs, teacher action) pairs; returns epoch losses."""
-    params = list(policy.ac.policy.parameters())
-    opt = torch.optim.Adam(params, lr=lr)
-    n = len(actions)
-    tensors = {k: torch.as_tensor(v) for k, v in obs.items()}
-    act = torch.as_tensor(actions, dtype=torch.long)
-    losses = []
-    for _ in range(epochs):
-        order = torch.as_tensor(rng.permutation(n))
-        total = 0.0
-        for start in range(0, n, batch_size):
-            idx = order[start : start + batch_size]
-            logits, _ = policy.ac.policy(to_batch({k: v[idx] for k, v in tensors.items()}))
-            loss = torch.nn.functional.cross_entropy(logits, act[idx])
-            opt.zero_grad()
-            loss.backward()
-            torch.nn.utils.clip_grad_norm_(params, 0.5)
-            opt.step()
-            total += float(loss.detach()) * len(idx)
-        losses.append(total / n)
-    return losses

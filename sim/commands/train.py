@@ -1,43 +1,151 @@
-"""``trailblaze train``: PPO training of the GATv2 explorer in the grid world."""
+"""``trailblaze train``: PPO training of the GATv2 explorer in the grid world.
+
+The options are generated from ``TrainConfig`` (``trailblaze.policy.learn.config``): one per
+field, spelled ``--field-name``, typed by the field's annotation, help from its attribute
+docstring, choices from its metadata; nothing is typed twice. ``ALIASES`` keeps the older
+spellings (``--epochs``, ``--lr``) working. Bad settings are reported by the config in field
+names (``ConfigError``) and re-spelled here as the options a user typed.
+"""
 
 from __future__ import annotations
 
 import argparse
+import ast
+import dataclasses
+import inspect
+import json
+import typing
+from pathlib import Path
 
-HELP = """Train the GATv2 exploration policy with PPO (stable-baselines3) in the grid world.
+from trailblaze.policy.learn.config import ConfigError, TrainConfig
+from trailblaze.sim.errors import InputError
 
-Rewards: sge sgd sgpe sga fe fd fpe fa (the paper's eight). Observations: `paper` (the
-paper's graph and networks, faithfully; the default) or `trailblaze` (ours, the shipped
-`sga`). Defaults are the paper's Table "Parameters" (rollout 1024 per env, 8 epochs,
-64 mini-batches per epoch, lr 3e-4, 4e5 steps). Writes OUT/policy.pt (plain tensors),
-OUT/policy.json (metadata: reward, observation, steps, seed, git commit, wall time,
-throughput), OUT/progress.csv (one row per episode) and OUT/training_curve.png.
-Load the result anywhere an explorer is asked for: --explorer OUT/policy.pt.
+DESCRIPTION = """Train the GATv2 exploration policy with PPO (stable-baselines3) in the grid world.
 
-examples:
+Defaults are the paper's Table "Parameters" (rollout 1024 per env, 8 epochs, 64 mini-batches
+per epoch, lr 3e-4, 4e5 steps) and its graph (--observation paper); --observation trailblaze
+is ours (the shipped `sga`). Writes OUT/policy.pt (plain tensors), OUT/policy.json (metadata:
+reward, observation, steps, seed, git commit, wall time, throughput, every option),
+OUT/progress.csv (one row per episode) and OUT/training_curve.png. Load the result anywhere
+an explorer is asked for: --explorer OUT/policy.pt. Every option is a TrainConfig field
+(docs/TRAINING.md).
+"""
+
+EPILOG = """examples:
   trailblaze train --reward sga --out runs/train/sga-paper
   trailblaze train --reward sga --observation trailblaze --imitation-steps 20000 \\
       --critic-warmup 2 --n-steps 512 --mini-batches 8 --epochs 4 --out runs/train/sga
   trailblaze train --reward fe --timesteps 20000 --out runs/train/fe-smoke
   trailblaze train --reward sga --n-envs 16 --threads 2 --out runs/train/fast
       (16 envs: mini-batches of 256 graphs, the fastest setup here; see docs/TRAINING.md)
+  trailblaze train --reward sgd --gamma 0.995 --ent-coef 0.01 --no-normalize-reward \\
+      --extra note=ablation --out runs/train/sgd-gamma
 """
+
+ALIASES = {"n_epochs": ("--epochs",), "learning_rate": ("--lr",)}
+"""Older spellings kept working (README, docs and scripts use them)."""
+REQUIRED = ("reward", "out")
+"""Fields a user must give on the command line."""
+METAVARS = {int: "N", float: "X", str: "S", Path: "DIR"}
+
+
+def option(name: str) -> str:
+    """The option of a ``TrainConfig`` field: ``n_steps`` -> ``--n-steps``."""
+    return "--" + name.replace("_", "-")
+
+
+def field_docs(cls: type) -> dict[str, str]:
+    """The attribute docstring of each field of a dataclass, as one line."""
+    tree = ast.parse(inspect.getsource(cls))
+    body = tree.body[0].body  # type: ignore[attr-defined]
+    docs = {}
+    for node, nxt in zip(body, body[1:], strict=False):
+        if (isinstance(node, ast.AnnAssign) and isinstance(node.target, ast.Name)
+                and isinstance(nxt, ast.Expr) and isinstance(nxt.value, ast.Constant)
+                and isinstance(nxt.value.value, str)):
+            docs[node.target.id] = " ".join(inspect.cleandoc(nxt.value.value).split())
+    return docs
+
+
+def _key_value(text: str) -> tuple[str, object]:
+    key, sep, value = text.partition("=")
+    if not sep or not key:
+        raise argparse.ArgumentTypeError(f"expected KEY=VALUE, got {text!r}")
+    try:
+        return key, json.loads(value)
+    except ValueError:
+        return key, value
+
+
+def _show(value: object) -> str:
+    if isinstance(value, bool):
+        return "on" if value else "off"
+    if isinstance(value, int) and abs(value) >= 10_000:
+        return f"{value:,}"
+    return str(value)
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """One option per ``TrainConfig`` field."""
+    docs = field_docs(TrainConfig)
+    hints = typing.get_type_hints(TrainConfig)
+    defaults = TrainConfig()
+    for f in dataclasses.fields(TrainConfig):
+        kind = hints[f.name]
+        flags = [option(f.name), *ALIASES.get(f.name, ())]
+        doc = docs[f.name].replace("%", "%%")
+        kw: dict[str, typing.Any] = {"dest": f.name}
+        if kind is bool:
+            kw.update(action=argparse.BooleanOptionalAction, default=getattr(defaults, f.name))
+            doc += f" (default: {_show(kw['default'])})"
+        elif kind is dict:
+            kw.update(action="append", type=_key_value, metavar="KEY=VALUE", default=None)
+            doc += " (repeatable; VALUE is read as JSON when it parses, else as text)"
+        else:
+            kw.update(type=kind, metavar=METAVARS.get(kind, "V"))
+            if f.metadata.get("choices"):
+                kw.update(choices=f.metadata["choices"], metavar=None)
+            if f.name in REQUIRED:
+                kw["required"] = True
+            else:
+                kw["default"] = getattr(defaults, f.name)
+                doc += f" (default: {_show(kw['default'])})"
+        parser.add_argument(*flags, help=doc, **kw)
+
+
+def config_from_args(args: argparse.Namespace) -> TrainConfig:
+    """The ``TrainConfig`` of parsed options (not yet validated)."""
+    values = {f.name: getattr(args, f.name) for f in dataclasses.fields(TrainConfig)}
+    values["extra"] = dict(values["extra"] or [])
+    values["out"] = Path(values["out"])
+    return TrainConfig(**values)
+
+
+def checked_config(args: argparse.Namespace) -> TrainConfig:
+    """``config_from_args``, validated; ``InputError`` naming the options otherwise."""
+    cfg = config_from_args(args)
+    try:
+        cfg.validate()
+    except ConfigError as err:
+        raise InputError(err.render(option)) from None
+    if cfg.out.exists() and not cfg.out.is_dir():
+        raise InputError(f"{cfg.out} exists and is not a directory", field=option("out"))
+    return cfg
 
 
 def add_parser(sub, full: bool = True) -> argparse.ArgumentParser:
-    """The ``train`` parser. Its options come from ``policy.learn.train``, which imports torch and
-    stable-baselines3 (seconds); the CLI asks for them (``full``) only when ``train`` is the
-    command being run, so every other command starts fast."""
-    p = sub.add_parser("train", help="PPO training of the GNN explorer", description=HELP,
-                       formatter_class=argparse.RawDescriptionHelpFormatter)
-    if full:
-        from trailblaze.policy.learn import train
-
-        train.add_arguments(p)
+    """The ``train`` parser. ``full`` is the CLI's contract for costly parsers; these options
+    come from a config module that imports nothing heavy, so they are always built."""
+    p = sub.add_parser("train", help="PPO training of the GNN explorer", description=DESCRIPTION,
+                       epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    add_arguments(p)
     return p
 
 
 def run(args: argparse.Namespace) -> int:
-    from trailblaze.policy.learn import train
+    cfg = checked_config(args)
+    from trailblaze.policy.learn.training import train  # deferred: torch + SB3 take seconds
 
-    return int(train.main(args) or 0)
+    path = train(cfg)
+    print(f"checkpoint: {path}")
+    return 0

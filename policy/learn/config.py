@@ -1,0 +1,140 @@
+"""One training run's settings (``TrainConfig``) and their checks; imports nothing heavy.
+
+Every field has an attribute docstring: ``trailblaze train`` turns each field into one option
+and its docstring into that option's help (``trailblaze.sim.commands.train``). A field that
+only takes some values says so in its metadata (``choices``), read by both ``validate`` and
+the command line. ``validate`` raises ``ConfigError``, which names the fields involved, so
+the command can name its options instead.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field, fields
+from pathlib import Path
+
+from trailblaze.policy.graph import OBSERVATIONS
+from trailblaze.policy.learn.rewards import REWARDS
+
+VEC_ENVS = ("dummy", "subproc")
+
+
+class ConfigError(ValueError):
+    """A bad setting. ``template`` names the fields as ``{n_steps}`` (``{field}``: the first
+    one) and values as ``{key}`` (``values``); ``render`` spells the fields, so a command can
+    print its option names instead."""
+
+    def __init__(self, template: str, *names: str, **values: object) -> None:
+        self.template = template
+        self.fields = names
+        self.values = values
+        super().__init__(self.render())
+
+    def render(self, spell: Callable[[str], str] = str) -> str:
+        """The message with each field written by ``spell`` (default: the field name)."""
+        spelled = {n: spell(n) for n in self.fields}
+        return self.template.format(field=spelled[self.fields[0]], **spelled, **self.values)
+
+
+def skrl_batch_size(n_steps: int, n_envs: int, mini_batches: int = 64) -> int:
+    """SB3 batch size equivalent to skrl's ``mini_batches`` (a count per epoch)."""
+    total = n_steps * n_envs
+    if mini_batches < 1 or total % mini_batches:
+        raise ValueError(f"n_steps * n_envs = {total} is not divisible by {mini_batches}")
+    return total // mini_batches
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    """One training run (defaults: the paper's Table "Parameters")."""
+
+    reward: str = field(default="sga", metadata={"choices": REWARDS})
+    """Reward formulation (the paper's eight; sga is the paper's own)."""
+    observation: str = field(default="paper", metadata={"choices": OBSERVATIONS})
+    """Graph observation and network: paper (the paper's, faithfully) or trailblaze (ours)."""
+    timesteps: int = 400_000
+    """Environment steps of PPO (Table: 4e5)."""
+    seed: int = 0
+    """Seeds the networks, PPO and the training worlds (env i gets seed + i)."""
+    n_envs: int = 4
+    """Parallel environments; a rollout holds n_steps * n_envs steps."""
+    out: Path = Path("runs/train")
+    """Output directory."""
+    n_steps: int = 1024
+    """Rollout length per environment (Table "Rollouts": 1024)."""
+    mini_batches: int = 64
+    """Mini-batches per epoch, skrl's meaning (Table: 64): batch = n_steps * n_envs / 64."""
+    n_epochs: int = 8
+    """Learning epochs per rollout (Table: 8)."""
+    learning_rate: float = 3e-4
+    """Adam learning rate (Table: 3e-4)."""
+    gamma: float = 0.99
+    """Discount factor (Table: 0.99)."""
+    gae_lambda: float = 0.95
+    """GAE lambda (skrl's default; the paper does not list it)."""
+    clip_range: float = 0.2
+    """PPO ratio clip epsilon (Table: 0.2)."""
+    ent_coef: float = 0.0
+    """Entropy bonus (skrl's default 0)."""
+    vf_coef: float = 1.0
+    """Value-loss scale (skrl's default 1.0; SB3's is 0.5)."""
+    max_grad_norm: float = 0.5
+    """Gradient-norm clip (skrl's default 0.5)."""
+    normalize_reward: bool = True
+    """Scale rewards by a running return std (VecNormalize); logs keep the raw rewards."""
+    vec_env: str = field(default="dummy", metadata={"choices": VEC_ENVS})
+    """dummy (every env in this process) or subproc (one process per env)."""
+    threads: int = 1
+    """torch threads during PPO updates (rollouts always use one: their tensors are small);
+    2 on an otherwise idle 2-core machine is ~1.3x faster."""
+    imitation_steps: int = 0
+    """Steps of nearest-frontier demonstrations cloned before PPO (0: none, the paper)."""
+    imitation_epochs: int = 6
+    """Epochs of behaviour cloning over the demonstrations."""
+    critic_warmup: int = 0
+    """PPO updates with the actor held still (use after imitation)."""
+    max_frontiers: int = 256
+    """Frontier nodes kept in the padded observation."""
+    max_minutes: float = 0.0
+    """Stop PPO after this wall time and save what was learned (0: no limit)."""
+    save_every: int = 0
+    """Also save out/snapshots/step_N.pt every this many steps (0: only at the end)."""
+    progress: bool = True
+    """Show a progress bar (only ever on a terminal)."""
+    extra: dict = field(default_factory=dict)
+    """Free-form notes copied into the metadata."""
+
+    def validate(self) -> None:
+        """``ConfigError`` naming the fields of the first bad setting."""
+        for f in fields(self):
+            allowed = f.metadata.get("choices")
+            if allowed and getattr(self, f.name) not in allowed:
+                raise ConfigError("{field} must be one of {allowed}; got {got!r}", f.name,
+                                  allowed=", ".join(allowed), got=getattr(self, f.name))
+        checks = [
+            (("timesteps", "n_envs", "n_steps", "mini_batches", "n_epochs", "threads",
+              "max_frontiers"), lambda v: v >= 1, ">= 1"),
+            (("imitation_steps", "critic_warmup", "save_every", "max_minutes", "ent_coef",
+              "vf_coef"), lambda v: v >= 0, ">= 0"),
+            (("learning_rate", "clip_range", "max_grad_norm"), lambda v: v > 0, "> 0"),
+            (("gamma", "gae_lambda"), lambda v: 0.0 <= v <= 1.0, "in [0, 1]"),
+        ]
+        for names, ok, rule in checks:
+            for name in names:
+                if not ok(getattr(self, name)):
+                    raise ConfigError("{field} must be " + rule + "; got {got}", name,
+                                      got=getattr(self, name))
+        if self.imitation_steps and self.imitation_epochs < 1:
+            raise ConfigError("{imitation_epochs} must be >= 1 when {imitation_steps} > 0",
+                              "imitation_epochs", "imitation_steps")
+        total = self.n_steps * self.n_envs
+        if total % self.mini_batches:
+            raise ConfigError(
+                "{n_steps} x {n_envs} = {total} steps per rollout is not divisible by "
+                "{mini_batches} = {mb}",
+                "n_steps", "n_envs", "mini_batches", total=total, mb=self.mini_batches)
+
+    @property
+    def batch_size(self) -> int:
+        """SB3's mini-batch size (graphs per gradient step)."""
+        return skrl_batch_size(self.n_steps, self.n_envs, self.mini_batches)
