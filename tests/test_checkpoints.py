@@ -10,11 +10,12 @@ import numpy as np
 import pytest
 import torch
 
-from trailblaze.policy.explorers.gnn import SHIPPED, GNNExplorer, load_gnn_explorer
+from trailblaze.policy.explorers.gnn import GNNExplorer, load_gnn_explorer, shipped_checkpoint
+from trailblaze.policy.explorers.registry import LEARNED
 from trailblaze.policy.graph.extended import N_FEATURES
+from trailblaze.policy.learn.checkpoints import CheckpointError, load_checkpoint, save_checkpoint
 from trailblaze.policy.learn.env import GridExploreEnv
 from trailblaze.policy.learn.networks import PAPER_NET, ActorCritic, trailblaze_net
-from trailblaze.policy.learn.train import CheckpointError, load_checkpoint, save_checkpoint
 
 torch.set_num_threads(1)
 
@@ -124,13 +125,56 @@ def test_sampling_is_seeded_and_greedy_is_the_mode(tmp_path):
     assert a == int(np.argmax(greedy.last_probs))
 
 
-@pytest.mark.parametrize("name", ["sga", "sga-paper"])
+@pytest.mark.parametrize("name", LEARNED)
 def test_shipped_checkpoints_load(name):
     explorer = load_gnn_explorer(name)
     assert explorer.name == name
-    assert SHIPPED[name].with_suffix(".json").is_file()
+    assert shipped_checkpoint(name).with_suffix(".json").is_file()
     obs = "trailblaze" if name == "sga" else "paper"
     assert explorer.builder.observation == obs
     env = GridExploreEnv(observation=obs)
     env.reset(seed=0)
     assert 0 <= explorer.act(env.view()) < 9
+
+
+@pytest.mark.parametrize("kind", ["metadata-json", "text"])
+def test_a_file_that_is_no_checkpoint_says_so(tmp_path, kind):
+    """The .json beside a checkpoint, or a text file: one line, no torch advice."""
+    pt = _save(tmp_path)
+    if kind == "metadata-json":
+        path = pt.with_suffix(".json")
+    else:
+        path = tmp_path / "notes.txt"
+        path.write_text("hello\n")
+    with pytest.raises(CheckpointError) as err:
+        load_checkpoint(path)
+    msg = str(err.value)
+    assert "not a Trailblaze checkpoint (expected a .pt file written by trailblaze train" in msg
+    assert "\n" not in msg and "weights_only" not in msg
+    if kind == "metadata-json":
+        assert f"did you mean {pt}" in msg
+
+
+def test_refused_pickle_gives_no_torch_advice(tmp_path):
+    path = _save(tmp_path)
+    torch.save({"conv": _Evil(tmp_path / "pwned")}, path)
+    with pytest.raises(CheckpointError) as err:
+        load_checkpoint(path)
+    msg = str(err.value)
+    assert "not a plain-tensor checkpoint" in msg and "would run code" in msg
+    assert "weights_only" not in msg and "\n" not in msg
+
+
+def test_bad_observation_in_metadata_is_refused(tmp_path):
+    path = _save(tmp_path)
+    meta = json.loads(path.with_suffix(".json").read_text())
+    path.with_suffix(".json").write_text(json.dumps(dict(meta, observation="nope")))
+    with pytest.raises(CheckpointError, match="observation must be one of paper, trailblaze"):
+        load_checkpoint(path)
+
+
+def test_the_shipped_names_are_the_registry_s():
+    for name in LEARNED:
+        assert shipped_checkpoint(name).is_file()
+    assert shipped_checkpoint("runs/x/policy.pt") is None
+    assert shipped_checkpoint("policy.pt") is None
