@@ -111,3 +111,11 @@ def test_unknown_choice_and_bad_extra_are_usage_errors(capsys):
             main(["train", *argv])
         assert exit_.value.code == 2
         assert len(capsys.readouterr().err.strip().splitlines()) == 1
+
+
+def test_docs_list_every_option_as_generated():
+    from trailblaze.sim.commands.train import options_table
+
+    doc = (Path(__file__).resolve().parent.parent / "docs" / "TRAINING.md").read_text()
+    table = doc.split("<!-- options:begin -->\n")[1].split("<!-- options:end -->")[0]
+    assert table == options_table()

@@ -133,6 +133,25 @@ def checked_config(args: argparse.Namespace) -> TrainConfig:
     return cfg
 
 
+def options_table() -> str:
+    """The options as a Markdown table (docs/TRAINING.md holds it; a test keeps it in sync)."""
+    docs = field_docs(TrainConfig)
+    hints = typing.get_type_hints(TrainConfig)
+    defaults = TrainConfig()
+    rows = ["| option | default | meaning |", "|---|---|---|"]
+    for f in dataclasses.fields(TrainConfig):
+        flags = [option(f.name), *ALIASES.get(f.name, ())]
+        default = "required" if f.name in REQUIRED else _show(getattr(defaults, f.name))
+        if hints[f.name] is bool:
+            flags = [f"{option(f.name)} / --no-{option(f.name)[2:]}"]
+        elif hints[f.name] is dict:
+            flags, default = [f"{option(f.name)} KEY=VALUE"], "none (repeatable)"
+        if f.metadata.get("choices"):
+            default += f" (of {', '.join(f.metadata['choices'])})"
+        rows.append(f"| `{'`, `'.join(flags)}` | {default} | {docs[f.name]} |")
+    return "\n".join(rows) + "\n"
+
+
 def add_parser(sub, full: bool = True) -> argparse.ArgumentParser:
     """The ``train`` parser. ``full`` is the CLI's contract for costly parsers; these options
     come from a config module that imports nothing heavy, so they are always built."""
