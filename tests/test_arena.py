@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import dataclasses
-
 import mujoco
 import numpy as np
 import pytest
@@ -11,34 +9,52 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from trailblaze.policy.mapping.worlds import WorldError, rasterize
+from trailblaze.sim.errors import InputError
 from trailblaze.sim.go1 import constants as C
+from trailblaze.sim.run.scenario import parse_scenario
 from trailblaze.sim.world.arena import (
     FLOOR_GEOM_GROUP,
     WALL_NAMES,
-    ArenaSpec,
-    BoxSpec,
-    CylinderSpec,
-    WallSpec,
     build_arena,
     build_world,
+    wall_boxes,
+)
+from trailblaze.sim.world.spec import (
+    ArenaSpec,
+    BoxField,
+    CylinderField,
+    ExplicitObstacle,
+    Obstacles,
+    Walls,
 )
 
-SMALL = ArenaSpec(size=(12.0, 10.0), cylinders=CylinderSpec(count=5, radius=(0.4, 1.0)))
+
+def _cyl(x: float, y: float, r: float) -> ExplicitObstacle:
+    return ExplicitObstacle(shape="cylinder", center_m=(x, y), radius_m=r)
+
+
+def _box(x: float, y: float, hx: float, hy: float) -> ExplicitObstacle:
+    return ExplicitObstacle(shape="box", center_m=(x, y), half_extent_m=(hx, hy))
+
+
+SMALL = ArenaSpec(size_m=(12.0, 10.0),
+                  obstacles=Obstacles(cylinders=CylinderField(count=5, radius_m=(0.4, 1.0))))
+NOMINAL = ArenaSpec(size_m=(50.0, 50.0), obstacles=Obstacles(cylinders=CylinderField(count=45)))
 KINDS = {
     "cylinders": SMALL,
-    "boxes": dataclasses.replace(
-        SMALL, cylinders=CylinderSpec(count=0), boxes=BoxSpec(count=6, half=(0.25, 0.6))
-    ),
-    "explicit": ArenaSpec(
-        size=(6.0, 5.0),
-        cylinders=CylinderSpec(count=0),
-        circles=((4.0, 2.5, 0.5),),
-        box_list=((1.5, 1.0, 0.5, 0.25), (2.0, 4.0, 0.3, 0.3)),
-    ),
-    "no_walls": dataclasses.replace(SMALL, walls=WallSpec(enabled=False)),
-    "mixed": dataclasses.replace(
-        SMALL, boxes=BoxSpec(count=2), circles=((2.0, 2.0, 0.5),), box_list=((9.0, 8.0, 0.5, 0.5),)
-    ),
+    "boxes": SMALL.model_copy(update={"obstacles": Obstacles(
+        boxes=BoxField(count=6, half_extent_m=(0.25, 0.6), height_m=1.0))}),
+    "explicit": ArenaSpec(size_m=(6.0, 5.0), obstacles=Obstacles(
+        explicit=(_cyl(4.0, 2.5, 0.5), _box(1.5, 1.0, 0.5, 0.25), _box(2.0, 4.0, 0.3, 0.3)),
+        boxes=BoxField(height_m=1.0))),
+    "no_walls": SMALL.model_copy(update={"walls": Walls(enabled=False)}),
+    "mixed": SMALL.model_copy(update={"obstacles": Obstacles(
+        cylinders=CylinderField(count=5, radius_m=(0.4, 1.0)),
+        boxes=BoxField(count=2, half_extent_m=(0.25, 1.0), height_m=1.0),
+        explicit=(_cyl(2.0, 2.0, 0.5), _box(9.0, 8.0, 0.5, 0.5)))}),
+    "snapped": ArenaSpec(size_m=(8.0, 8.0), obstacles=Obstacles(
+        cylinders=CylinderField(count=3, radius_m=(0.3, 0.45), snap_to_cells=True),
+        boxes=BoxField(count=3, half_extent_m=(0.3, 0.45), height_m=1.0, snap_to_cells=True))),
 }
 
 
@@ -55,7 +71,7 @@ def test_every_spec_kind_compiles_and_matches_ground_truth(kind: str) -> None:
     w = arena.world
     assert w.occupied.shape == spec.shape
     np.testing.assert_array_equal(
-        w.occupied, rasterize(arena.grid, w.circles, w.boxes, spec.margin)
+        w.occupied, rasterize(arena.grid, w.circles, w.boxes)
     )
     model, data, info = build_world(arena, "planar")
     refs = arena.obstacle_refs()
@@ -96,7 +112,7 @@ def test_every_spec_kind_compiles_and_matches_ground_truth(kind: str) -> None:
 def test_walls_stand_outside_the_grid_border() -> None:
     arena = build_arena(KINDS["explicit"], np.random.default_rng(0))
     model, data, _ = build_world(arena, "planar")
-    w, h = arena.spec.size
+    w, h = arena.spec.size_m
     faces = {}
     for name in WALL_NAMES:
         g = _geom(model, name)
@@ -110,9 +126,9 @@ def test_walls_stand_outside_the_grid_border() -> None:
 
 
 def test_same_seed_same_world_and_different_seed_differs() -> None:
-    a = build_arena(ArenaSpec(), np.random.default_rng(7))
-    b = build_arena(ArenaSpec(), np.random.default_rng(7))
-    c = build_arena(ArenaSpec(), np.random.default_rng(8))
+    a = build_arena(NOMINAL, np.random.default_rng(7))
+    b = build_arena(NOMINAL, np.random.default_rng(7))
+    c = build_arena(NOMINAL, np.random.default_rng(8))
     np.testing.assert_array_equal(a.world.circles, b.world.circles)
     assert a.world_spec().to_xml() == b.world_spec().to_xml()
     assert not np.array_equal(a.world.circles, c.world.circles)
@@ -134,10 +150,7 @@ def test_world_grid_round_trip(i: int, j: int, fx: float, fy: float) -> None:
     assert arena.world_to_cell(xy) == (i, j)
 
 
-_ROUND_TRIP = build_arena(
-    dataclasses.replace(SMALL, size=(6.0, 5.0), cell=0.5, cylinders=CylinderSpec(count=0)),
-    np.random.default_rng(0),
-)
+_ROUND_TRIP = build_arena(ArenaSpec(size_m=(6.0, 5.0), cell_size_m=0.5), np.random.default_rng(0))
 
 
 def test_robot_starts_where_asked() -> None:
@@ -150,45 +163,67 @@ def test_robot_starts_where_asked() -> None:
 
 
 @pytest.mark.parametrize(
-    ("spec", "field"),
+    ("arena", "field"),
     [
-        (ArenaSpec(size=(-5.0, 5.0)), "size"),
-        (ArenaSpec(size=(5.5, 5.0), cell=1.0), "size"),
-        (ArenaSpec(cell=0.0), "cell"),
-        (ArenaSpec(cylinders=CylinderSpec(count=-1)), "cylinders.count"),
-        (ArenaSpec(cylinders=CylinderSpec(radius=(2.0, 1.0))), "cylinders.radius"),
-        (
-            ArenaSpec(size=(4.0, 4.0), cylinders=CylinderSpec(count=1, radius=(3.0, 3.0))),
-            "cylinders.radius",
-        ),
-        (ArenaSpec(cylinders=CylinderSpec(height=-1.0)), "cylinders.height"),
-        (ArenaSpec(boxes=BoxSpec(count=-2)), "boxes.count"),
-        (ArenaSpec(boxes=BoxSpec(count=1, half=(-0.1, 0.5))), "boxes.half"),
-        (ArenaSpec(circles=((60.0, 5.0, 1.0),)), "circles"),
-        (ArenaSpec(circles=((5.0, 5.0, -1.0),)), "circles"),
-        (ArenaSpec(box_list=((5.0, 5.0, 0.0, 1.0),)), "box_list"),
-        (ArenaSpec(walls=WallSpec(thickness=-0.1)), "walls"),
-        (ArenaSpec(margin=-0.5), "margin"),
+        ({"size_m": [-5.0, 5.0]}, "arena.size_m.0"),
+        ({"size_m": [5.5, 5.0], "cell_size_m": 1.0}, "arena.size_m"),
+        ({"cell_size_m": 0.0}, "arena.cell_size_m"),
+        ({"obstacles": {"cylinders": {"count": -1}}}, "arena.obstacles.cylinders.count"),
+        ({"obstacles": {"cylinders": {"radius_m": [2.0, 1.0]}}},
+         "arena.obstacles.cylinders.radius_m"),
+        ({"size_m": [4.0, 4.0], "obstacles": {"cylinders": {"count": 1, "radius_m": [3.0, 3.0]}}},
+         "arena.obstacles.cylinders.radius_m"),
+        ({"obstacles": {"cylinders": {"height_m": -1.0}}}, "arena.obstacles.cylinders.height_m"),
+        ({"obstacles": {"boxes": {"count": -2}}}, "arena.obstacles.boxes.count"),
+        ({"obstacles": {"boxes": {"count": 1, "half_extent_m": [-0.1, 0.5]}}},
+         "arena.obstacles.boxes.half_extent_m.0"),
+        ({"obstacles": {"explicit": [{"shape": "cylinder", "center_m": [60.0, 5.0],
+                                      "radius_m": 1.0}]}}, "arena.obstacles.explicit.0.center_m"),
+        ({"obstacles": {"explicit": [{"shape": "cylinder", "center_m": [5.0, 5.0],
+                                      "radius_m": -1.0}]}}, "arena.obstacles.explicit.0.radius_m"),
+        ({"obstacles": {"explicit": [{"shape": "box", "center_m": [5.0, 5.0],
+                                      "half_extent_m": [0.0, 1.0]}]}},
+         "arena.obstacles.explicit.0.half_extent_m.0"),
+        ({"walls": {"thickness_m": -0.1}}, "arena.walls.thickness_m"),
+        ({"min_free_fraction": 0.0}, "arena.min_free_fraction"),
     ],
 )
-def test_bad_spec_raises_world_error_naming_the_field(spec: ArenaSpec, field: str) -> None:
-    with pytest.raises(WorldError) as err:
-        build_arena(spec, np.random.default_rng(0))
-    assert err.value.field == field
-    assert field in str(err.value)
+def test_bad_arena_is_refused_naming_the_scenario_field(arena: dict, field: str) -> None:
+    """The arena is validated once, by its model: the error names the scenario field."""
+    with pytest.raises(InputError) as err:
+        parse_scenario({"name": "x", "arena": arena}, "f.yaml")
+    assert err.value.field == field, str(err.value)
+    assert str(err.value).startswith(f"f.yaml: {field}: ")
 
 
-def test_unplaceable_obstacles_raise() -> None:
-    crowded = ArenaSpec(size=(10.0, 10.0), cylinders=CylinderSpec(count=60), max_tries=5)
+def test_unplaceable_obstacles_raise_with_the_scenario_field() -> None:
+    crowded = ArenaSpec(size_m=(10.0, 10.0), obstacles=Obstacles(cylinders=CylinderField(count=60)))
     with pytest.raises(WorldError) as err:
-        build_arena(crowded, np.random.default_rng(0))
-    assert err.value.field == "obstacles"
-    walled_in = ArenaSpec(
-        size=(6.0, 6.0), cylinders=CylinderSpec(count=0), box_list=((3.0, 3.0, 2.9, 2.9),)
-    )
+        build_arena(crowded, np.random.default_rng(0), max_tries=5)
+    assert err.value.field == "arena.obstacles"
+    walled_in = ArenaSpec(size_m=(6.0, 6.0),
+                          obstacles=Obstacles(explicit=(_box(3.0, 3.0, 2.9, 2.9),)))
     with pytest.raises(WorldError) as err:
         build_arena(walled_in, np.random.default_rng(0))
-    assert err.value.field == "obstacles"
+    assert err.value.field == "arena.obstacles"
+
+
+def test_snapped_obstacles_sit_on_distinct_cell_centres() -> None:
+    arena = build_arena(KINDS["snapped"], np.random.default_rng(4))
+    centres = np.concatenate([arena.world.circles[:, :2], arena.world.boxes[:, :2]])
+    assert len(centres) == 6
+    np.testing.assert_allclose(centres % 1.0, 0.5)
+    assert len({tuple(c) for c in centres}) == 6
+
+
+def test_wall_boxes_are_the_built_walls() -> None:
+    arena = build_arena(KINDS["explicit"], np.random.default_rng(0))
+    model, data, _ = build_world(arena, "planar")
+    for name, box in zip(WALL_NAMES, wall_boxes(arena.spec), strict=True):
+        g = _geom(model, name)
+        np.testing.assert_allclose(data.geom_xpos[g], box[:3])
+        np.testing.assert_allclose(model.geom_size[g], box[3:])
+    assert wall_boxes(KINDS["no_walls"]) is None
 
 
 def test_start_inside_an_obstacle_raises() -> None:

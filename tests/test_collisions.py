@@ -9,10 +9,12 @@ import numpy as np
 import pytest
 
 from trailblaze.sim.go1 import constants as C
-from trailblaze.sim.world.arena import ArenaSpec, CylinderSpec, build_arena, build_world
+from trailblaze.sim.world.arena import build_arena, build_world
 from trailblaze.sim.world.collisions import CollisionMonitor
+from trailblaze.sim.world.spec import ArenaSpec, ExplicitObstacle, Obstacles
 
-SPEC = ArenaSpec(size=(8.0, 6.0), cylinders=CylinderSpec(count=0), circles=((5.5, 3.5, 0.5),))
+SPEC = ArenaSpec(size_m=(8.0, 6.0), obstacles=Obstacles(explicit=(
+    ExplicitObstacle(shape="cylinder", center_m=(5.5, 3.5), radius_m=0.5),)))
 CONTROL_STEPS = 5  # physics steps per control step (0.02 s)
 
 

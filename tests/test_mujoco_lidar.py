@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import dataclasses
 import math
 
 import mujoco
@@ -14,19 +13,21 @@ from trailblaze.policy.mapping.grid_lidar import GridLidar
 from trailblaze.policy.mapping.occupancy import OccupancyMap
 from trailblaze.sim.go1 import constants as C
 from trailblaze.sim.go1.model import place_robot
-from trailblaze.sim.world.arena import (
-    ArenaSpec,
-    BoxSpec,
-    CylinderSpec,
-    WallSpec,
-    build_arena,
-    build_world,
-)
+from trailblaze.sim.world.arena import build_arena, build_world
 from trailblaze.sim.world.lidar import MujocoLidar, ring_sensor_ids
+from trailblaze.sim.world.spec import (
+    ArenaSpec,
+    BoxField,
+    CylinderField,
+    ExplicitObstacle,
+    Obstacles,
+    Walls,
+)
 
 METHODS = ("multiray", "rangefinder")
 # 16 x 12 m, one cylinder 3 m east of the start; west/north/south walls beyond 5 m.
-KNOWN = ArenaSpec(size=(16.0, 12.0), cylinders=CylinderSpec(count=0), circles=((9.0, 5.5, 0.5),))
+KNOWN = ArenaSpec(size_m=(16.0, 12.0), obstacles=Obstacles(explicit=(
+    ExplicitObstacle(shape="cylinder", center_m=(9.0, 5.5), radius_m=0.5),)))
 START = (5.5, 5.5)
 
 
@@ -77,9 +78,7 @@ def test_beam_reads_wall_and_cutoff(known_world: tuple, method: str) -> None:
 @pytest.mark.parametrize("mode", ["planar", "legged"])
 @pytest.mark.parametrize("method", METHODS)
 def test_rays_never_hit_the_robot(mode: str, method: str) -> None:
-    empty = ArenaSpec(
-        size=(20.0, 20.0), cylinders=CylinderSpec(count=0), walls=WallSpec(enabled=False)
-    )
+    empty = ArenaSpec(size_m=(20.0, 20.0), walls=Walls(enabled=False))
     arena = build_arena(empty, np.random.default_rng(0))
     model, data, info = build_world(arena, mode, (10.5, 10.5), 0.7, rangefinder_beams=720)
     lidar = MujocoLidar(model, 720, 5.0, info.lidar_site, method=method)
@@ -111,7 +110,9 @@ def test_rangefinders_are_parked_between_scans(known_world: tuple) -> None:
 
 
 def test_methods_agree_in_a_random_arena() -> None:
-    spec = ArenaSpec(size=(20.0, 20.0), cylinders=CylinderSpec(count=10), boxes=BoxSpec(count=3))
+    spec = ArenaSpec(size_m=(20.0, 20.0), obstacles=Obstacles(
+        cylinders=CylinderField(count=10),
+        boxes=BoxField(count=3, half_extent_m=(0.25, 1.0), height_m=1.0)))
     arena = build_arena(spec, np.random.default_rng(5))
     model, data, info = build_world(arena, "planar", rangefinder_beams=360)
     ray = MujocoLidar(model, method="multiray")
@@ -134,7 +135,9 @@ def test_map_from_mujoco_scans_agrees_with_grid_world_map() -> None:
     in angle (OccupancyMap's free rule), so MuJoCo marks it free. Check that this is the
     only kind of disagreement.
     """
-    spec = ArenaSpec(size=(20.0, 20.0), cylinders=CylinderSpec(count=8), boxes=BoxSpec(count=3))
+    spec = ArenaSpec(size_m=(20.0, 20.0), obstacles=Obstacles(
+        cylinders=CylinderField(count=8),
+        boxes=BoxField(count=3, half_extent_m=(0.25, 1.0), height_m=1.0)))
     arena = build_arena(spec, np.random.default_rng(1))
     model, data, info = build_world(arena, "planar")
     lidar = MujocoLidar(model, 360, 5.0, info.lidar_site)
@@ -178,7 +181,7 @@ def test_scan_integrates_like_the_grid_world(known_world: tuple) -> None:
 
 
 def test_bad_arguments() -> None:
-    arena = build_arena(dataclasses.replace(KNOWN), np.random.default_rng(0))
+    arena = build_arena(KNOWN.model_copy(), np.random.default_rng(0))
     model, _, _ = build_world(arena, "planar")
     with pytest.raises(ValueError, match="rangefinder"):
         MujocoLidar(model, method="rangefinder")

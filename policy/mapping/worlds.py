@@ -23,11 +23,13 @@ _FOUR = np.array([[0, 1, 0], [1, 1, 1], [0, 1, 0]], dtype=bool)
 
 
 class WorldError(ValueError):
-    """A world spec that cannot be realised; ``field`` names the offending option."""
+    """A world spec that cannot be realised; ``field`` names the offending option (the
+    physics arena uses scenario field paths: ``arena.obstacles``, ``start``)."""
 
     def __init__(self, field_name: str, message: str) -> None:
         super().__init__(f"{field_name}: {message}")
         self.field = field_name
+        self.message = message
 
 
 @dataclass(frozen=True)

@@ -13,10 +13,11 @@ from collections.abc import Callable
 import mujoco
 import numpy as np
 
-from trailblaze.sim.world.arena import ArenaSpec, build_arena, build_world
+from trailblaze.sim.world.arena import build_arena, build_world
 from trailblaze.sim.world.lidar import MujocoLidar, ring_sensor_ids
+from trailblaze.sim.world.spec import ArenaSpec, CylinderField, Obstacles
 
-NOMINAL = ArenaSpec()
+NOMINAL = ArenaSpec(size_m=(50.0, 50.0), obstacles=Obstacles(cylinders=CylinderField(count=45)))
 """The paper's simulation: 50 x 50 m, 45 cylinders with r in [1, 3] m, boundary walls."""
 
 

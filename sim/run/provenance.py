@@ -8,7 +8,7 @@ from importlib import metadata
 from pathlib import Path
 from typing import Any
 
-from trailblaze.sim.run.scenario import Scenario
+from trailblaze.sim.run.scenario_model import Scenario
 from trailblaze.sim.run.setup import resolve_checkpoint
 
 _PACKAGES = ("trailblaze", "mujoco", "numpy", "torch", "rerun-sdk", "pydantic")

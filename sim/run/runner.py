@@ -50,12 +50,8 @@ from trailblaze.sim.go1.walker import Walker
 from trailblaze.sim.run.provenance import checkpoint_identity, versions
 from trailblaze.sim.run.recording import Recorder, RobotGeoms
 from trailblaze.sim.run.scenario import Scenario
-from trailblaze.sim.run.setup import arena_spec, input_error, load_explorer, wall_boxes
-from trailblaze.sim.world.arena import (
-    ArenaSpec,
-    build_arena,
-    build_world,
-)
+from trailblaze.sim.run.setup import input_error, load_explorer
+from trailblaze.sim.world.arena import ArenaSpec, build_arena, build_world, wall_boxes
 from trailblaze.sim.world.collisions import CollisionMonitor
 from trailblaze.sim.world.lidar import MujocoLidar
 
@@ -195,7 +191,7 @@ def run_scenario(
         np.random.default_rng(s) for s in np.random.SeedSequence(scenario.seed).spawn(3)
     )
     try:
-        spec = arena_spec(scenario, rng_arena)
+        spec = scenario.arena
         arena = build_arena(spec, rng_arena)
         if scenario.start == "random":
             # A start where the body fits: otherwise it spawns touching an obstacle and its
@@ -309,8 +305,8 @@ def _loop(
                      "# ---- as run (after command-line / sweep overrides, defaults filled in)\n"
                      + "\n".join("# " + line if line else "#" for line in effective.splitlines()))
         circles, boxes = arena.world.circles, arena.world.boxes
-        rec.log_arena(spec.size, circles, spec.cylinders.height, boxes, spec.boxes.height,
-                      wall_boxes(spec))
+        rec.log_arena(spec.size_m, circles, spec.obstacles.cylinders.height_m, boxes,
+                      spec.obstacles.boxes.height_m, wall_boxes(spec))
         rec.log_map_legend()
 
     def on_step() -> None:

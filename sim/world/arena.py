@@ -1,4 +1,5 @@
-"""MuJoCo arenas: floor, boundary walls and cylinder/box obstacles built with MjSpec from a spec.
+"""MuJoCo arenas: floor, boundary walls and cylinder/box obstacles built with MjSpec from the
+arena's one description, ``trailblaze.sim.world.spec.ArenaSpec`` (a scenario's ``arena:``).
 
 The arena's ground truth is a ``World`` rasterized by ``policy.mapping.worlds.rasterize``
 from exactly the obstacles placed in MuJoCo, so the grid world and the physics world agree
@@ -16,7 +17,7 @@ from __future__ import annotations
 
 import math
 import warnings
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import NamedTuple
 
 import mujoco
@@ -35,6 +36,7 @@ from trailblaze.policy.mapping.worlds import (
 from trailblaze.sim.go1 import constants as C
 from trailblaze.sim.go1.model import RobotMode, attach_robot, place_robot
 from trailblaze.sim.world.lidar import add_rangefinder_ring, park_rangefinders, ring_sensor_ids
+from trailblaze.sim.world.spec import ArenaSpec
 
 FLOOR_GEOM_GROUP: int = 1
 """Geom group of the floor: outside the LiDAR's ray group so scans never see it."""
@@ -45,135 +47,6 @@ WALL_RGBA: tuple[float, float, float, float] = (0.6, 0.6, 0.65, 1.0)
 FLOOR_RGBA: tuple[float, float, float, float] = (0.85, 0.85, 0.8, 1.0)
 WALL_NAMES: tuple[str, str, str, str] = ("wall_west", "wall_east", "wall_south", "wall_north")
 _EPS = 1e-9
-
-
-@dataclass(frozen=True)
-class CylinderSpec:
-    """Randomly placed upright cylinders (the paper's circular obstacles)."""
-
-    count: int = 45
-    """Number of cylinders; centres uniform over the arena, overlaps allowed."""
-    radius: tuple[float, float] = (1.0, 3.0)
-    """Radius range [min, max], metres, drawn uniformly."""
-    height: float = 1.0
-    """Height above the floor, metres (also used for explicit circles); > LiDAR height."""
-
-
-@dataclass(frozen=True)
-class BoxSpec:
-    """Randomly placed axis-aligned boxes (the paper's lab blocks)."""
-
-    count: int = 0
-    """Number of boxes; centres uniform over the arena, overlaps allowed."""
-    half: tuple[float, float] = (0.25, 1.0)
-    """Half-extent range [min, max] per horizontal axis, metres, drawn uniformly."""
-    height: float = 1.0
-    """Height above the floor, metres (also used for explicit boxes)."""
-
-
-@dataclass(frozen=True)
-class WallSpec:
-    """Boundary walls standing just outside the grid border."""
-
-    enabled: bool = True
-    """Build the four walls; without them the border is open (the grid map still ends)."""
-    thickness: float = 0.2
-    """Wall thickness, metres; the inner faces lie on the grid border."""
-    height: float = 1.0
-    """Wall height above the floor, metres."""
-
-
-@dataclass(frozen=True)
-class ArenaSpec:
-    """A rectangular arena: size, cell size, obstacles (random and/or explicit), walls."""
-
-    size: tuple[float, float] = (50.0, 50.0)
-    """Width along x and height along y, metres; each a whole number of cells."""
-    cell: float = 1.0
-    """Grid cell edge, metres (the paper's r_g)."""
-    cylinders: CylinderSpec = field(default_factory=CylinderSpec)
-    """Random cylinders."""
-    boxes: BoxSpec = field(default_factory=BoxSpec)
-    """Random boxes."""
-    circles: tuple[tuple[float, float, float], ...] = ()
-    """Explicit cylinders (cx, cy, r), world metres; added to the random ones."""
-    box_list: tuple[tuple[float, float, float, float], ...] = ()
-    """Explicit axis-aligned boxes (cx, cy, hx, hy), world metres; added to the random ones."""
-    walls: WallSpec = field(default_factory=WallSpec)
-    """Boundary walls."""
-    margin: float = 0.0
-    """Obstacle growth of the rasterization rule, metres (trailblaze.policy.mapping.worlds)."""
-    min_free_fraction: float = 0.2
-    """Smallest share of cells the largest connected free region may have."""
-    max_tries: int = 50
-    """Random redraws allowed before the obstacles are declared unplaceable."""
-
-    @property
-    def shape(self) -> tuple[int, int]:
-        """Grid (rows, cols): cells along y and x."""
-        return (int(round(self.size[1] / self.cell)), int(round(self.size[0] / self.cell)))
-
-    def grid(self) -> GridSpec:
-        """The arena's grid; origin at world (0, 0), the arena's lower-left corner."""
-        rows, cols = self.shape
-        return GridSpec(rows, cols, float(self.cell), (0.0, 0.0))
-
-    def validate(self) -> None:
-        """Raise ``WorldError(field, message)`` for a spec that cannot be built."""
-        w, h = (float(v) for v in self.size)
-        if not self.cell > 0:
-            raise WorldError("cell", f"must be > 0 m, got {self.cell}")
-        if not (w > 0 and h > 0):
-            raise WorldError("size", f"width and height must be > 0 m, got {w} x {h}")
-        for v in (w, h):
-            n = v / self.cell
-            if abs(n - round(n)) > 1e-6 or round(n) < 1:
-                raise WorldError(
-                    "size", f"{w} x {h} m is not a whole number of {self.cell} m cells"
-                )
-        cyl, box, wall = self.cylinders, self.boxes, self.walls
-        if cyl.count < 0:
-            raise WorldError("cylinders.count", f"must be >= 0, got {cyl.count}")
-        lo, hi = cyl.radius
-        if not (0 < lo <= hi):
-            raise WorldError("cylinders.radius", f"need 0 < min <= max, got [{lo}, {hi}]")
-        if cyl.count and 2 * lo >= min(w, h):
-            raise WorldError(
-                "cylinders.radius", f"min radius {lo} m does not fit in a {w} x {h} m arena"
-            )
-        if not cyl.height > 0:
-            raise WorldError("cylinders.height", f"must be > 0 m, got {cyl.height}")
-        if box.count < 0:
-            raise WorldError("boxes.count", f"must be >= 0, got {box.count}")
-        blo, bhi = box.half
-        if not (0 < blo <= bhi):
-            raise WorldError("boxes.half", f"need 0 < min <= max, got [{blo}, {bhi}]")
-        if box.count and 2 * blo >= min(w, h):
-            raise WorldError("boxes.half", f"min half-extent {blo} m does not fit the arena")
-        if not box.height > 0:
-            raise WorldError("boxes.height", f"must be > 0 m, got {box.height}")
-        for k, c in enumerate(self.circles):
-            if len(c) != 3 or not c[2] > 0:
-                raise WorldError("circles", f"entry {k} must be (cx, cy, r > 0), got {c}")
-            if not (0 <= c[0] <= w and 0 <= c[1] <= h):
-                raise WorldError("circles", f"entry {k} centre {c[:2]} is outside the arena")
-        for k, b in enumerate(self.box_list):
-            if len(b) != 4 or not (b[2] > 0 and b[3] > 0):
-                raise WorldError("box_list", f"entry {k} must be (cx, cy, hx > 0, hy > 0), got {b}")
-            if not (0 <= b[0] <= w and 0 <= b[1] <= h):
-                raise WorldError("box_list", f"entry {k} centre {b[:2]} is outside the arena")
-        if wall.enabled and not (wall.thickness > 0 and wall.height > 0):
-            raise WorldError(
-                "walls", f"thickness and height must be > 0 m, got {wall.thickness}, {wall.height}"
-            )
-        if self.margin < 0:
-            raise WorldError("margin", f"must be >= 0 m, got {self.margin}")
-        if not (0 < self.min_free_fraction <= 1):
-            raise WorldError(
-                "min_free_fraction", f"must be in (0, 1], got {self.min_free_fraction}"
-            )
-        if self.max_tries < 1:
-            raise WorldError("max_tries", f"must be >= 1, got {self.max_tries}")
 
 
 class ObstacleRef(NamedTuple):
@@ -222,7 +95,7 @@ class Arena:
     def world_spec(self) -> mujoco.MjSpec:
         """A fresh MjSpec of the arena (no robot): floor, obstacles, walls, a light."""
         s = self.spec
-        w, h = (float(v) for v in s.size)
+        w, h = (float(v) for v in s.size_m)
         spec = mujoco.MjSpec()
         spec.modelname = "trailblaze_arena"
         extent = max(w, h) + 2.0
@@ -244,7 +117,7 @@ class Arena:
             condim=3,
             rgba=list(FLOOR_RGBA),
         )
-        hc = s.cylinders.height
+        hc = s.obstacles.cylinders.height_m
         for k, (cx, cy, r) in enumerate(self.world.circles):
             _obstacle(
                 spec,
@@ -254,7 +127,7 @@ class Arena:
                 [r, hc / 2, 0.0],
                 OBSTACLE_RGBA,
             )
-        hb = s.boxes.height
+        hb = s.obstacles.boxes.height_m
         for k, (cx, cy, hx, hy) in enumerate(self.world.boxes):
             _obstacle(
                 spec,
@@ -264,17 +137,10 @@ class Arena:
                 [hx, hy, hb / 2],
                 OBSTACLE_RGBA,
             )
-        if s.walls.enabled:
-            t, hw = s.walls.thickness, s.walls.height
-            # Inner faces on the grid border; west/east walls span the corners.
-            walls = (
-                ([-t / 2, h / 2, hw / 2], [t / 2, h / 2 + t, hw / 2]),
-                ([w + t / 2, h / 2, hw / 2], [t / 2, h / 2 + t, hw / 2]),
-                ([w / 2, -t / 2, hw / 2], [w / 2, t / 2, hw / 2]),
-                ([w / 2, h + t / 2, hw / 2], [w / 2, t / 2, hw / 2]),
-            )
-            for name, (pos, size) in zip(WALL_NAMES, walls, strict=True):
-                _obstacle(spec, name, mujoco.mjtGeom.mjGEOM_BOX, pos, size, WALL_RGBA)
+        walls = wall_boxes(s)
+        if walls is not None:
+            for name, box in zip(WALL_NAMES, walls, strict=True):
+                _obstacle(spec, name, mujoco.mjtGeom.mjGEOM_BOX, box[:3], box[3:], WALL_RGBA)
         return spec
 
 
@@ -301,42 +167,75 @@ def _obstacle(
     )
 
 
-def build_arena(spec: ArenaSpec, rng: np.random.Generator) -> Arena:
+def build_arena(spec: ArenaSpec, rng: np.random.Generator, *, max_tries: int = 50) -> Arena:
     """Draw the arena's random obstacles from ``rng`` and rasterize the ground truth.
 
-    A pure function of (spec, rng state). Random obstacles come from
-    ``policy.mapping.worlds.generate_world``; explicit ones are added and the union is rasterized
-    with ``trailblaze.policy.mapping.worlds.rasterize`` (through ``world_from_obstacles``).
+    A pure function of (spec, rng state). Cell-snapped obstacles are drawn first (distinct
+    cells, jointly, then their sizes; cylinders first), then the free-standing random ones
+    by ``policy.mapping.worlds.generate_world`` (up to ``max_tries`` redraws); explicit ones
+    come first in each list and the union is rasterized with the centre rule. Raises
+    ``WorldError`` with a scenario field path (``arena.obstacles``) when they leave no room.
     """
-    spec.validate()
+    ob = spec.obstacles
     grid = spec.grid()
-    circles = np.asarray(spec.circles, dtype=float).reshape(-1, 3)
-    boxes = np.asarray(spec.box_list, dtype=float).reshape(-1, 4)
-    if spec.cylinders.count or spec.boxes.count:
+    circles = [(e.center_m[0], e.center_m[1], float(e.radius_m or 0.0))
+               for e in ob.explicit if e.shape == "cylinder"]
+    boxes = [(e.center_m[0], e.center_m[1], *(e.half_extent_m or (0.0, 0.0)))
+             for e in ob.explicit if e.shape == "box"]
+    k_cyl = ob.cylinders.count if ob.cylinders.snap_to_cells else 0
+    k_box = ob.boxes.count if ob.boxes.snap_to_cells else 0
+    if k_cyl + k_box:
+        flat = rng.choice(grid.rows * grid.cols, size=k_cyl + k_box, replace=False)
+        cx = (flat % grid.cols + 0.5) * spec.cell_size_m
+        cy = (flat // grid.cols + 0.5) * spec.cell_size_m
+        r = rng.uniform(*ob.cylinders.radius_m, size=k_cyl)
+        half = rng.uniform(*ob.boxes.half_extent_m, size=(k_box, 2))
+        circles += [(float(x), float(y), float(v))
+                    for x, y, v in zip(cx[:k_cyl], cy[:k_cyl], r, strict=True)]
+        boxes += [(float(x), float(y), float(h[0]), float(h[1]))
+                  for x, y, h in zip(cx[k_cyl:], cy[k_cyl:], half, strict=True)]
+    circles_a = np.asarray(circles, dtype=float).reshape(-1, 3)
+    boxes_a = np.asarray(boxes, dtype=float).reshape(-1, 4)
+    n_cyl, n_box = ob.cylinders.count - k_cyl, ob.boxes.count - k_box
+    if n_cyl or n_box:
         cfg = WorldConfig(
-            rows=grid.rows,
-            cols=grid.cols,
-            resolution=grid.resolution,
-            circles=spec.cylinders.count,
-            radius=tuple(spec.cylinders.radius),
-            boxes=spec.boxes.count,
-            box_half=tuple(spec.boxes.half),
-            margin=spec.margin,
-            min_free_fraction=spec.min_free_fraction,
-            max_tries=spec.max_tries,
+            rows=grid.rows, cols=grid.cols, resolution=grid.resolution,
+            circles=n_cyl, radius=tuple(ob.cylinders.radius_m),
+            boxes=n_box, box_half=tuple(ob.boxes.half_extent_m),
+            min_free_fraction=spec.min_free_fraction, max_tries=max_tries,
         )
-        drawn = generate_world(rng, cfg)
-        circles = np.concatenate([circles, drawn.circles])
-        boxes = np.concatenate([boxes, drawn.boxes])
-    world = world_from_obstacles(grid, circles, boxes, spec.margin)
+        try:
+            drawn = generate_world(rng, cfg)
+        except WorldError as err:
+            raise WorldError("arena.obstacles", err.message) from None
+        circles_a = np.concatenate([circles_a, drawn.circles])
+        boxes_a = np.concatenate([boxes_a, drawn.boxes])
+    world = world_from_obstacles(grid, circles_a, boxes_a)
     need = max(1.0, spec.min_free_fraction * grid.rows * grid.cols)
     if np.count_nonzero(largest_free_region(world.occupied)) < need:
         raise WorldError(
-            "obstacles",
+            "arena.obstacles",
             f"the obstacles leave no connected free region of {spec.min_free_fraction:.0%} "
             f"of the {grid.rows} x {grid.cols} arena; use fewer or smaller obstacles",
         )
     return Arena(spec, world)
+
+
+def wall_boxes(spec: ArenaSpec) -> np.ndarray | None:
+    """(4, 6) centre + half sizes of the walls (``WALL_NAMES`` order), None without walls.
+
+    Inner faces on the grid border; the west and east walls span the corners.
+    """
+    if not spec.walls.enabled:
+        return None
+    w, h = (float(v) for v in spec.size_m)
+    t, hw = spec.walls.thickness_m, spec.walls.height_m
+    return np.array([
+        [-t / 2, h / 2, hw / 2, t / 2, h / 2 + t, hw / 2],
+        [w + t / 2, h / 2, hw / 2, t / 2, h / 2 + t, hw / 2],
+        [w / 2, -t / 2, hw / 2, w / 2, t / 2, hw / 2],
+        [w / 2, h + t / 2, hw / 2, w / 2, t / 2, hw / 2],
+    ])
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,140 @@
+"""The scenario file's model: one strictly validated YAML file describes one physics experiment.
+
+Every field has a default except ``name``. The arena section is the arena's own description
+(``trailblaze.sim.world.spec.ArenaSpec``); the explorer names come from the explorer registry
+and the locomotion modes from the robot model, so each choice is defined once. Loading,
+messages and overrides: ``trailblaze.sim.run.scenario``.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Any, Literal, get_args
+
+from pydantic import Field, model_validator
+
+from trailblaze.policy.explorers.registry import EXPLORER_NAMES, LEARNED
+from trailblaze.sim.go1.model import RobotMode
+from trailblaze.sim.world.spec import ArenaSpec, PosFloat, StrictModel
+
+LOCOMOTION_MODES: tuple[str, ...] = get_args(RobotMode)
+MAX_RANGE_CELLS = 200
+"""Largest LiDAR range in cells; a scan touches (2 x range)^2 cells."""
+
+
+class Lidar(StrictModel):
+    """Planar 360-degree rangefinder LiDAR on the trunk."""
+
+    beams: Annotated[int, Field(ge=4, le=4096)] = 360
+    """Number of beams, evenly spaced over 360 degrees."""
+    range_m: Annotated[float, Field(gt=0, le=100)] = 5.0
+    """Maximum range l, metres (the paper: 5.0 in simulation, 2.12 in the lab)."""
+    mount_height_m: Annotated[float, Field(ge=0, le=1)] = 0.1
+    """Height of the scan plane above the trunk origin, metres (go1.xml's lidar site: 0.1)."""
+
+
+_HalfExtent = Annotated[float, Field(ge=0, le=2)]
+
+
+class Robot(StrictModel):
+    """The robot and its sensor."""
+
+    model: Literal["go1"] = "go1"
+    """Robot model."""
+    lidar: Lidar = Lidar()
+    """LiDAR."""
+    footprint_m: tuple[_HalfExtent, _HalfExtent] = (0.40, 0.22)
+    """Half extents [x, y] of the box the body needs clear, metres (the walker keeps the Go1
+    facing +x): half-length 0.3 m with thigh swing and arrival tolerance, half-width 0.15 m
+    plus the same margin. A move is feasible only if this box swept along its path between
+    cell centres holds no LiDAR hit. [0, 0] gives the paper's grid-only safety filter, under
+    which the real body touches obstacles (docs/RESULTS.md)."""
+
+
+class Explorer(StrictModel):
+    """Which explorer picks the waypoints (always behind the safety filter)."""
+
+    name: Literal[EXPLORER_NAMES] = "sga"  # type: ignore[valid-type]
+    """sga (shipped policy), sga-paper (the paper's networks), frontier, random."""
+    checkpoint: str | None = None
+    """GNN checkpoint path (sga / sga-paper only): absolute, or relative to the working
+    directory, else to the scenario file's folder; default: the shipped checkpoint."""
+    greedy: bool = False
+    """Learned policies take their most likely action instead of sampling."""
+
+    @model_validator(mode="after")
+    def _check(self) -> Explorer:
+        if self.checkpoint is not None and self.name not in LEARNED:
+            raise ValueError(f"checkpoint: only for sga / sga-paper, not {self.name!r}")
+        return self
+
+
+class Limits(StrictModel):
+    """When a run ends (whichever comes first)."""
+
+    target_coverage: Annotated[float, Field(gt=0, le=1)] = 0.98
+    """Coverage rho* at which the run ends with status target_reached."""
+    max_decisions: Annotated[int, Field(ge=1, le=1_000_000)] = 2500
+    """Decision budget n_s*; status budget_spent when used up."""
+    max_sim_time_s: PosFloat = 3600.0
+    """Simulated-time budget, seconds; status budget_spent when used up."""
+    move_timeout_s: PosFloat = 20.0
+    """Sim time allowed for one waypoint move before the walker gives up, seconds."""
+
+
+class Recording(StrictModel):
+    """The Rerun recording."""
+
+    path: str | None = None
+    """.rrd path (relative to the working directory); default runs/<name>/run.rrd."""
+    body_pose_rate_hz: Annotated[float, Field(gt=0, le=500)] = 25.0
+    """Rate at which the robot's body poses are logged, Hz of sim time."""
+
+
+class Scenario(StrictModel):
+    """One physics experiment."""
+
+    name: Annotated[str, Field(min_length=1, max_length=100, pattern=r"^[A-Za-z0-9_.-]+$")]
+    """Scenario name (letters, digits, _ . -); default output folder runs/<name>/."""
+    seed: Annotated[int, Field(ge=0, le=2**63 - 1)] = 0
+    """Seed of every random draw (arena, start, policy sampling)."""
+    arena: ArenaSpec = ArenaSpec()
+    """Arena."""
+    robot: Robot = Robot()
+    """Robot."""
+    start: Literal["random"] | tuple[Annotated[int, Field(ge=0)], Annotated[int, Field(ge=0)]] = (
+        "random"
+    )
+    """Start cell [i (row, along y), j (column, along x)] or "random" (a free cell of the
+    largest connected free region)."""
+    explorer: Explorer = Explorer()
+    """Explorer."""
+    locomotion: RobotMode = "legged"
+    """legged: trot controller on the legged robot; planar: velocity-servoed trunk (NOT legged
+    physics; fast)."""
+    limits: Limits = Limits()
+    """Stop conditions."""
+    recording: Recording = Recording()
+    """Recording."""
+
+    @model_validator(mode="after")
+    def _check(self) -> Scenario:
+        reach = self.robot.lidar.range_m / self.arena.cell_size_m
+        if reach > MAX_RANGE_CELLS:
+            raise ValueError(
+                f"robot.lidar.range_m: {self.robot.lidar.range_m} m is {reach:.0f} cells of "
+                f"{self.arena.cell_size_m} m; at most {MAX_RANGE_CELLS} cells (memory per scan)"
+            )
+        if self.start != "random":
+            rows, cols = self.arena.shape
+            i, j = self.start
+            if i >= rows or j >= cols:
+                raise ValueError(
+                    f"start: cell [{i}, {j}] is outside the {rows} x {cols} grid "
+                    f"(i < {rows}, j < {cols})"
+                )
+        return self
+
+
+def schema() -> dict[str, Any]:
+    """JSON schema of a scenario file."""
+    return Scenario.model_json_schema()

@@ -1,0 +1,181 @@
+"""The arena, described once: the validated model that a scenario's ``arena:`` section is and
+that ``trailblaze.sim.world.arena.build_arena`` builds from.
+
+Strict pydantic models (no unknown keys, no coercion, no NaN / infinity); every constraint a
+built arena relies on is checked here, so building only fails on what depends on the random
+draw (obstacles that leave no room), with the scenario field path in the error.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+from trailblaze.policy.mapping.grid import GridSpec
+
+MAX_CELLS = 1_000_000
+"""Largest grid (rows x cols) a scenario may ask for; beyond it maps would not fit in memory."""
+PosFloat = Annotated[float, Field(gt=0)]
+NonNegFloat = Annotated[float, Field(ge=0)]
+
+
+class StrictModel(BaseModel):
+    """Strict, frozen, no unknown keys, no NaN / infinity."""
+
+    model_config = ConfigDict(
+        extra="forbid", strict=True, frozen=True, allow_inf_nan=False, use_attribute_docstrings=True
+    )
+
+
+def _range(lo: float, hi: float, what: str) -> None:
+    if lo > hi:
+        raise ValueError(f"{what}: need min <= max, got [{lo}, {hi}]")
+
+
+class CylinderField(StrictModel):
+    """Randomly placed vertical cylinders (the paper's circular obstacles)."""
+
+    count: Annotated[int, Field(ge=0, le=10000)] = 0
+    """Number of cylinders; centres uniform over the arena, overlaps allowed."""
+    radius_m: tuple[PosFloat, PosFloat] = (1.0, 3.0)
+    """Radius range [min, max], metres, drawn uniformly."""
+    height_m: PosFloat = 1.0
+    """Cylinder height, metres (must exceed the LiDAR mount height to be seen)."""
+    snap_to_cells: bool = False
+    """Centre each cylinder on a distinct, uniformly drawn cell (no cell shared with a snapped
+    box); the radius must then be <= cell_size_m / 2."""
+
+    @model_validator(mode="after")
+    def _check(self) -> CylinderField:
+        _range(*self.radius_m, "radius_m")
+        return self
+
+
+class BoxField(StrictModel):
+    """Randomly placed axis-aligned boxes (the lab's LEGO blocks)."""
+
+    count: Annotated[int, Field(ge=0, le=10000)] = 0
+    """Number of boxes; centres uniform over the arena, overlaps allowed."""
+    half_extent_m: tuple[PosFloat, PosFloat] = (0.25, 0.5)
+    """Half-extent range [min, max] per horizontal axis, metres, drawn uniformly."""
+    height_m: PosFloat = 0.5
+    """Box height, metres."""
+    snap_to_cells: bool = False
+    """Centre each box on a distinct, uniformly drawn cell (blocks laid out on the lab's grid,
+    so free cell centres keep their clearance); half extents must then be <= cell_size_m / 2."""
+
+    @model_validator(mode="after")
+    def _check(self) -> BoxField:
+        _range(*self.half_extent_m, "half_extent_m")
+        return self
+
+
+class ExplicitObstacle(StrictModel):
+    """One obstacle at a fixed place: a cylinder (radius_m) or an axis-aligned box."""
+
+    shape: Literal["cylinder", "box"]
+    """Obstacle kind."""
+    center_m: tuple[float, float]
+    """World (x, y) of the centre, metres; the arena spans [0, width] x [0, height]."""
+    radius_m: PosFloat | None = None
+    """Cylinder radius, metres (cylinders only)."""
+    half_extent_m: tuple[PosFloat, PosFloat] | None = None
+    """Box half extents (hx, hy), metres (boxes only). Heights: cylinders.height_m /
+    boxes.height_m."""
+
+    @model_validator(mode="after")
+    def _check(self) -> ExplicitObstacle:
+        if self.shape == "cylinder" and (self.radius_m is None or self.half_extent_m is not None):
+            raise ValueError("a cylinder needs radius_m and no half_extent_m")
+        if self.shape == "box" and (self.half_extent_m is None or self.radius_m is not None):
+            raise ValueError("a box needs half_extent_m and no radius_m")
+        return self
+
+    def inside(self, size: tuple[float, float]) -> bool:
+        """True when the centre lies in the [0, w] x [0, h] arena footprint."""
+        return 0 <= self.center_m[0] <= size[0] and 0 <= self.center_m[1] <= size[1]
+
+
+class Obstacles(StrictModel):
+    """Obstacles of the arena: random cylinders, random boxes and an explicit list, combined."""
+
+    cylinders: CylinderField = CylinderField()
+    """Random cylinders."""
+    boxes: BoxField = BoxField()
+    """Random boxes."""
+    explicit: tuple[ExplicitObstacle, ...] = ()
+    """Obstacles at fixed places."""
+
+
+class Walls(StrictModel):
+    """Boundary walls around the arena (outside its [0, w] x [0, h] footprint)."""
+
+    enabled: bool = True
+    """Build the four boundary walls."""
+    height_m: PosFloat = 1.0
+    """Wall height, metres."""
+    thickness_m: PosFloat = 0.2
+    """Wall thickness, metres."""
+
+
+class ArenaSpec(StrictModel):
+    """The arena: a w x h metre rectangle with its corner at the world origin, cut into cells."""
+
+    size_m: tuple[PosFloat, PosFloat] = (8.0, 8.0)
+    """[width along x, height along y], metres; each a whole number of cells."""
+    cell_size_m: Annotated[float, Field(gt=0, le=10)] = 1.0
+    """Grid resolution r_g, metres."""
+    obstacles: Obstacles = Obstacles()
+    """Obstacles."""
+    walls: Walls = Walls()
+    """Boundary walls."""
+    min_free_fraction: Annotated[float, Field(gt=0, le=1)] = 0.2
+    """Random draws whose largest connected free region is below this share are redrawn."""
+
+    @model_validator(mode="after")
+    def _check(self) -> ArenaSpec:
+        for axis, v in zip(("width", "height"), self.size_m, strict=True):
+            n = v / self.cell_size_m
+            if abs(n - round(n)) > 1e-6 or round(n) < 1:
+                raise ValueError(
+                    f"size_m: {axis} {v} m is not a whole number of {self.cell_size_m} m cells"
+                )
+        rows, cols = self.shape
+        if rows * cols > MAX_CELLS:
+            raise ValueError(f"size_m: {rows} x {cols} cells; at most {MAX_CELLS} cells (memory)")
+        cy, bx = self.obstacles.cylinders, self.obstacles.boxes
+        w, h = self.size_m
+        for what, field, f in (("cylinders", "radius_m", cy), ("boxes", "half_extent_m", bx)):
+            lo, top = getattr(f, field)
+            if f.snap_to_cells and top > self.cell_size_m / 2 + 1e-9:
+                raise ValueError(
+                    f"obstacles.{what}.{field}: with snap_to_cells the max must be <= "
+                    f"cell_size_m / 2 = {self.cell_size_m / 2}, got {top}"
+                )
+            if f.count and not f.snap_to_cells and 2 * lo >= min(w, h):
+                raise ValueError(f"obstacles.{what}.{field}: the min {lo} m does not fit in "
+                                 f"the {w} x {h} m arena")
+        snapped = cy.count * cy.snap_to_cells + bx.count * bx.snap_to_cells
+        if snapped > rows * cols:
+            raise ValueError(
+                f"obstacles: snap_to_cells puts at most one obstacle per cell "
+                f"({rows * cols} cells), got {snapped}"
+            )
+        for k, ob in enumerate(self.obstacles.explicit):
+            if not ob.inside(self.size_m):
+                raise ValueError(
+                    f"obstacles.explicit.{k}.center_m: {list(ob.center_m)} is outside the "
+                    f"{w} x {h} m arena"
+                )
+        return self
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        """(rows along y, cols along x) of the grid."""
+        return (round(self.size_m[1] / self.cell_size_m), round(self.size_m[0] / self.cell_size_m))
+
+    def grid(self) -> GridSpec:
+        """The arena's grid; origin at world (0, 0), the arena's lower-left corner."""
+        rows, cols = self.shape
+        return GridSpec(rows, cols, float(self.cell_size_m), (0.0, 0.0))
