@@ -1,3 +1,4 @@
-"""Subcommands of the ``trailblaze`` CLI, one module each (``add_parser`` and ``run``)."""
+"""Subcommands of the ``trailblaze`` CLI, one module each (``add_parser`` and ``run``);
+``options`` holds the scenario options that ``run`` and ``sweep`` share."""
 
-COMMANDS = ("run", "inspect", "train", "eval", "bench", "sweep")
+COMMANDS = ("run", "scenarios", "inspect", "train", "eval", "bench", "sweep")

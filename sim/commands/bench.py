@@ -6,14 +6,18 @@ import argparse
 import importlib
 import json
 import os
-import sys
+
+from trailblaze import console
+
+log = console.logger(__name__)
 
 HELP = """Measure throughput on this machine, one core (torch and BLAS set to one thread).
 
 Figures (DESIGN.md names): grid_env_steps_per_s, decision_latency_ms, physics_steps_per_s,
 lidar_scan_ms, real_time_factor_legged, real_time_factor_planar, and more. Record them in
 docs/BENCHMARKS.md with the command that produced them.
-
+"""
+EXAMPLES = """\
 examples:
   trailblaze bench                 all parts, a readable table
   trailblaze bench --json          one flat JSON object
@@ -33,7 +37,7 @@ DEFAULT_PARTS = ("grid", "world", "locomotion")
 
 
 def add_parser(sub) -> argparse.ArgumentParser:
-    p = sub.add_parser("bench", help="throughput figures", description=HELP,
+    p = sub.add_parser("bench", help="throughput figures", description=HELP, epilog=EXAMPLES,
                        formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--only", choices=[n for n, _, _ in PARTS], action="append",
@@ -62,8 +66,7 @@ def run(args: argparse.Namespace) -> int:
                 continue
             raise
         func = getattr(mod, fn)
-        if not args.json:
-            print(f"[{name}] measuring ...", file=sys.stderr)
+        log.info(f"[{name}] measuring ...")
         kwargs = {"quick": True} if args.quick and "quick" in func.__code__.co_varnames else {}
         figures.update(func(**kwargs))
     if args.json:

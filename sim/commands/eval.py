@@ -6,6 +6,7 @@ import argparse
 import json
 from pathlib import Path
 
+from trailblaze import console
 from trailblaze.sim.errors import InputError
 
 HELP = """Evaluate one or more explorers on the same random grid worlds (the paper's
@@ -15,7 +16,8 @@ Writes OUT/metrics.json (DESIGN.md keys) and OUT/episodes.npz for one explorer; 
 (comma-separated), OUT/<explorer>/ each plus comparison plots in OUT. Plots: coverage.png
 (median coverage per step, +-1 std), coverage_box.png (coverage after 1,000 steps),
 interventions_box.png (safety-filter intervention rate), fig_sim.png (all three).
-
+"""
+EXAMPLES = """\
 examples:
   trailblaze eval --explorer frontier --episodes 100 --out runs/eval/frontier
   trailblaze eval --explorer sga,sga-paper,frontier,random --episodes 100 --out runs/eval/nominal
@@ -27,7 +29,7 @@ examples:
 def add_parser(sub) -> argparse.ArgumentParser:
     p = sub.add_parser(
         "eval", help="grid-world evaluation: metrics JSON + plots", description=HELP,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
+        epilog=EXAMPLES, formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("--explorer", default="frontier",
                    help="sga | sga-paper | frontier | random | a checkpoint path; several "
@@ -46,20 +48,20 @@ def add_parser(sub) -> argparse.ArgumentParser:
     p.add_argument("--out", type=Path, default=None, help="output directory (default runs/eval)")
     p.add_argument("--plot", type=Path, nargs="+", default=None, metavar="DIR",
                    help="only plot existing eval directories together into --out")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
     return p
 
 
 def _validate(args: argparse.Namespace) -> list[str]:
-    from trailblaze.policy.explorers.registry import BASELINES
+    from trailblaze.policy.explorers.registry import EXPLORER_NAMES
 
     names = [n.strip() for n in str(args.explorer).split(",") if n.strip()]
     if not names:
-        raise InputError("must name at least one explorer", field="--explorer")
+        raise InputError(f"must name at least one explorer ({', '.join(EXPLORER_NAMES)} or a "
+                         "checkpoint file)", field="--explorer")
     for n in names:
-        if n not in (*BASELINES, "sga", "sga-paper") and not Path(n).is_file():
+        if n not in EXPLORER_NAMES and not Path(n).is_file():
             raise InputError(
-                f"unknown explorer {n!r}; allowed: sga, sga-paper, frontier, random, or an "
+                f"unknown explorer {n!r}; allowed: {', '.join(EXPLORER_NAMES)}, or an "
                 "existing checkpoint file", field="--explorer")
     checks = [
         (args.episodes >= 1, "--episodes", f"must be >= 1, got {args.episodes}"),
@@ -115,7 +117,7 @@ def run(args: argparse.Namespace) -> int:
             seed=args.seed, workers=args.workers, greedy=args.greedy,
         )
         try:
-            results = evaluate(cfg, progress=not args.quiet)
+            results = evaluate(cfg, progress=console.interactive())
         except FileNotFoundError as err:
             raise InputError(str(err), field="--explorer") from None
         d = out if len(names) == 1 else out / Path(name).stem

@@ -9,6 +9,11 @@ from typing import Any
 from trailblaze.sim.errors import InputError
 
 HELP = "print the summary stored in a recording (.rrd)"
+EXAMPLES = """\
+examples:
+  trailblaze inspect runs/quick/run.rrd            the summary as a table
+  trailblaze inspect runs/quick/run.rrd --json     the summary JSON, as the run wrote it
+"""
 
 
 def add_parser(subparsers: Any) -> argparse.ArgumentParser:
@@ -16,6 +21,7 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
         "inspect", help=HELP,
         description="Print the summary of a run from its Rerun recording alone: the same "
         "figures as the run's summary JSON. A table, or the JSON with --json.",
+        epilog=EXAMPLES, formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("rrd", metavar="RUN.rrd", help="recording written by trailblaze run")
     p.add_argument("--json", action="store_true", help="print the summary JSON")

@@ -149,18 +149,18 @@ def parse_scenario(data: Any, file: str = "<scenario>") -> Scenario:
         raise InputError(str(err), file=file) from None
 
 
-def resolve_scenario(arg: str | Path) -> Path:
-    """The file a command-line SCENARIO means: an existing file, else a shipped scenario of
-    that name (``quick``), else the path itself (``load_scenario`` then says what is wrong).
-    A bare name that is neither: InputError listing the shipped names."""
+def resolve_scenario(arg: str | Path) -> str:
+    """The file a command-line SCENARIO means: an existing file (as given), else a shipped
+    scenario of that name (``quick``), else the path itself (``load_scenario`` then says what
+    is wrong). A bare name that is neither: InputError listing the shipped names."""
     p = Path(arg)
     if p.is_file():
-        return p
+        return str(arg)
     shipped = shipped_scenarios()
     if str(arg) in shipped:
-        return shipped[str(arg)]
+        return str(shipped[str(arg)])
     if p.suffix in (".yaml", ".yml") or len(p.parts) > 1 or p.exists():
-        return p
+        return str(arg)
     raise InputError(f"no such file and no shipped scenario of that name; shipped: "
                      f"{', '.join(shipped)} (trailblaze scenarios describes them)", file=str(arg))
 
@@ -240,8 +240,9 @@ def _assign(data: dict[str, Any], key: str, value: Any, file: str) -> None:
                              file=file, field=here)
         elif part not in cur and not last:
             allowed = _allowed_keys(Scenario, tuple(parts[:depth]))
-            raise InputError("unknown key" + (f"; allowed: {', '.join(allowed)}" if allowed
-                                              else ""), file=file, field=here)
+            raise InputError(f"unknown key {part!r}" + (f"; allowed: {', '.join(allowed)}"
+                                                         if allowed else ""),
+                             file=file, field=here)
         if last:
             cur[part] = value
         else:
@@ -272,10 +273,13 @@ def apply_options(scenario: Scenario, changes: dict[str, Any], options: dict[str
     except InputError as err:
         field = err.field or ""
         msg = str(err).split(": ", 2)[-1] if err.field else str(err).split(": ", 1)[-1]
-        exact = options.get(field)
+        exact = options.get(field) or next(
+            (o for k, o in options.items() if k.startswith(field + ".")), None)
         inside = [o for k, o in options.items() if field.startswith(k + ".")]
         if exact or (inside and not inside[0].startswith("--set")):
             where = exact or inside[0]
+            if not where.startswith("--set") and where[2:].replace("-", "_") != field:
+                where = f"{where} ({field})"  # a shortcut: name the field it sets too
         elif inside:
             where = f"{inside[0]}: {field}"
         else:

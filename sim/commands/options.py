@@ -1,0 +1,97 @@
+"""Scenario options shared by ``trailblaze run`` and ``trailblaze sweep``: the shortcuts
+(``--explorer``, ``--locomotion``, ``--greedy``, ``--max-decisions``, ``--seed``) and the generic
+``--set dotted.key=value``, turned into scenario field overrides whose errors name the option.
+
+Not a command itself (``trailblaze.sim.commands.COMMANDS`` does not list it).
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+from trailblaze.sim.errors import InputError
+
+# Spelled here so that building the parser imports neither numpy nor MuJoCo (every command
+# starts fast); tests/test_cli.py checks they equal the one definitions,
+# ``trailblaze.policy.explorers.registry.EXPLORER_NAMES`` and ``sim.go1.model.RobotMode``.
+EXPLORER_CHOICES = ("sga", "sga-paper", "frontier", "random")
+LOCOMOTION_CHOICES = ("legged", "planar")
+_NAMES = ", ".join(EXPLORER_CHOICES)
+
+
+def add_scenario_options(p: argparse.ArgumentParser, *, seed: bool = True) -> None:
+    """The scenario override options, in the order ``--help`` shows them."""
+    if seed:
+        p.add_argument("--seed", type=int, metavar="N", help="override the scenario's seed")
+    p.add_argument("--explorer", metavar="E", help=f"{' | '.join(EXPLORER_CHOICES)} | a "
+                   "checkpoint path (*.pt)")
+    p.add_argument("--locomotion", choices=LOCOMOTION_CHOICES, help="override locomotion")
+    p.add_argument("--greedy", action="store_true", help="learned policies act greedily")
+    p.add_argument("--max-decisions", type=int, metavar="N", help="override the decision budget")
+    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", dest="set_fields",
+                   help="override any scenario field by its dotted path, the value read as "
+                   "YAML (repeatable; applied before the options above): "
+                   "--set arena.obstacles.cylinders.count=10 --set arena.size_m=[12,12]")
+
+
+def explorer_fields(value: str) -> dict[str, Any]:
+    """``--explorer E`` as scenario fields; a path must be an existing checkpoint file."""
+    if value.endswith(".pt") or "/" in value:
+        if not Path(value).is_file():
+            raise InputError(f"no checkpoint file {value!r}; an explorer is one of {_NAMES} "
+                             "or an existing checkpoint (*.pt)", field="--explorer")
+        # The loader reads the network kind from the checkpoint's metadata.
+        return {"explorer.name": "sga", "explorer.checkpoint": str(Path(value).resolve())}
+    from trailblaze.policy.explorers.registry import EXPLORER_NAMES
+
+    if value not in EXPLORER_NAMES:
+        raise InputError(f"unknown explorer {value!r}; allowed: {_NAMES}, or a checkpoint path "
+                         "(*.pt)", field="--explorer")
+    return {"explorer.name": value, "explorer.checkpoint": None}
+
+
+def scenario_changes(args: argparse.Namespace) -> tuple[dict[str, Any], dict[str, str]]:
+    """(dotted field -> value, dotted field -> the option that set it) of the command line."""
+    from trailblaze.sim.run.scenario import parse_set
+
+    changes = parse_set(getattr(args, "set_fields", None))
+    options = {k: f"--set {k}" for k in changes}
+    shortcuts: list[tuple[str, dict[str, Any]]] = []
+    if getattr(args, "seed", None) is not None:
+        shortcuts.append(("--seed", {"seed": args.seed}))
+    if args.explorer is not None:
+        shortcuts.append(("--explorer", explorer_fields(args.explorer)))
+    if args.locomotion is not None:
+        shortcuts.append(("--locomotion", {"locomotion": args.locomotion}))
+    if args.greedy:
+        shortcuts.append(("--greedy", {"explorer.greedy": True}))
+    if args.max_decisions is not None:
+        shortcuts.append(("--max-decisions", {"limits.max_decisions": args.max_decisions}))
+    for option, fields in shortcuts:
+        for k, v in fields.items():
+            changes.pop(k, None)  # re-inserted last: the shortcut wins over --set
+            changes[k] = v
+            options[k] = option
+    return changes, options
+
+
+def apply(scenario: Any, changes: dict[str, Any], options: dict[str, str],
+          scenario_path: str | Path, file: str | None = None) -> Any:
+    """The scenario with the command line's changes, validated; a checkpoint named on the
+    command line must exist. Errors name the option (and ``file`` when given)."""
+    from trailblaze.policy.explorers.registry import LEARNED
+    from trailblaze.sim.run.scenario import apply_options
+    from trailblaze.sim.run.setup import resolve_checkpoint
+
+    if not changes:
+        return scenario
+    s = apply_options(scenario, changes, options, file=file)
+    option = options.get("explorer.checkpoint")
+    if option and s.explorer.name in LEARNED and s.explorer.checkpoint is not None:
+        ckpt = resolve_checkpoint(s, Path(scenario_path).resolve().parent)
+        if not ckpt.is_file():
+            raise InputError(f"checkpoint {s.explorer.checkpoint!r} does not exist", file=file,
+                             field=option)
+    return s
