@@ -130,3 +130,11 @@ def test_parse_rejects_unknown_keys_everywhere() -> None:
         parse_scenario({"name": "x", "robot": {"lidar": {"rays": 3}}}, "f.yaml")
     with pytest.raises(InputError, match=r"explorer.checkpoint: only for sga"):
         parse_scenario({"name": "x", "explorer": {"name": "frontier", "checkpoint": "a.pt"}})
+
+
+def test_odd_unknown_key_stays_on_one_line() -> None:
+    """A key with a newline (found by tests/test_fuzz.py) is quoted in the field path."""
+    with pytest.raises(InputError) as err:
+        parse_scenario({"name": "x", "arena": {"obstacles": {"\n": 1}}}, "f.yaml")
+    assert str(err.value) == ('f.yaml: arena.obstacles."\\n": unknown key; allowed: cylinders, '
+                              "boxes, explicit")

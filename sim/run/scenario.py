@@ -40,7 +40,10 @@ def _loc(loc: tuple[Any, ...]) -> str:
         # Union branch tags ("tuple[...]", "literal[...]") are pydantic internals, not fields.
         if isinstance(p, str) and ("[" in p or p in ("function-after",)):
             continue
-        parts.append(str(p))
+        # A user's odd key (a newline, a space) is quoted, so the message stays one line.
+        text = str(p)
+        parts.append(text if text.replace("_", "").replace("-", "").replace(".", "").isalnum() and
+                     text.isascii() else json.dumps(text))
     return ".".join(parts)
 
 
