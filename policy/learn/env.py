@@ -16,13 +16,13 @@ import numpy as np
 from gymnasium import spaces
 
 from trailblaze.policy.explorers.base import AgentView
-from trailblaze.policy.graph.paper import GraphBuilder, MapContext
+from trailblaze.policy.explorers.episode import Episode
+from trailblaze.policy.graph.paper import GraphBuilder
 from trailblaze.policy.learn.rewards import RewardConfig, StepOutcome, reward_terms
 from trailblaze.policy.mapping.actions import ACTIONS, N_ACTIONS, NULL_ACTION
-from trailblaze.policy.mapping.frontiers import WindowCounts, coverage
+from trailblaze.policy.mapping.frontiers import coverage
 from trailblaze.policy.mapping.grid_lidar import GridLidar
 from trailblaze.policy.mapping.occupancy import OccupancyMap
-from trailblaze.policy.mapping.safety_filter import filter_action
 from trailblaze.policy.mapping.worlds import World, WorldConfig, generate_world, random_start
 
 OBSERVATIONS = ("paper", "trailblaze")
@@ -102,6 +102,8 @@ class GridExploreEnv(gym.Env):
         self.action_space = spaces.Discrete(N_ACTIONS)
         self.observation_space = observation_space(self.builder)
         self.world: World | None = None
+        self._episode = Episode(self, cfg.k, incremental=True)
+        """The episode in progress; this env is its platform (``scan``, ``move``)."""
 
     # -- episode -----------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict | None = None):
@@ -109,94 +111,107 @@ class GridExploreEnv(gym.Env):
         options = options or {}
         self.world = options.get("world") or generate_world(self.np_random, self.cfg.world)
         start = options.get("start")
-        self.cell = tuple(start) if start is not None else random_start(self.world, self.np_random)
-        self.map = OccupancyMap(self.world.grid, self.cfg.lidar_range + 1)
-        self.visits = np.zeros(self.world.grid.shape, dtype=np.int32)
+        start = tuple(start) if start is not None else random_start(self.world, self.np_random)
         self._scanned = np.zeros(self.world.grid.shape, dtype=bool)
-        self.steps = 0
-        self.interventions = 0
-        self._scan()
-        self.visits[self.cell] += 1
-        self._counts = WindowCounts(self.map.state, self.cfg.k)
-        self._ctx = MapContext.build(self.map.state, self.cell, self.cfg.k, self._counts)
-        self._potential = self._ctx.potential()
-        self.coverage = coverage(self.map.state, self.world.occupied)
+        ep = self._episode
+        ep.reset(OccupancyMap(self.world.grid, self.cfg.lidar_range + 1), start)
+        self._potential = ep.context.potential()
+        self.coverage = coverage(ep.map.state, self.world.occupied)
         return self._obs(), self._info(0, {"reward_unsafe": 0.0, "reward_exp": 0.0,
                                             "reward_step": 0.0}, NULL_ACTION, NULL_ACTION)
 
-    def _scan(self) -> int:
+    # -- the grid world as the episode's platform ----------------------------------------------
+    def scan(self, ep: Episode) -> int:
+        """The grid LiDAR from the centre of the agent's cell (``Platform.scan``)."""
         # A scan from a cell already scanned from is the same scan again, and integrating a
         # scan twice changes nothing: skip it (exact in the grid world).
-        if self._scanned[self.cell]:
+        cell = ep.cell
+        if self._scanned[cell]:
             return 0
-        self._scanned[self.cell] = True
+        self._scanned[cell] = True
         g = self.world.grid
-        origin = np.array([g.origin[0] + (self.cell[1] + 0.5) * g.resolution,
-                           g.origin[1] + (self.cell[0] + 0.5) * g.resolution])
-        return self.map.integrate(self.lidar.scan(self.world.occupied, self.world.grid, origin))
+        origin = np.array([g.origin[0] + (cell[1] + 0.5) * g.resolution,
+                           g.origin[1] + (cell[0] + 0.5) * g.resolution])
+        return ep.map.integrate(self.lidar.scan(self.world.occupied, self.world.grid, origin))
+
+    def move(self, ep: Episode, action: int) -> tuple[int, int]:
+        """One cell along the move (``Platform.move``): the grid agent always arrives."""
+        di, dj = ACTIONS[action]
+        return (ep.cell[0] + int(di), ep.cell[1] + int(dj))
+
+    def before_move(self, ep: Episode, a_pi: int, a_sigma: int) -> None:
+        """Nothing to do between the filter and the move (``Platform.before_move``)."""
+
+    # -- the episode's state, as attributes of the env -------------------------------------
+    @property
+    def map(self) -> OccupancyMap:
+        return self._episode.map
+
+    @property
+    def cell(self) -> tuple[int, int]:
+        return self._episode.cell
+
+    @property
+    def visits(self) -> np.ndarray:
+        return self._episode.visits
+
+    @property
+    def steps(self) -> int:
+        return self._episode.steps
+
+    @property
+    def interventions(self) -> int:
+        return self._episode.interventions
 
     def view(self) -> AgentView:
         """The explorer's view of the current state (for the classical explorers)."""
-        return AgentView(self.map, self.cell, self.visits, self.steps, self._ctx)
+        return self._episode.view()
 
     def step(self, action):
         a_pi = int(action)
         if not 0 <= a_pi < N_ACTIONS:
             raise ValueError(f"action must be in 0..8, got {action}")
-        prev_ctx, prev_phi = self._ctx, self._potential
-        a_sigma = filter_action(a_pi, prev_ctx.feasible)
-        intervened = a_sigma != a_pi
-        n_d = 0
-        if a_sigma != NULL_ACTION:
-            di, dj = ACTIONS[a_sigma]
-            self.cell = (self.cell[0] + int(di), self.cell[1] + int(dj))
-            n_d = self._scan()
+        ep = self._episode
+        prev_phi = self._potential
+        res = ep.step(a_pi)
+        n_d = res.n_discovered
+        if res.a_sigma != NULL_ACTION:  # the map and the cell changed; a null move keeps both
+            self._potential = ep.context.potential()
             if n_d:
-                self._counts.update(self.map.state, self.map.dirty)
-            self._ctx = MapContext.build(
-                self.map.state, self.cell, self.cfg.k, self._counts, reuse=prev_ctx
-            )
-            self._potential = self._ctx.potential()
-            if n_d:
-                self.coverage = coverage(self.map.state, self.world.occupied)
-        self.visits[self.cell] += 1
-        self.steps += 1
-        self.interventions += int(intervened)
+                self.coverage = coverage(ep.map.state, self.world.occupied)
         outcome = StepOutcome(
-            intervened=intervened,
+            intervened=res.intervened,
             coverage=self.coverage,
             target_coverage=self.cfg.target_coverage,
             n_discovered=n_d,
             potential_prev=prev_phi,
             potential=self._potential,
-            frontiers_prev=len(prev_ctx.frontier_cells),
-            frontiers=len(self._ctx.frontier_cells),
+            frontiers_prev=len(res.prev_context.frontier_cells),
+            frontiers=len(ep.context.frontier_cells),
         )
         terms = reward_terms(self.reward_cfg, outcome)
-        if a_sigma == NULL_ACTION:
-            self._ctx = MapContext.build(  # visits changed; the map did not
-                self.map.state, self.cell, self.cfg.k, self._counts, reuse=prev_ctx
-            )
         r = float(sum(terms.values()))
         terminated = bool(
             self.cfg.terminate_on_coverage and self.coverage >= self.cfg.target_coverage
         )
-        truncated = bool(not terminated and self.steps >= self.cfg.max_steps)
-        return self._obs(), r, terminated, truncated, self._info(n_d, terms, a_pi, a_sigma)
+        truncated = bool(not terminated and ep.steps >= self.cfg.max_steps)
+        return self._obs(), r, terminated, truncated, self._info(n_d, terms, a_pi, res.a_sigma)
 
     def _obs(self) -> dict[str, np.ndarray]:
-        return self.builder.build(self._ctx, self.visits)
+        ep = self._episode
+        return self.builder.build(ep.context, ep.visits)
 
     def _info(self, n_d: int, terms: dict, a_pi: int, a_sigma: int) -> dict[str, Any]:
+        ep = self._episode
         return {
             "coverage": self.coverage,
             "n_discovered": n_d,
             "intervened": a_pi != a_sigma,
             "a_pi": a_pi,
             "a_sigma": a_sigma,
-            "frontiers": len(self._ctx.frontier_cells),
-            "steps": self.steps,
-            "interventions": self.interventions,
-            "cell": self.cell,
+            "frontiers": len(ep.context.frontier_cells),
+            "steps": ep.steps,
+            "interventions": ep.interventions,
+            "cell": ep.cell,
             **terms,
         }
