@@ -20,6 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
+from trailblaze.policy.evaluation.stats import quartiles
 from trailblaze.policy.explorers.base import Explorer
 from trailblaze.policy.explorers.registry import make_explorer
 from trailblaze.policy.learn.env import GridEnvConfig, GridExploreEnv
@@ -155,9 +156,8 @@ def steps_to(coverage: np.ndarray, level: float) -> np.ndarray:
 
 
 def _quantiles(v: np.ndarray) -> dict:
-    q1, med, q3 = np.percentile(v, [25, 50, 75], method="lower") if len(v) else (np.inf,) * 3
-    fin = lambda x: None if not np.isfinite(x) else float(x)  # noqa: E731
-    return {"median": fin(med), "q1": fin(q1), "q3": fin(q3), "never": int(np.sum(~np.isfinite(v)))}
+    """Quartiles of steps-to-coverage (never-reaching episodes are inf) and how many never."""
+    return {**quartiles(v), "never": int(np.sum(~np.isfinite(v)))}
 
 
 def metrics(cfg: EvalConfig, results: list[EpisodeResult]) -> dict:
