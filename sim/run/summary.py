@@ -1,0 +1,132 @@
+"""A physics run's figures while it runs (``RunState``), after each decision (``Progress``)
+and at its end: the summary dict (DESIGN.md's keys first, then the extras) and ``RunResult``."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from trailblaze.policy.explorers.episode import Episode
+from trailblaze.sim.run.provenance import checkpoint_identity, versions
+from trailblaze.sim.run.scenario import Scenario
+from trailblaze.sim.run.status import EXIT_CODES
+
+MAX_EVENTS = 200
+"""Collision events listed in the summary (the count is never capped)."""
+
+
+@dataclass(frozen=True)
+class Progress:
+    """Live figures after each decision (for progress bars)."""
+
+    decisions: int
+    max_decisions: int
+    coverage: float
+    sim_time_s: float
+    interventions: int
+    collisions: int
+
+
+@dataclass
+class RunResult:
+    """What a run produced: the summary dict, its status, exit code and output paths."""
+
+    summary: dict[str, Any]
+    rrd_path: Path | None
+    error: str | None = None
+    traceback: str | None = None
+
+    @property
+    def status(self) -> str:
+        return str(self.summary["status"])
+
+    @property
+    def exit_code(self) -> int:
+        return EXIT_CODES[self.status]
+
+
+@dataclass
+class RunState:
+    """Mutable figures of a run in progress; decisions, interventions and the agent's cell are
+    the episode's (zero and (0, 0) when the run failed before the robot was placed)."""
+
+    scenario: Scenario
+    arena: Any
+    start: tuple[int, int]
+    status: str = "budget_spent"
+    reason: str = ""
+    collisions: int = 0
+    coverage: float = 0.0
+    coverage_at_decision: list[float] = field(default_factory=list)
+    distance_m: float = 0.0
+    sim_time_s: float = 0.0
+    timeouts: int = 0
+    events: list[dict[str, Any]] = field(default_factory=list)
+    episode: Episode | None = None
+
+    @property
+    def decisions(self) -> int:
+        return self.episode.steps if self.episode is not None else 0
+
+    @property
+    def interventions(self) -> int:
+        return self.episode.interventions if self.episode is not None else 0
+
+    @property
+    def cell(self) -> tuple[int, int]:
+        if self.episode is None:
+            return (0, 0)
+        return self.episode.cell if self.episode.cell is not None else self.start
+
+    def add_events(self, events: list[Any]) -> None:
+        """List new collision events, up to ``MAX_EVENTS`` in all."""
+        for e in events[: max(0, MAX_EVENTS - len(self.events))]:
+            self.events.append({"time_s": e.time, "body": e.body, "obstacle": e.obstacle,
+                                "position_m": [round(v, 4) for v in e.position]})
+
+    def progress(self) -> Progress:
+        return Progress(self.decisions, self.scenario.limits.max_decisions, self.coverage,
+                        self.sim_time_s, self.interventions, self.collisions)
+
+
+def build_summary(s: Scenario, file: str, sha: str, explorer: Any, base: Path | None,
+                  st: RunState, wall: float) -> dict[str, Any]:
+    """The summary dict: DESIGN.md's keys first, then the extras."""
+    explorer_name = s.explorer.checkpoint or s.explorer.name
+    return {
+        "scenario": s.name,
+        "scenario_sha256": sha,
+        "seed": s.seed,
+        "explorer": explorer_name,
+        "locomotion": s.locomotion,
+        "status": st.status,
+        "coverage": st.coverage,
+        "decisions": st.decisions,
+        "interventions": st.interventions,
+        "collisions": st.collisions,
+        "coverage_at_decision": list(st.coverage_at_decision),
+        "distance_m": st.distance_m,
+        "sim_time_s": st.sim_time_s,
+        "wall_time_s": wall,
+        "real_time_factor": st.sim_time_s / wall if wall > 0 else 0.0,
+        "reason": st.reason,
+        "scenario_path": file,
+        "greedy": s.explorer.greedy,
+        "checkpoint": checkpoint_identity(s, explorer, base),
+        "start_cell": list(st.start),
+        "final_cell": list(st.cell),
+        "move_timeouts": st.timeouts,
+        "collision_events": list(st.events),
+        "target_coverage": s.limits.target_coverage,
+        "max_decisions": s.limits.max_decisions,
+        "versions": versions(),
+        # What actually ran (the file after command-line or sweep overrides); loads back with
+        # trailblaze.sim.run.scenario.parse_scenario to re-run the exact configuration.
+        "scenario_effective": effective_scenario(s),
+    }
+
+
+def effective_scenario(s: Scenario) -> dict[str, Any]:
+    """The scenario that ran, as plain data (every field, defaults filled in)."""
+    return s.model_dump(mode="json")
