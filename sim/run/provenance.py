@@ -1,4 +1,8 @@
-"""What identifies a run: file digests, package versions, the checkpoint an explorer loaded."""
+"""What identifies a run: file digests, package versions, the checkpoint an explorer loaded.
+
+It imports nothing of the project, so that every module (the scenario loader included) can
+take its digests from here.
+"""
 
 from __future__ import annotations
 
@@ -6,16 +10,13 @@ import hashlib
 import platform
 from importlib import metadata
 from pathlib import Path
-from typing import Any
-
-from trailblaze.sim.run.scenario import Scenario
-from trailblaze.sim.run.setup import resolve_checkpoint
 
 _PACKAGES = ("trailblaze", "mujoco", "numpy", "torch", "rerun-sdk", "pydantic")
 
 
-def sha256_file(path: Path) -> str:
-    return hashlib.sha256(path.read_bytes()).hexdigest()
+def sha256_file(path: str | Path) -> str:
+    """sha256 hex digest of a file's bytes."""
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
 
 
 def versions() -> dict[str, str]:
@@ -29,12 +30,7 @@ def versions() -> dict[str, str]:
     return out
 
 
-def checkpoint_identity(s: Scenario, explorer: Any, base: Path | None) -> dict[str, str] | None:
-    """{"path", "sha256"} of the GNN checkpoint the explorer loaded; None for baselines."""
-    if s.explorer.name not in ("sga", "sga-paper"):
-        return None
-    path = getattr(explorer, "checkpoint_path", None)
-    if path is None:
-        path = resolve_checkpoint(s, base)
+def checkpoint_identity(path: str | Path) -> dict[str, str]:
+    """{"path", "sha256"} of a checkpoint file; the digest is "missing" when there is none."""
     p = Path(path)
     return {"path": str(p), "sha256": sha256_file(p) if p.is_file() else "missing"}

@@ -8,8 +8,10 @@ from pathlib import Path
 from typing import Any
 
 from trailblaze.policy.explorers.episode import Episode
+from trailblaze.policy.explorers.registry import LEARNED
 from trailblaze.sim.run.provenance import checkpoint_identity, versions
 from trailblaze.sim.run.scenario import Scenario
+from trailblaze.sim.run.setup import resolve_checkpoint
 from trailblaze.sim.run.status import EXIT_CODES
 
 MAX_EVENTS = 200
@@ -113,7 +115,7 @@ def build_summary(s: Scenario, file: str, sha: str, explorer: Any, base: Path | 
         "reason": st.reason,
         "scenario_path": file,
         "greedy": s.explorer.greedy,
-        "checkpoint": checkpoint_identity(s, explorer, base),
+        "checkpoint": _checkpoint(s, explorer, base),
         "start_cell": list(st.start),
         "final_cell": list(st.cell),
         "move_timeouts": st.timeouts,
@@ -125,6 +127,14 @@ def build_summary(s: Scenario, file: str, sha: str, explorer: Any, base: Path | 
         # trailblaze.sim.run.scenario.parse_scenario to re-run the exact configuration.
         "scenario_effective": effective_scenario(s),
     }
+
+
+def _checkpoint(s: Scenario, explorer: Any, base: Path | None) -> dict[str, str] | None:
+    """{"path", "sha256"} of the GNN checkpoint the explorer loaded; None for baselines."""
+    if s.explorer.name not in LEARNED:
+        return None
+    path = getattr(explorer, "checkpoint_path", None)
+    return checkpoint_identity(path if path is not None else resolve_checkpoint(s, base))
 
 
 def effective_scenario(s: Scenario) -> dict[str, Any]:
