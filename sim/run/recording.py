@@ -1,4 +1,5 @@
-"""Rerun recordings of physics runs (the only module that imports rerun) and reading them back.
+"""Rerun recordings of physics runs: the recorder (with ``blueprint``, the viewer layout, and
+``readback``, reading a summary back, the only modules that import rerun).
 
 Entity paths follow the frame tree (world frame: x east, y north, z up, metres):
 
@@ -30,15 +31,15 @@ from typing import Any
 import mujoco
 import numpy as np
 import rerun as rr
-import rerun.blueprint as rrb
-from rerun.chunk import RrdReader
 
 from trailblaze.policy.mapping.actions import ACTIONS
 from trailblaze.policy.mapping.grid import FREE, OCCUPIED, GridSpec
+from trailblaze.sim.run.blueprint import APPLICATION_ID, SCENARIO_ENTITY, SUMMARY_ENTITY, blueprint
+from trailblaze.sim.run.readback import read_summary
 
-APPLICATION_ID = "trailblaze"
-SUMMARY_ENTITY = "summary"
-SCENARIO_ENTITY = "scenario"
+__all__ = ["APPLICATION_ID", "MAX_STRIP_POINTS", "SCENARIO_ENTITY", "SUMMARY_ENTITY", "Recorder",
+           "RobotGeoms", "blueprint", "read_summary"]
+
 _FLOOR_RGB = (200, 200, 190)
 _OBSTACLE_RGB = (140, 115, 90)
 _WALL_RGB = (150, 150, 165)
@@ -48,37 +49,6 @@ MAX_STRIP_POINTS = 1000
 _GRAPH_Z = 0.15  # m: height at which the map overlays are drawn
 # Segmentation classes of the map image.
 _CLS_UNKNOWN, _CLS_FREE, _CLS_OCCUPIED, _CLS_FRONTIER, _CLS_AGENT = range(5)
-
-
-def blueprint() -> rrb.Blueprint:
-    """Default viewer layout: 3D world left; map image, action probabilities, time series and
-    the summary text on the right."""
-    return rrb.Blueprint(
-        rrb.Horizontal(
-            rrb.Spatial3DView(name="world", origin="world"),
-            rrb.Vertical(
-                rrb.Spatial2DView(name="map", origin="map"),
-                rrb.Horizontal(  # coverage is 0..1, the counts grow into the hundreds
-                    rrb.TimeSeriesView(name="coverage", origin="metrics",
-                                       contents="$origin/coverage"),
-                    rrb.TimeSeriesView(
-                        name="decisions, interventions, collisions", origin="metrics",
-                        contents=["$origin/decisions", "$origin/interventions",
-                                  "$origin/collisions"]),
-                ),
-                rrb.Horizontal(
-                    rrb.BarChartView(name="action probabilities", origin="policy/probs"),
-                    rrb.Tabs(
-                        rrb.TextDocumentView(name="summary", origin=SUMMARY_ENTITY),
-                        rrb.TextDocumentView(name="scenario", origin=SCENARIO_ENTITY),
-                    ),
-                ),
-                row_shares=[3, 2, 2],
-            ),
-            column_shares=[3, 2],
-        ),
-        collapse_panels=True,
-    )
 
 
 def _quat_xyzw(mat9: np.ndarray) -> np.ndarray:
@@ -406,31 +376,3 @@ def _thin(points: np.ndarray, most: int = MAX_STRIP_POINTS) -> np.ndarray:
     keep = np.unique(np.append(np.linspace(0, len(points) - 1, most).astype(np.int64),
                                len(points) - 1))
     return points[keep]
-
-
-def read_summary(path: str | Path) -> dict[str, Any]:
-    """The summary stored in a recording (the latest one if logged more than once).
-
-    Raises FileNotFoundError, or ValueError when the file is not a recording or holds no
-    summary (e.g. the run was killed before it ended).
-    """
-    p = Path(path)
-    if not p.is_file():
-        raise FileNotFoundError(str(p))
-    try:
-        stream = RrdReader(str(p)).stream()
-        text = None
-        for chunk in stream:
-            if chunk.entity_path.strip("/") != SUMMARY_ENTITY:
-                continue
-            batch = chunk.to_record_batch()
-            col = [n for n in batch.schema.names if n.endswith("TextDocument:text")]
-            if col:
-                values = [v for row in batch.column(col[0]).to_pylist() if row for v in row]
-                if values:
-                    text = values[-1]
-    except Exception as err:  # OSError, ValueError and the reader's own (pyo3) error types
-        raise ValueError(f"not a readable Rerun recording: {err}") from None
-    if text is None:
-        raise ValueError("the recording holds no summary (did the run end?)")
-    return json.loads(text)
