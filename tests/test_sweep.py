@@ -161,3 +161,20 @@ def test_ray_backend_local(tmp_path: Path) -> None:
     ref = run_sweep(procs, tmp_path / "proc", workers=2, progress=False, handle_signals=False)
     same = ("coverage", "decisions", "collisions", "sim_time_s")
     assert [[r[k] for k in same] for r in res.rows] == [[r[k] for k in same] for r in ref.rows]
+
+
+def test_summary_quartiles_are_run_values() -> None:
+    """Medians and quartiles are those of the grid-world evaluation (numpy's ``lower``):
+    always one run's own figure, never an interpolation between two runs."""
+    from trailblaze.sim.run.sweep import summarize
+
+    rows = [{"scenario": "s", "seed": i, "status": "budget_spent", "decisions": d,
+             "coverage": None if i == 4 else 0.5, "interventions": 0, "collisions": 0,
+             "sim_time_s": 1.0, "wall_time_s": 1.0, "real_time_factor": 1.0}
+            for i, d in enumerate((10, 20, 30, 40, 50))]
+    rows.append({**rows[0], "seed": 9, "status": "error", "decisions": 1000})
+    got = summarize(rows)["s"]
+    assert got["decisions"] == {"median": 30.0, "q1": 20.0, "q3": 40.0}
+    rows[4]["status"] = "interrupted"
+    assert summarize(rows)["s"]["decisions"] == {"median": 20.0, "q1": 10.0, "q3": 30.0}
+    assert got["coverage"]["median"] == 0.5  # missing figures are left out
