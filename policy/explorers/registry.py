@@ -4,14 +4,9 @@ from __future__ import annotations
 
 from trailblaze.policy.explorers.base import Explorer
 from trailblaze.policy.explorers.classical import FrontierExplorer, RandomExplorer
+from trailblaze.policy.explorers.names import BASELINES, EXPLORER_NAMES, LEARNED
 
-LEARNED = ("sga", "sga-paper")
-"""Names of the shipped learned policies (a checkpoint each in ``policy/checkpoints``)."""
-BASELINES = ("frontier", "random")
-"""Names of the classical explorers."""
-EXPLORER_NAMES = LEARNED + BASELINES
-"""Every explorer a user can name (besides a checkpoint path)."""
-
+__all__ = ["BASELINES", "EXPLORER_NAMES", "LEARNED", "make_explorer"]
 
 def make_explorer(name: str, **kwargs) -> Explorer:
     """An explorer by name: ``frontier``, ``random``, or a GNN (``sga``, ``sga-paper``, path)."""

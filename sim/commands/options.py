@@ -8,16 +8,17 @@ Not a command itself (``trailblaze.sim.commands.COMMANDS`` does not list it).
 from __future__ import annotations
 
 import argparse
+import typing
 from pathlib import Path
 from typing import Any
 
+from trailblaze.contracts import Locomotion
+from trailblaze.policy.explorers.names import EXPLORER_NAMES
 from trailblaze.sim.errors import InputError
 
-# Spelled here so that building the parser imports neither numpy nor MuJoCo (every command
-# starts fast); tests/test_cli.py checks they equal the one definitions,
-# ``trailblaze.policy.explorers.registry.EXPLORER_NAMES`` and ``sim.go1.model.RobotMode``.
-EXPLORER_CHOICES = ("sga", "sga-paper", "frontier", "random")
-LOCOMOTION_CHOICES = ("legged", "planar")
+# Light modules only, so that building the parser stays fast: the names' one definitions.
+EXPLORER_CHOICES = EXPLORER_NAMES
+LOCOMOTION_CHOICES = typing.get_args(Locomotion)
 _NAMES = ", ".join(EXPLORER_CHOICES)
 
 

@@ -3,14 +3,15 @@
 from __future__ import annotations
 
 import math
-from typing import Literal
 
 import mujoco
 import numpy as np
 
+from trailblaze.contracts import Locomotion
 from trailblaze.sim.go1 import constants as C
 
-RobotMode = Literal["legged", "planar"]
+RobotMode = Locomotion
+"""How the robot moves: ``legged`` (real leg physics) or ``planar`` (velocity servos)."""
 
 # Planar mode velocity servos: force = kv (ctrl - qdot), clamped. World-frame x/y, yaw rate.
 PLANAR_KV_XY: float = 400.0  # N s/m (trunk+legs 12 kg -> 0.03 s velocity time constant)

@@ -1,0 +1,11 @@
+"""The explorer names a user can type, defined once (no heavy imports: the CLI's help and the
+scenario model read them; ``registry`` resolves them)."""
+
+from __future__ import annotations
+
+LEARNED = ("sga", "sga-paper")
+"""Names of the shipped learned policies (a checkpoint each in ``policy/checkpoints``)."""
+BASELINES = ("frontier", "random")
+"""Names of the classical explorers."""
+EXPLORER_NAMES = LEARNED + BASELINES
+"""Every explorer a user can name (besides a checkpoint path)."""
