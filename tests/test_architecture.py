@@ -145,3 +145,16 @@ def test_nothing_cites_a_file_outside_the_repository() -> None:
         if re.search(OUTSIDE, text):
             hits.append(str(f.relative_to(ROOT)))
     assert hits == []
+
+
+def test_tests_the_docs_cite_exist() -> None:
+    """Every ``tests/...py[::test_name]`` a doc or docstring cites is there."""
+    missing = []
+    cite = re.compile(r"(tests/[\w/]+\.py)(?:::(\w+))?")
+    sources = [*ROOT.glob("*.md"), *(ROOT / "docs").glob("*.md"), *_modules().values()]
+    for src in sources:
+        for path, name in cite.findall(src.read_text(encoding="utf-8")):
+            f = ROOT / path
+            if not f.is_file() or (name and f"def {name}(" not in f.read_text(encoding="utf-8")):
+                missing.append(f"{src.relative_to(ROOT)}: {path}{'::' + name if name else ''}")
+    assert missing == []

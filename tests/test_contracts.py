@@ -16,10 +16,11 @@ from pathlib import Path
 import pytest
 
 from trailblaze import contracts as C
+from trailblaze.resources import SCENARIOS_DIR
 
 ROOT = Path(__file__).resolve().parent.parent
 DESIGN = ROOT / "docs" / "DESIGN.md"
-QUICK = ROOT / "scenarios" / "quick.yaml"
+QUICK = SCENARIOS_DIR / "quick.yaml"
 
 
 def _keys(td: type) -> set[str]:
@@ -60,12 +61,10 @@ def test_checker_finds_what_breaks_a_contract() -> None:
         assert needle in found
 
 
-def test_a_real_planar_run_gives_a_run_summary() -> None:
+def test_a_real_planar_run_gives_a_run_summary(quick_scenario) -> None:
     from trailblaze.sim.run.runner import EXIT_CODES, STATUSES, run_scenario
-    from trailblaze.sim.run.scenario import load_scenario, override
 
-    sc = override(load_scenario(QUICK), {"explorer.name": "frontier", "locomotion": "planar",
-                                         "seed": 2, "limits.max_decisions": 3})
+    sc = quick_scenario("frontier", "planar", seed=2, decisions=3)
     summary = run_scenario(sc, scenario_path=QUICK, rrd_path=None,
                            handle_signals=False).summary
     summary = json.loads(json.dumps(summary))  # as written to the file

@@ -12,11 +12,12 @@ import pytest
 
 from trailblaze.policy.evaluation.evaluate import EvalConfig, evaluate, metrics
 from trailblaze.policy.learn.env import GridExploreEnv
+from trailblaze.resources import SCENARIOS_DIR
 from trailblaze.sim.run.runner import run_scenario
 from trailblaze.sim.run.scenario import load_scenario, override
 
 PINNED = json.loads((Path(__file__).parent / "data" / "pinned.json").read_text())
-QUICK = Path(__file__).resolve().parent.parent / "scenarios" / "quick.yaml"
+QUICK = SCENARIOS_DIR / "quick.yaml"
 
 
 @pytest.mark.parametrize("case", PINNED["runs"], ids=lambda c: f"{c['explorer']}-{c['locomotion']}")

@@ -4,8 +4,8 @@ One exploration decision is a forward pass over a graph of 10 to 265 nodes; in e
 most of its time is per-operator overhead. ``NumpyPolicy`` holds the policy network's
 parameters as numpy arrays and runs the same computation as ``PolicyNet.forward`` (the
 ``gatv2`` formula of ``policy.learn.networks``, float32) on a ``CompactGraph`` built straight
-from the padded observations. ``tests/test_infer.py`` checks logits and attention against
-the torch network.
+from the padded observations. ``tests/policy/learn/test_infer.py`` checks logits and attention
+against the torch network.
 """
 
 from __future__ import annotations

@@ -170,7 +170,8 @@ def gatv2(conv: GATv2Conv, x: Tensor, g: GraphBatch,
     only incoming edge). Attention is computed on the other edges only, with PyG's own
     formula: x_i + x_j + W_e e, LeakyReLU, a^T ., softmax over the target's edges (max
     subtracted, +1e-16), then the alpha-weighted sum of the sources' x_j and the bias.
-    ``tests/test_networks.py`` checks outputs and gradients against ``GATv2Conv.forward``.
+    ``tests/policy/learn/test_networks.py`` checks outputs and gradients against
+    ``GATv2Conv.forward``.
     """
     heads, ch = conv.heads, conv.out_channels
     n = x.shape[0]

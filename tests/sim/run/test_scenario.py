@@ -13,7 +13,7 @@ from trailblaze.sim.cli import main
 from trailblaze.sim.errors import InputError
 from trailblaze.sim.run.scenario import Scenario, load_scenario, parse_scenario
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[3]
 SCENARIOS = sorted((ROOT / "scenarios").glob("*.yaml"))
 SHIPPED = {"quick", "nominal", "lab_4x5", "lab_6x5", "forest_dense", "forest_large"}
 

@@ -13,14 +13,15 @@ from pathlib import Path
 
 import pytest
 
+from trailblaze.resources import CHECKPOINT_DIR, SCENARIOS_DIR
 from trailblaze.sim.cli import main
 from trailblaze.sim.run.recording import read_summary
 from trailblaze.sim.run.runner import run_scenario
 from trailblaze.sim.run.scenario import load_scenario, override
 
-ROOT = Path(__file__).resolve().parent.parent
-QUICK = ROOT / "scenarios" / "quick.yaml"
-EXPLORER = "sga" if (ROOT / "policy" / "checkpoints" / "sga.pt").is_file() else "frontier"
+ROOT = Path(__file__).resolve().parents[3]
+QUICK = SCENARIOS_DIR / "quick.yaml"
+EXPLORER = "sga" if (CHECKPOINT_DIR / "sga.pt").is_file() else "frontier"
 """The shipped policy once its checkpoint exists, the frontier baseline until then."""
 DESIGN_KEYS = {
     "scenario", "scenario_sha256", "seed", "explorer", "locomotion", "status", "coverage",

@@ -16,10 +16,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from trailblaze.resources import SCENARIOS_DIR
 from trailblaze.sim.cli import main
 
-ROOT = Path(__file__).resolve().parent.parent
-QUICK = ROOT / "scenarios" / "quick.yaml"
+ROOT = Path(__file__).resolve().parents[3]
+QUICK = SCENARIOS_DIR / "quick.yaml"
 RERUN = Path(sys.executable).parent / "rerun"
 OK = """\
 name: ok

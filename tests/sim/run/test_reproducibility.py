@@ -8,23 +8,18 @@ import pytest
 import yaml
 from rerun.chunk import RrdReader
 
+from trailblaze.resources import CHECKPOINT_DIR, SCENARIOS_DIR
 from trailblaze.sim.run.recording import read_summary
 from trailblaze.sim.run.runner import run_scenario
-from trailblaze.sim.run.scenario import Scenario, load_scenario, override, parse_scenario
+from trailblaze.sim.run.scenario import override, parse_scenario
 from trailblaze.sim.run.sweep import field_overrides, plan, run_sweep
 
-ROOT = Path(__file__).resolve().parent.parent
-QUICK = ROOT / "scenarios" / "quick.yaml"
-GNN = "sga" if (ROOT / "policy" / "checkpoints" / "sga.pt").is_file() else "frontier"
+ROOT = Path(__file__).resolve().parents[3]
+QUICK = SCENARIOS_DIR / "quick.yaml"
+GNN = "sga" if (CHECKPOINT_DIR / "sga.pt").is_file() else "frontier"
 TIMING = {"wall_time_s", "real_time_factor", "error", "sweep"}
 """Keys allowed to differ between two runs of one seed."""
 REPLAY_KEYS = ("seed", "locomotion", "max_decisions", "greedy", "target_coverage")
-
-
-def _scenario(explorer: str, mode: str, seed: int, decisions: int) -> Scenario:
-    return override(load_scenario(QUICK), {
-        "explorer.name": explorer, "locomotion": mode, "seed": seed,
-        "limits.max_decisions": decisions})
 
 
 def _same(a: dict, b: dict) -> dict:
@@ -50,8 +45,9 @@ def _text(rrd: Path, entity: str) -> str:
 @pytest.mark.parametrize(("explorer", "mode", "decisions"),
                          [("random", "planar", 6), (GNN, "legged", 3)])
 def test_same_seed_identical_summary_and_replay(explorer: str, mode: str, decisions: int,
+                                                quick_scenario,
                                                 tmp_path: Path) -> None:
-    s = _scenario(explorer, mode, 11, decisions)
+    s = quick_scenario(explorer, mode, 11, decisions)
     rrd = tmp_path / "a.rrd"
     a = run_scenario(s, scenario_path=QUICK, rrd_path=rrd, handle_signals=False).summary
     b = run_scenario(s, scenario_path=QUICK, rrd_path=None, handle_signals=False).summary
@@ -75,16 +71,16 @@ def test_same_seed_identical_summary_and_replay(explorer: str, mode: str, decisi
     assert _same(a, c) == {}
 
 
-def test_seed_changes_the_run() -> None:
-    a = run_scenario(_scenario("random", "planar", 1, 4), scenario_path=QUICK,
+def test_seed_changes_the_run(quick_scenario) -> None:
+    a = run_scenario(quick_scenario("random", "planar", 1, 4), scenario_path=QUICK,
                      handle_signals=False).summary
-    b = run_scenario(_scenario("random", "planar", 2, 4), scenario_path=QUICK,
+    b = run_scenario(quick_scenario("random", "planar", 2, 4), scenario_path=QUICK,
                      handle_signals=False).summary
     assert (a["start_cell"], a["coverage_at_decision"]) != (b["start_cell"],
                                                             b["coverage_at_decision"])
 
 
-def test_sweep_worker_matches_a_direct_run(tmp_path: Path) -> None:
+def test_sweep_worker_matches_a_direct_run(tmp_path: Path, quick_scenario) -> None:
     """A run in a sweep worker process equals the same seed run here."""
     out = tmp_path / "sw"
     specs = plan([QUICK], [5], field_overrides("random", "planar", 4), out)
@@ -94,7 +90,7 @@ def test_sweep_worker_matches_a_direct_run(tmp_path: Path) -> None:
     from trailblaze.sim.run.sweep import result_path
 
     swept = json.loads(result_path(out, "quick", 5).read_text())
-    direct = run_scenario(_scenario("random", "planar", 5, 4), scenario_path=QUICK,
+    direct = run_scenario(quick_scenario("random", "planar", 5, 4), scenario_path=QUICK,
                           handle_signals=False).summary
     assert res.ran == 1
     diff = _same(swept, direct)

@@ -116,6 +116,6 @@ def test_unknown_choice_and_bad_extra_are_usage_errors(capsys):
 def test_docs_list_every_option_as_generated():
     from trailblaze.sim.commands.train import options_table
 
-    doc = (Path(__file__).resolve().parent.parent / "docs" / "TRAINING.md").read_text()
+    doc = (Path(__file__).resolve().parents[3] / "docs" / "TRAINING.md").read_text()
     table = doc.split("<!-- options:begin -->\n")[1].split("<!-- options:end -->")[0]
     assert table == options_table()

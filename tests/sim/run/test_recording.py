@@ -10,11 +10,12 @@ from pathlib import Path
 import pytest
 from rerun.chunk import RrdReader
 
+from trailblaze.resources import SCENARIOS_DIR
 from trailblaze.sim.cli import main
 from trailblaze.sim.run.recording import Recorder, read_summary
 
-ROOT = Path(__file__).resolve().parent.parent
-QUICK = ROOT / "scenarios" / "quick.yaml"
+ROOT = Path(__file__).resolve().parents[3]
+QUICK = SCENARIOS_DIR / "quick.yaml"
 RERUN = Path(sys.executable).parent / "rerun"
 
 

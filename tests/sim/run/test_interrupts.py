@@ -14,11 +14,12 @@ from pathlib import Path
 
 import pytest
 
+from trailblaze.resources import SCENARIOS_DIR
 from trailblaze.sim.run.recording import read_summary
 from trailblaze.sim.run.sweep import field_overrides, pending, plan, result_path, run_sweep
 
-ROOT = Path(__file__).resolve().parent.parent
-QUICK = ROOT / "scenarios" / "quick.yaml"
+ROOT = Path(__file__).resolve().parents[3]
+QUICK = SCENARIOS_DIR / "quick.yaml"
 RERUN = Path(sys.executable).parent / "rerun"
 
 

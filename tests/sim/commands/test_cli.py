@@ -20,7 +20,7 @@ from trailblaze.sim.go1.model import RobotMode
 from trailblaze.sim.run.scenario import Scenario, load_scenario
 from trailblaze.sim.run.scenario_model import LOCOMOTION_MODES
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[3]
 FAST = ["--explorer", "frontier", "--locomotion", "planar", "--max-decisions", "2",
         "--no-progress"]
 

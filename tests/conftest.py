@@ -1,0 +1,44 @@
+"""Shared fixtures. The tree mirrors the packages: ``tests/policy/<pkg>/`` and
+``tests/sim/<pkg>/`` test ``trailblaze.policy.<pkg>`` and ``trailblaze.sim.<pkg>``; the files
+at the top test the whole (architecture, packaging, contracts, pinned behaviour, fuzzing).
+
+Paths to the package's data come from ``trailblaze.resources`` (the one home of those paths),
+so a test reads the same files an installed package would.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable
+from pathlib import Path
+
+import pytest
+
+from trailblaze.resources import SCENARIOS_DIR
+
+os.environ.setdefault("MPLBACKEND", "Agg")
+
+QUICK = SCENARIOS_DIR / "quick.yaml"
+"""The small shipped scenario most end-to-end tests run."""
+
+
+@pytest.fixture
+def quick_path() -> Path:
+    """``scenarios/quick.yaml``."""
+    return QUICK
+
+
+@pytest.fixture
+def quick_scenario() -> Callable[..., object]:
+    """``quick_scenario(explorer, locomotion, seed, decisions, **more)``: the quick scenario
+    with those fields overridden (``more``: further dotted-path overrides)."""
+    from trailblaze.sim.run.scenario import load_scenario, override
+
+    def make(explorer: str = "frontier", locomotion: str = "planar", seed: int = 0,
+             decisions: int = 5, **more: object):
+        fields = {"explorer.name": explorer, "locomotion": locomotion, "seed": seed,
+                  "limits.max_decisions": decisions}
+        fields.update({k.replace("__", "."): v for k, v in more.items()})
+        return override(load_scenario(QUICK), fields)
+
+    return make
