@@ -20,6 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
+from trailblaze.contracts import EvalMetrics
 from trailblaze.policy.evaluation.stats import quartiles
 from trailblaze.policy.explorers.base import Explorer
 from trailblaze.policy.explorers.registry import make_explorer
@@ -160,7 +161,7 @@ def _quantiles(v: np.ndarray) -> dict:
     return {**quartiles(v), "never": int(np.sum(~np.isfinite(v)))}
 
 
-def metrics(cfg: EvalConfig, results: list[EpisodeResult]) -> dict:
+def metrics(cfg: EvalConfig, results: list[EpisodeResult]) -> EvalMetrics:
     """The docs/DESIGN.md metrics.json object."""
     cov = np.stack([r.coverage for r in results])
     rate = np.array([r.interventions / max(r.decisions, 1) for r in results])

@@ -7,6 +7,7 @@ import json
 from pathlib import Path
 
 from trailblaze import console
+from trailblaze.policy.explorers.names import EXPLORER_NAMES
 from trailblaze.sim.errors import InputError
 
 HELP = """Evaluate one or more explorers on the same random grid worlds (the paper's
@@ -52,7 +53,6 @@ def add_parser(sub) -> argparse.ArgumentParser:
 
 
 def _validate(args: argparse.Namespace) -> list[str]:
-    from trailblaze.policy.explorers.registry import EXPLORER_NAMES
 
     names = [n.strip() for n in str(args.explorer).split(",") if n.strip()]
     if not names:

@@ -13,7 +13,7 @@ from pathlib import Path
 from typing import Any
 
 from trailblaze.contracts import Locomotion
-from trailblaze.policy.explorers.names import EXPLORER_NAMES
+from trailblaze.policy.explorers.names import EXPLORER_NAMES, LEARNED
 from trailblaze.sim.errors import InputError
 
 # Light modules only, so that building the parser stays fast: the names' one definitions.
@@ -45,7 +45,6 @@ def explorer_fields(value: str) -> dict[str, Any]:
                              "or an existing checkpoint (*.pt)", field="--explorer")
         # The loader reads the network kind from the checkpoint's metadata.
         return {"explorer.name": "sga", "explorer.checkpoint": str(Path(value).resolve())}
-    from trailblaze.policy.explorers.registry import EXPLORER_NAMES
 
     if value not in EXPLORER_NAMES:
         raise InputError(f"unknown explorer {value!r}; allowed: {_NAMES}, or a checkpoint path "
@@ -82,7 +81,6 @@ def apply(scenario: Any, changes: dict[str, Any], options: dict[str, str],
           scenario_path: str | Path, file: str | None = None) -> Any:
     """The scenario with the command line's changes, validated; a checkpoint named on the
     command line must exist. Errors name the option (and ``file`` when given)."""
-    from trailblaze.policy.explorers.registry import LEARNED
     from trailblaze.sim.run.scenario import apply_options
     from trailblaze.sim.run.setup import resolve_checkpoint
 

@@ -7,6 +7,8 @@ import json
 from pathlib import Path
 from typing import Any
 
+from trailblaze.resources import shipped_scenarios
+
 HELP = "list the shipped scenarios (run one by name: trailblaze run NAME)"
 EXAMPLES = """\
 examples:
@@ -56,7 +58,6 @@ def first_comment(path: Path, name: str) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    from trailblaze.resources import shipped_scenarios
 
     rows = [describe(n, p) for n, p in shipped_scenarios().items()]
     if args.json:

@@ -15,6 +15,8 @@ from typing import Any
 from trailblaze.sim.errors import InputError
 from trailblaze.sim.run.plan import RunSpec
 from trailblaze.sim.run.results import METRICS
+from trailblaze.sim.run.runner import run_scenario
+from trailblaze.sim.run.scenario import load_scenario, override
 
 _THREAD_ENV = ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS")
 _POLL_S = 0.2
@@ -73,8 +75,6 @@ def execute(spec: RunSpec, stop: Any = None, handle_signals: bool = True) -> dic
         return {"not_started": True}
     _limit_threads()
     try:
-        from trailblaze.sim.run.runner import run_scenario
-        from trailblaze.sim.run.scenario import load_scenario, override
 
         s = load_scenario(spec.scenario_path)
         s = override(s, {"seed": spec.seed, **dict(spec.overrides)}, file="sweep")

@@ -11,6 +11,8 @@ from typing import Any
 from trailblaze.policy.explorers.registry import LEARNED
 from trailblaze.sim.errors import InputError
 from trailblaze.sim.run.provenance import sha256_file
+from trailblaze.sim.run.scenario import load_scenario, override
+from trailblaze.sim.run.setup import resolve_checkpoint
 
 
 @dataclass(frozen=True)
@@ -73,7 +75,6 @@ def field_overrides(explorer: str | None = None, locomotion: str | None = None,
 def plan(paths: Sequence[str | Path], seeds: Iterable[int], overrides: dict[str, Any],
          out_dir: str | Path, recordings: bool = False) -> list[RunSpec]:
     """Every scenario x seed; scenario files and overrides are validated here (InputError)."""
-    from trailblaze.sim.run.scenario import load_scenario, override
 
     seeds = list(seeds)
     out = Path(out_dir).resolve()
@@ -104,7 +105,6 @@ def _check_checkpoint(s: Any, path: Path) -> None:
     """A GNN explorer's checkpoint must exist before a sweep starts (every run would fail)."""
     if s.explorer.name not in LEARNED:
         return
-    from trailblaze.sim.run.setup import resolve_checkpoint
 
     ckpt = resolve_checkpoint(s, path.resolve().parent)
     if not ckpt.is_file():

@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from trailblaze.contracts import RunSummary
 from trailblaze.policy.explorers.episode import Episode
 from trailblaze.policy.explorers.registry import LEARNED
 from trailblaze.sim.run.provenance import checkpoint_identity, versions
@@ -34,7 +35,7 @@ class Progress:
 class RunResult:
     """What a run produced: the summary dict, its status, exit code and output paths."""
 
-    summary: dict[str, Any]
+    summary: RunSummary
     rrd_path: Path | None
     error: str | None = None
     traceback: str | None = None
@@ -93,7 +94,7 @@ class RunState:
 
 
 def build_summary(s: Scenario, file: str, sha: str, explorer: Any, base: Path | None,
-                  st: RunState, wall: float) -> dict[str, Any]:
+                  st: RunState, wall: float) -> RunSummary:
     """The summary dict: docs/DESIGN.md's keys first, then the extras."""
     explorer_name = s.explorer.checkpoint or s.explorer.name
     return {
