@@ -165,7 +165,6 @@ def metrics(cfg: EvalConfig, results: list[EpisodeResult]) -> EvalMetrics:
     """The docs/DESIGN.md metrics.json object."""
     cov = np.stack([r.coverage for r in results])
     rate = np.array([r.interventions / max(r.decisions, 1) for r in results])
-    q = np.percentile(rate, [25, 50, 75])
     return {
         "explorer": cfg.explorer,
         "episodes": len(results),
@@ -175,11 +174,11 @@ def metrics(cfg: EvalConfig, results: list[EpisodeResult]) -> EvalMetrics:
         "steps": cfg.steps,
         "steps_to_coverage": {str(t): _quantiles(steps_to(cov, t)) for t in THRESHOLDS},
         "coverage_at_step": {  # null past the step budget
-            str(s): float(np.median(cov[:, s - 1])) if s <= cfg.steps else None
+            str(s): quartiles(cov[:, s - 1])["median"] if s <= cfg.steps else None
             for s in REPORT_STEPS
         },
-        "intervention_rate": {"median": float(q[1]), "q1": float(q[0]), "q3": float(q[2])},
-        "final_coverage_median": float(np.median(cov[:, -1])),
+        "intervention_rate": quartiles(rate),
+        "final_coverage_median": quartiles(cov[:, -1])["median"],
         "wall_s_per_episode": float(np.mean([r.wall_s for r in results])),
         "config": {k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(cfg).items()},
     }
