@@ -116,6 +116,11 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         log.warning(f"trailblaze {args.command}: interrupted")
         return 130
+    except BrokenPipeError:
+        # The reader of stdout went away (``trailblaze run --json | head``): not an error of
+        # the run, whose summary and recording are already written. Silence the flush at exit.
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
 
 
 if __name__ == "__main__":

@@ -170,3 +170,21 @@ def test_scenarios_doc_names_every_field() -> None:
     assert rows - want == set(), "documented fields that do not exist"
     for shipped in shipped_scenarios().values():
         load_scenario(shipped)
+
+
+def test_json_to_a_reader_that_goes_away_is_no_traceback(tmp_path: Path) -> None:
+    """``trailblaze run --json | head -c 20``: the summary is written, no BrokenPipe trace."""
+    import subprocess
+    import sys
+
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "trailblaze", "-q", "run", "quick", "--locomotion", "planar",
+         "--max-decisions", "1", "--json", "--summary", str(tmp_path / "s.json")],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, cwd=tmp_path)
+    assert proc.stdout is not None and proc.stderr is not None
+    assert proc.stdout.read(20)
+    proc.stdout.close()
+    err = proc.stderr.read().decode()
+    assert proc.wait(timeout=120) == 0
+    assert "Traceback" not in err
+    assert (tmp_path / "s.json").is_file()
