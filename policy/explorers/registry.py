@@ -4,25 +4,35 @@ from __future__ import annotations
 
 from trailblaze.policy.explorers.base import Explorer
 from trailblaze.policy.explorers.classical import FrontierExplorer, RandomExplorer
+from trailblaze.policy.explorers.mmpf import MMPFExplorer
+from trailblaze.policy.explorers.utility import UtilityFrontierExplorer
 
 LEARNED = ("sga", "sga-paper")
 """Names of the shipped learned policies (a checkpoint each in ``policy/checkpoints``)."""
-BASELINES = ("frontier", "random")
-"""Names of the classical explorers."""
+_CLASSICAL: dict[str, type[Explorer]] = {
+    "frontier": FrontierExplorer,
+    "utility": UtilityFrontierExplorer,
+    "mmpf": MMPFExplorer,
+    "random": RandomExplorer,
+}
+BASELINES = tuple(_CLASSICAL)
+"""Names of the classical explorers (docs/EXPLORER.md, "Classical baselines")."""
 EXPLORER_NAMES = LEARNED + BASELINES
 """Every explorer a user can name (besides a checkpoint path)."""
 
 
 def make_explorer(name: str, **kwargs) -> Explorer:
-    """An explorer by name: ``frontier``, ``random``, or a GNN (``sga``, ``sga-paper``, path)."""
-    if name == "frontier":
-        return FrontierExplorer()
-    if name == "random":
-        return RandomExplorer()
+    """An explorer by name: a baseline (``frontier``, ``utility``, ``mmpf``, ``random``; with
+    keyword parameters for ``utility`` (``lam``, ``range_m``) and ``mmpf`` (``k_attract``,
+    ``link``, ``river``), their tuned defaults otherwise), or a GNN (``sga``, ``sga-paper``,
+    a checkpoint path; ``greedy``)."""
+    if name in _CLASSICAL:
+        cls = _CLASSICAL[name]
+        if name in ("frontier", "random"):
+            return cls()
+        return cls(**{k: v for k, v in kwargs.items() if k != "greedy"})
     from trailblaze.policy.explorers.gnn import (
         load_gnn_explorer,  # deferred: torch is heavy to import
     )
 
     return load_gnn_explorer(name, **kwargs)
-
-

@@ -1,0 +1,101 @@
+"""Utility (information-gain) frontier: the frontier minimising path length - lambda x gain."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from trailblaze.policy.explorers.base import AgentView, Explorer
+from trailblaze.policy.explorers.classical import bfs_distance, descend
+from trailblaze.policy.mapping.actions import NULL_ACTION
+from trailblaze.policy.mapping.grid import FREE, UNKNOWN
+
+DEFAULT_LAMBDA = 0.5
+"""Tuned on training worlds 0-49 (``scripts/tune_baselines.py``, docs/EXPLORER.md)."""
+DEFAULT_RANGE_M = 5.0
+"""Radius of the gain disc: the grid world's LiDAR range l = 5 m."""
+
+
+def unknown_within(unknown: np.ndarray, radius: float) -> np.ndarray:
+    """(rows, cols) int32: unknown cells whose centre lies within ``radius`` cells of each cell.
+
+    Disc of centre distances sqrt(di^2 + dj^2) <= radius (the cell itself included); cells
+    outside the map count as known. One cumulative sum along the rows, then one difference of
+    two shifted slices per disc row (2 * floor(radius) + 1 array operations, no loop over
+    cells).
+    """
+    rows, cols = unknown.shape
+    r = max(int(np.floor(radius + 1e-9)), 0)
+    pad = np.zeros((rows + 2 * r, cols + 2 * r + 1), dtype=np.int32)
+    pad[r : r + rows, r + 1 : r + 1 + cols] = unknown
+    cs = np.cumsum(pad, axis=1)  # cs[:, k] = sum of pad[:, :k + 1]; pad column 0 is zero
+    out = np.zeros((rows, cols), dtype=np.int32)
+    for di in range(-r, r + 1):
+        w = int(np.floor(np.sqrt(max(radius * radius - di * di, 0.0)) + 1e-9))
+        band = cs[r + di : r + di + rows]
+        # Map column j is pad column j + r + 1: columns j - w .. j + w of row i + di.
+        out += band[:, r + 1 + w : r + 1 + w + cols] - band[:, r - w : r - w + cols]
+    return out
+
+
+class UtilityFrontierExplorer(Explorer):
+    """Information-gain frontier: go to the frontier f minimising d(f) - lambda * g(f).
+
+    d(f): moves from the agent to f by the nearest-frontier planner's BFS (``bfs_distance``:
+    the safety filter's move rules, body-clearance paths where the map has a clearance).
+    g(f): unknown cells within ``range_m`` of f (``unknown_within``; no line-of-sight test).
+    Ties: the shorter path, then row-major cell order. The move is the first of a shortest
+    path to that frontier (``descend``: axial before diagonal, then lowest action index).
+    Visited frontiers are no targets, as for nearest frontier; with none reachable, any
+    frontier; with none, the null move. ``lam`` = 0 is nearest frontier's goal choice.
+    """
+
+    name = "utility"
+
+    def __init__(self, lam: float = DEFAULT_LAMBDA, range_m: float = DEFAULT_RANGE_M) -> None:
+        if not lam >= 0:
+            raise ValueError(f"utility lambda must be >= 0, got {lam}")
+        if not range_m > 0:
+            raise ValueError(f"utility gain range must be > 0 m, got {range_m}")
+        self.lam = float(lam)
+        self.range_m = float(range_m)
+
+    def goal(self, view: AgentView) -> tuple[tuple[int, int], int] | None:
+        """The chosen frontier cell and its path length d, or None when none is reachable."""
+        ctx = view.context
+        free = ctx.state == FREE
+        src = free.copy()
+        src[view.cell] = True  # so the wavefront leaves the agent's cell even if nav marks it
+        start = np.zeros_like(free)
+        start[view.cell] = True
+        d_agent = None
+        gain = None
+        for goal in (ctx.frontier & (view.visits == 0), ctx.frontier):
+            if not goal.any():
+                continue
+            if d_agent is None:
+                d_agent = bfs_distance(src, start, None, view.edges)
+            cand = np.flatnonzero(goal & (d_agent >= 0))
+            if len(cand) == 0:
+                continue
+            d = d_agent.ravel()[cand]
+            cost = d.astype(float)
+            if self.lam > 0:
+                if gain is None:
+                    radius = self.range_m / view.map.grid.resolution
+                    gain = unknown_within(ctx.state == UNKNOWN, radius).ravel()
+                cost = cost - self.lam * gain[cand]
+            k = np.lexsort((cand, d, cost))[0]  # last key first: cost, then d, then index
+            cols = free.shape[1]
+            return (int(cand[k] // cols), int(cand[k] % cols)), int(d[k])
+        return None
+
+    def act(self, view: AgentView) -> int:
+        ctx = view.context
+        g = self.goal(view)
+        if g is None:
+            return NULL_ACTION
+        mask = np.zeros(ctx.state.shape, dtype=bool)
+        mask[g[0]] = True
+        dist = bfs_distance(ctx.state == FREE, mask, view.cell, view.edges)
+        a = descend(dist, view.cell, ctx.feasible)
+        return NULL_ACTION if a is None else a
