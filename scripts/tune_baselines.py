@@ -24,7 +24,7 @@ from trailblaze.policy.explorers.registry import make_explorer
 from trailblaze.policy.learn.env import GridEnvConfig, GridExploreEnv
 
 GRID: dict[str, dict[str, list]] = {
-    "utility": {"lam": [0.0, 0.1, 0.2, 0.3, 0.5, 0.75, 1.0, 1.5]},
+    "utility": {"lam": [0.0, 0.05, 0.1, 0.15, 0.2, 0.3, 0.5, 0.75, 1.0, 1.5]},
     "mmpf": {"k_attract": [1.0, 3.0, 10.0], "link": [2, 3, 5]},
 }
 HELD_OUT = range(777000, 777100)
@@ -57,8 +57,15 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--first-seed", type=int, default=0)
     p.add_argument("--steps", type=int, default=1000)
     p.add_argument("--explorers", default="utility,mmpf")
+    p.add_argument("--values", action="append", default=[], metavar="PARAM=V1,V2",
+                   help="search only these values of one parameter (e.g. lam=0.05,0.15)")
     p.add_argument("--out", type=Path, default=Path("runs/tune-baselines"))
     a = p.parse_args(argv)
+    for spec in a.values:
+        key, _, vals = spec.partition("=")
+        for grid in GRID.values():
+            if key in grid:
+                grid[key] = [type(grid[key][0])(v) for v in vals.split(",")]
     seeds = list(range(a.first_seed, a.first_seed + a.worlds))
     if any(s >= 1000 for s in seeds) or set(seeds) & set(HELD_OUT):
         p.error("tuning uses training seeds only (< 1000)")

@@ -17,10 +17,10 @@ from trailblaze.policy.explorers.classical import (
 from trailblaze.policy.mapping.actions import NULL_ACTION
 from trailblaze.policy.mapping.grid import FREE
 
-DEFAULT_K_ATTRACT = 1.0
-"""Attraction gain K_ATTRACT (Explore-Bench: 1); tuned on training worlds 0-49."""
-DEFAULT_LINK = 3
-"""Frontier cells closer than this (L1, cells) share a cluster (Explore-Bench: 3)."""
+DEFAULT_K_ATTRACT = 10.0
+"""Attraction gain K_ATTRACT (Explore-Bench: 1); tuned on training worlds 0-19."""
+DEFAULT_LINK = 2
+"""Frontier cells closer than this (L1, cells) share a cluster (Explore-Bench: 3; tuned: 2)."""
 DEFAULT_RIVER = 5.0
 """Penalty per earlier visit of a cell on the planned path (Explore-Bench: 5)."""
 

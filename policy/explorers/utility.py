@@ -9,8 +9,8 @@ from trailblaze.policy.explorers.classical import bfs_distance, descend
 from trailblaze.policy.mapping.actions import NULL_ACTION
 from trailblaze.policy.mapping.grid import FREE, UNKNOWN
 
-DEFAULT_LAMBDA = 0.5
-"""Tuned on training worlds 0-49 (``scripts/tune_baselines.py``, docs/EXPLORER.md)."""
+DEFAULT_LAMBDA = 0.15
+"""lambda, moves per unknown cell: tuned on training worlds 0-19 (``scripts/tune_baselines.py``)."""
 DEFAULT_RANGE_M = 5.0
 """Radius of the gain disc: the grid world's LiDAR range l = 5 m."""
 
