@@ -5,7 +5,7 @@ from __future__ import annotations
 
 LEARNED = ("sga", "sga-paper")
 """Names of the shipped learned policies (a checkpoint each in ``policy/checkpoints``)."""
-BASELINES = ("frontier", "random")
-"""Names of the classical explorers."""
+BASELINES = ("frontier", "utility", "mmpf", "random")
+"""Names of the classical explorers (docs/EXPLORER.md, "Classical baselines")."""
 EXPLORER_NAMES = LEARNED + BASELINES
 """Every explorer a user can name (besides a checkpoint path)."""

@@ -100,7 +100,7 @@ def test_progress_bar_only_on_a_terminal(tmp_path: Path, capsys: pytest.CaptureF
     (["run", "quick", "--explorer", "./nope.pt"], ["run: error: --explorer: no checkpoint file "
                                                    "'./nope.pt'", "sga, sga-paper"]),
     (["run", "quick", "--explorer", "oracle"], ["--explorer: unknown explorer 'oracle'; allowed: "
-                                                "sga, sga-paper, frontier, random"]),
+                                                + ", ".join(EXPLORER_NAMES)]),
     (["run", "quick", "--set", "arena.obstacles.cylinders.count=-3"],
      ["--set arena.obstacles.cylinders.count: must be >= 0, got -3"]),
     (["run", "quick", "--set", "arena.sise_m=[4, 4]"],
