@@ -31,7 +31,7 @@ import mujoco
 import numpy as np
 import yaml
 
-from trailblaze.policy.explorers.episode import Episode
+from trailblaze.policy.explorers.episode import Episode, StepResult
 from trailblaze.policy.mapping.occupancy import OccupancyMap
 from trailblaze.policy.mapping.worlds import WorldError, check_start, random_start
 from trailblaze.sim.go1 import constants as C
@@ -86,22 +86,8 @@ def run_scenario(
     raw = Path(scenario_path).read_bytes() if scenario_path is not None else b""
     text = raw.decode("utf-8", errors="replace")
     sha = sha256_file(Path(scenario_path)) if scenario_path is not None else ""
-    # Arena rng, start rng, explorer rng: independent streams of the one seed.
-    rng_arena, rng_start, rng_explorer = (
-        np.random.default_rng(s) for s in np.random.SeedSequence(scenario.seed).spawn(3)
-    )
-    try:
-        spec = scenario.arena
-        arena = build_arena(spec, rng_arena)
-        if scenario.start == "random":
-            # A start where the body fits: otherwise it spawns touching an obstacle and its
-            # LiDAR, or the body-aware filter, can leave it no way out.
-            start = random_start(arena.world, rng_start, tuple(scenario.robot.footprint_m))
-        else:
-            start = (int(scenario.start[0]), int(scenario.start[1]))
-            check_start(arena.world, start)
-    except WorldError as err:
-        raise input_error(err, file) from None
+    arena, start, rng_explorer = build_setting(scenario, file)
+    spec = scenario.arena
     explorer = load_explorer(scenario, file, base)
     explorer.reset(rng_explorer)
 
@@ -114,9 +100,9 @@ def run_scenario(
     with stop:
         try:
             try:
-                robot = _robot(state, explorer, rec)
+                robot = make_robot(state, explorer, rec)
                 if rec is not None:
-                    _log_setting(rec, state, spec, text)
+                    log_setting(rec, state, spec, text)
                 _explore(state, robot, explorer, stop, on_progress)
             except KeyboardInterrupt:
                 state.status, state.reason = "interrupted", "second interrupt: move abandoned"
@@ -140,9 +126,33 @@ def run_scenario(
     return RunResult(summary, Path(rrd_path) if rrd_path is not None else None, error, tb)
 
 
-def _robot(st: RunState, explorer: Any, rec: Recorder | None) -> RobotPlatform:
+def build_setting(scenario: Scenario, file: str = "<scenario>",
+                  ) -> tuple[Any, tuple[int, int], np.random.Generator]:
+    """(arena, start cell, the explorer's generator) of ``scenario.seed``: the seed is split
+    into three independent streams (arena, start, explorer), so the same seed gives the same
+    world and start in ``run_scenario`` and in the physics environments. A world that cannot
+    be built is an InputError naming ``file`` and the field."""
+    rng_arena, rng_start, rng_explorer = (
+        np.random.default_rng(s) for s in np.random.SeedSequence(scenario.seed).spawn(3)
+    )
+    try:
+        arena = build_arena(scenario.arena, rng_arena)
+        if scenario.start == "random":
+            # A start where the body fits: otherwise it spawns touching an obstacle and its
+            # LiDAR, or the body-aware filter, can leave it no way out.
+            start = random_start(arena.world, rng_start, tuple(scenario.robot.footprint_m))
+        else:
+            start = (int(scenario.start[0]), int(scenario.start[1]))
+            check_start(arena.world, start)
+    except WorldError as err:
+        raise input_error(err, file) from None
+    return arena, start, rng_explorer
+
+
+def make_robot(st: RunState, explorer: Any, rec: Recorder | None) -> RobotPlatform:
     """The world model with the robot at the start cell's centre, its LiDAR, collision
-    monitor and walker: the episode's platform."""
+    monitor and walker: the episode's platform (``explorer``: whose graph the recording
+    draws; None draws the paper's graph)."""
     s, arena = st.scenario, st.arena
     lid = s.robot.lidar
     start_xy = arena.grid.cell_center(*st.start)
@@ -161,7 +171,7 @@ def _robot(st: RunState, explorer: Any, rec: Recorder | None) -> RobotPlatform:
                          state=st, rec=rec)
 
 
-def _log_setting(rec: Recorder, st: RunState, spec: ArenaSpec, text: str) -> None:
+def log_setting(rec: Recorder, st: RunState, spec: ArenaSpec, text: str) -> None:
     """The static part of the recording: the scenario (file and as run), arena, map legend."""
     rec.set_time(0.0, 0)
     effective = yaml.safe_dump(effective_scenario(st.scenario), sort_keys=False)
@@ -174,9 +184,9 @@ def _log_setting(rec: Recorder, st: RunState, spec: ArenaSpec, text: str) -> Non
     rec.log_map_legend()
 
 
-def _explore(st: RunState, robot: RobotPlatform, explorer: Any, stop: SignalGuard,
-             on_progress: Callable[[Progress], None] | None) -> None:
-    """Stand (legged), the first scan, then decisions until the run ends (``st.status``)."""
+def start_episode(st: RunState, robot: RobotPlatform) -> Episode | None:
+    """Stand (legged), then the first scan: the episode, ready for its first decision (also
+    ``st.episode``). None when the robot fell while standing (``st.status`` says so)."""
     s = st.scenario
     amap = OccupancyMap(st.arena.grid, max_range_hint=s.robot.lidar.range_m,
                         clearance=tuple(s.robot.footprint_m))
@@ -185,29 +195,50 @@ def _explore(st: RunState, robot: RobotPlatform, explorer: Any, stop: SignalGuar
         reason = robot.walker.stand(SETTLE_S, robot.on_step)
         if reason != "ok":
             st.status, st.reason = "fell", f"while standing: {reason}"
-            return
+            return None
     robot.on_step()
     ep.reset(amap, st.start)
     robot.path.append(ep.cell)
-    lim = s.limits
-    while True:
-        if st.coverage >= lim.target_coverage:
-            st.status, st.reason = "target_reached", f"coverage >= {lim.target_coverage}"
-            return
-        if ep.steps >= lim.max_decisions:
-            st.status, st.reason = "budget_spent", f"{lim.max_decisions} decisions"
-            return
-        if st.sim_time_s >= lim.max_sim_time_s:
-            st.status, st.reason = "budget_spent", f"{lim.max_sim_time_s} s sim time"
-            return
-        if stop.requested:
-            return
-        # The filter's feasible set includes the body clearance of each move's path.
-        step = ep.step(int(explorer.act(ep.view())))
-        if step.ended:  # fell during the move
-            st.coverage_at_decision.append(st.coverage)
-            return
+    return ep
+
+
+def finished(st: RunState) -> bool:
+    """Whether the run ends before the next decision: the target coverage reached or a
+    decision / sim-time budget spent (``st.status`` and ``st.reason`` then say which)."""
+    lim = st.scenario.limits
+    if st.coverage >= lim.target_coverage:
+        st.status, st.reason = "target_reached", f"coverage >= {lim.target_coverage}"
+        return True
+    if st.decisions >= lim.max_decisions:
+        st.status, st.reason = "budget_spent", f"{lim.max_decisions} decisions"
+        return True
+    if st.sim_time_s >= lim.max_sim_time_s:
+        st.status, st.reason = "budget_spent", f"{lim.max_sim_time_s} s sim time"
+        return True
+    return False
+
+
+def decide(st: RunState, robot: RobotPlatform, a_pi: int) -> StepResult:
+    """One decision with the proposed move ``a_pi`` (filter, walk, scan: ``Episode.step``)
+    and its bookkeeping: the path drawn in the recording and ``coverage_at_decision``. The
+    step of ``run_scenario`` and of the physics environments."""
+    ep = st.episode
+    # The filter's feasible set includes the body clearance of each move's path.
+    step = ep.step(a_pi)
+    if not step.ended:  # a fall ends the move, and the episode, where it happened
         robot.path.append(ep.cell)
-        st.coverage_at_decision.append(st.coverage)
+    st.coverage_at_decision.append(st.coverage)
+    return step
+
+
+def _explore(st: RunState, robot: RobotPlatform, explorer: Any, stop: SignalGuard,
+             on_progress: Callable[[Progress], None] | None) -> None:
+    """Stand (legged), the first scan, then decisions until the run ends (``st.status``)."""
+    ep = start_episode(st, robot)
+    if ep is None:
+        return
+    while not finished(st) and not stop.requested:
+        if decide(st, robot, int(explorer.act(ep.view()))).ended:  # fell during the move
+            return
         if on_progress is not None:
             on_progress(st.progress())
