@@ -8,7 +8,11 @@ from __future__ import annotations
 GRID_ENV_ID = "Trailblaze/GridExplore-v0"
 """The paper's grid world (``trailblaze.policy.learn.env.GridExploreEnv``)."""
 
-ENTRY_POINTS = {GRID_ENV_ID: "trailblaze.policy.learn.env:GridExploreEnv"}
+PHYSICS_ENV_ID = "Trailblaze/ExplorePhysics-v0"
+"""One decision of the MuJoCo robot per step (``trailblaze.sim.run.physics_env``)."""
+
+ENTRY_POINTS = {GRID_ENV_ID: "trailblaze.policy.learn.env:GridExploreEnv",
+                PHYSICS_ENV_ID: "trailblaze.sim.run.physics_env:ExplorePhysicsEnv"}
 
 
 def register_envs() -> None:
