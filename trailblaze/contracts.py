@@ -34,10 +34,15 @@ class CheckpointIdentity(TypedDict):
 
 
 class CollisionEvent(TypedDict):
+    """One contact episode with one obstacle (a flickering touch is one event)."""
+
     time_s: float
     body: str
     obstacle: str
     position_m: list[float]
+    duration_s: float
+    peak_penetration_m: float
+    bodies: list[str]
 
 
 class _RunSummaryRequired(TypedDict):
@@ -70,6 +75,9 @@ class RunSummary(_RunSummaryRequired, total=False):
     final_cell: list[int]
     move_timeouts: int
     collision_events: list[CollisionEvent]
+    min_clearance_m: float | None
+    """Smallest robot-obstacle distance along the run, metres (negative: a touch); None when
+    nothing came within 2 m."""
     target_coverage: float
     max_decisions: int
     versions: dict[str, str]

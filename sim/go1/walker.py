@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
+from typing import Protocol
 
 import mujoco
 import numpy as np
@@ -39,6 +40,15 @@ from trailblaze.sim.go1.walker_config import (  # noqa: F401 - re-exported
     _quat_to_mat,
     _wrap,
 )
+
+
+class PhysicsHook(Protocol):
+    """Something that looks at the physics after individual steps (not only per control step)."""
+
+    @property
+    def wants_every_step(self) -> bool: ...
+
+    def after_physics_step(self, data: mujoco.MjData) -> None: ...
 
 
 class Walker:
@@ -63,6 +73,9 @@ class Walker:
         self.n_sub = max(1, round(ctrl_dt / model.opt.timestep))
         self.dt = self.n_sub * model.opt.timestep
         self.trunk_id = model.body(prefix + C.TRUNK_BODY).id
+        self.physics_hooks: list[PhysicsHook] = []
+        """Observers called after physics steps (``CollisionMonitor``: contacts at the physics
+        rate); each says per control step whether it wants every step."""
         self.cmd = np.zeros(3)
         self.yaw_ref: float | None = None
         self._warn0 = self._bad_warnings()
@@ -241,7 +254,14 @@ class Walker:
             self._legged_control(cmd)
         else:
             self._planar_control(cmd)
-        mujoco.mj_step(self.model, self.data, nstep=self.n_sub)
+        hooks = [h for h in self.physics_hooks if h.wants_every_step]
+        if not hooks:
+            mujoco.mj_step(self.model, self.data, nstep=self.n_sub)
+            return
+        for _ in range(self.n_sub):  # the same steps as nstep=n_sub, with a look after each
+            mujoco.mj_step(self.model, self.data)
+            for h in hooks:
+                h.after_physics_step(self.data)
 
     def stand(self, duration_s: float, on_control_step: Callable[[], None] | None = None) -> str:
         """Stand still for duration_s [s] sim time; returns "ok" or a fall reason.

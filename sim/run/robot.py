@@ -50,6 +50,7 @@ class RobotPlatform:
         st, data, rec = self.st, self.data, self.rec
         new = self.monitor.update(data)
         st.collisions = self.monitor.count
+        st.min_clearance_m = self.monitor.min_clearance
         st.add_events(new)
         if rec is None:
             return

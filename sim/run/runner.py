@@ -151,14 +151,15 @@ def _robot(st: RunState, explorer: Any, rec: Recorder | None) -> RobotPlatform:
     model.site_pos[site, 2] = lid.mount_height_m  # scan plane above the trunk origin
     mujoco.mj_forward(model, data)
     lidar = MujocoLidar(model, lid.beams, lid.range_m, site=info.lidar_site)
-    monitor = CollisionMonitor(model, info.obstacles.keys())
+    trunk = model.body(info.prefix + C.TRUNK_BODY).id
+    monitor = CollisionMonitor(model, info.obstacles.keys(), trunk_body=trunk)
     walker = Walker(model, data, s.locomotion, prefix=info.prefix)
+    walker.physics_hooks.append(monitor)  # contacts at the physics rate near obstacles
     walker.reset_controller()
     return RobotPlatform(arena=arena, model=model, data=data, site=site, lidar=lidar,
                          monitor=monitor, walker=walker,
-                         geoms=RobotGeoms(model, C.ROBOT_GEOM_GROUP),
-                         trunk=model.body(info.prefix + C.TRUNK_BODY).id, explorer=explorer,
-                         state=st, rec=rec)
+                         geoms=RobotGeoms(model, C.ROBOT_GEOM_GROUP), trunk=trunk,
+                         explorer=explorer, state=st, rec=rec)
 
 
 def _log_setting(rec: Recorder, st: RunState, spec: ArenaSpec, text: str) -> None:

@@ -65,7 +65,9 @@ class RunState:
     distance_m: float = 0.0
     sim_time_s: float = 0.0
     timeouts: int = 0
-    events: list[dict[str, Any]] = field(default_factory=list)
+    _live: list[Any] = field(default_factory=list)
+    """The listed collision events (``CollisionEvent``s, still growing while open)."""
+    min_clearance_m: float | None = None
     episode: Episode | None = None
 
     @property
@@ -84,9 +86,16 @@ class RunState:
 
     def add_events(self, events: list[Any]) -> None:
         """List new collision events, up to ``MAX_EVENTS`` in all."""
-        for e in events[: max(0, MAX_EVENTS - len(self.events))]:
-            self.events.append({"time_s": e.time, "body": e.body, "obstacle": e.obstacle,
-                                "position_m": [round(v, 4) for v in e.position]})
+        self._live.extend(events[: max(0, MAX_EVENTS - len(self._live))])
+
+    def event_list(self) -> list[dict[str, Any]]:
+        """The listed collision events as plain data; an episode still open when the run
+        ended has the duration it had then."""
+        return [{"time_s": e.time, "body": e.body, "obstacle": e.obstacle,
+                 "position_m": [round(v, 4) for v in e.position],
+                 "duration_s": round(e.duration_s, 6),
+                 "peak_penetration_m": round(e.peak_penetration_m, 6),
+                 "bodies": list(e.bodies)} for e in self._live]
 
     def progress(self) -> Progress:
         return Progress(self.decisions, self.scenario.limits.max_decisions, self.coverage,
@@ -120,7 +129,9 @@ def build_summary(s: Scenario, file: str, sha: str, explorer: Any, base: Path | 
         "start_cell": list(st.start),
         "final_cell": list(st.cell),
         "move_timeouts": st.timeouts,
-        "collision_events": list(st.events),
+        "collision_events": st.event_list(),
+        "min_clearance_m": (None if st.min_clearance_m is None
+                            else round(st.min_clearance_m, 6)),
         "target_coverage": s.limits.target_coverage,
         "max_decisions": s.limits.max_decisions,
         "versions": versions(),

@@ -1,48 +1,77 @@
-"""Collision counting: robot geoms touching obstacles or walls, as discrete events.
+"""Collisions and clearance: robot geoms touching obstacles or walls, as contact episodes, and
+the smallest distance between the robot and any obstacle along a run.
 
-An event starts when the robot touches an obstacle or wall geom at an ``update`` and did not
-touch that geom at the previous ``update``; a touch persisting over consecutive updates is
-one event, however many robot parts take part (a head-on bump hits both hips at once). The
-event names the robot body of the deepest contact and lists every body touching. Updates are
-meant once per control step, so a contact that breaks and re-forms between two updates is one
-event, and a touch lasting less than the update period can be missed.
+A collision is one *contact episode* with one obstacle or wall geom: it begins at the first
+physics step at which a robot geom touches it and ends once no robot geom has touched it for
+``gap_s`` of sim time, so a flickering touch (contacts that break and re-form within a few
+steps) is one event, however many robot parts take part. The event names the robot body of
+the deepest first contact, lists every body that touched during the episode, and keeps its
+duration and peak penetration. Contacts are sampled at the physics rate (``sample``, called
+after each physics step) wherever a touch is possible before the next control step, and at
+least once per control step (``update``).
+
+Clearance (``min_clearance_m``) is exact: MuJoCo's ``mj_geomDistance`` between robot collision
+geoms and the obstacles near the robot, once per control step, only for obstacles whose
+bounding circle could beat the smallest distance seen so far (a cheap lower bound from the
+trunk position rules out the rest). A touch is a negative clearance (minus its penetration).
+Obstacles never closer than ``CLEARANCE_CAP_M`` leave it None.
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import mujoco
 import numpy as np
 
 from trailblaze.sim.go1 import constants as C
 
+CLEARANCE_CAP_M = 1.0
+"""Distances above this are not computed exactly (reported as None if nothing came closer)."""
+REFRESH_STEPS = 10
+"""Control steps between refreshes of the obstacles near enough to matter."""
+REFRESH_MARGIN_M = 0.5
+"""How far the robot may move between refreshes (0.5 m/s x 10 control steps of <= 0.04 s is
+0.2 m; legs swing faster than the trunk moves but stay within the robot's reach)."""
+NEAR_M = 0.15
+"""Below this lower bound on the robot-obstacle distance, contacts are sampled every physics
+step: no robot part moves 0.15 m within one control period (20-40 ms)."""
 
-@dataclass(frozen=True)
+
+@dataclass
 class CollisionEvent:
-    """One collision: when, which robot body part, which obstacle or wall, where."""
+    """One collision (contact episode) with one obstacle or wall."""
 
     time: float
-    """Simulation time at the update that saw the contact begin, seconds."""
+    """Simulation time of the first physics step in contact, seconds."""
     body: str
-    """Robot body of the deepest contact (e.g. 'trunk', 'FR_hip')."""
+    """Robot body of the deepest first contact (e.g. 'trunk', 'FR_hip')."""
     obstacle: str
     """Obstacle or wall geom name (e.g. 'cylinder_3', 'wall_north')."""
     position: tuple[float, float, float]
-    """Deepest contact point, world frame, metres."""
+    """Deepest first contact point, world frame, metres."""
     robot_geom: int
     obstacle_geom: int
     bodies: tuple[str, ...] = ()
-    """Every robot body touching the obstacle at that update."""
+    """Every robot body that touched the obstacle during the episode."""
+    duration_s: float = 0.0
+    """Sim time from the first to the last physics step in contact, plus one step, seconds."""
+    peak_penetration_m: float = 0.0
+    """Deepest penetration during the episode (MuJoCo contact distance, sign flipped), m."""
+    last_touch: float = field(default=0.0, repr=False)
 
 
 class CollisionMonitor:
-    """Counts collision events between the robot and the world's obstacles and walls.
+    """Counts contact episodes between the robot and the world's obstacles and walls, and
+    tracks the robot's smallest clearance to them.
 
     model: the compiled world. obstacle_geoms: ids of obstacle/wall geoms (e.g.
     ``WorldInfo.obstacles``); by default every world-body geom in ``WORLD_GEOM_GROUP`` with
     the obstacle collision bit. robot_group: geom group of the robot (``ROBOT_GEOM_GROUP``).
+    gap_s: sim time without contact that ends an episode. trunk_body: body whose position
+    anchors the clearance lower bound (None: no clearance tracking).
     """
 
     def __init__(
@@ -50,8 +79,12 @@ class CollisionMonitor:
         model: mujoco.MjModel,
         obstacle_geoms: Iterable[int] | None = None,
         robot_group: int = C.ROBOT_GEOM_GROUP,
+        gap_s: float = 0.2,
+        trunk_body: int | None = None,
     ) -> None:
         self.model = model
+        self.gap_s = gap_s
+        self.dt = float(model.opt.timestep)
         self.is_robot = np.asarray(model.geom_group == robot_group)
         if obstacle_geoms is None:
             self.is_obstacle = (
@@ -61,68 +94,185 @@ class CollisionMonitor:
             )
         else:
             self.is_obstacle = np.zeros(model.ngeom, dtype=bool)
-            self.is_obstacle[np.fromiter(obstacle_geoms, dtype=np.int64)] = True
+            ids = np.fromiter(obstacle_geoms, dtype=np.int64)
+            self.is_obstacle[ids] = True
         self.events: list[CollisionEvent] = []
-        self._active: set[int] = set()
+        self._open: dict[int, CollisionEvent] = {}
+        self._new: list[CollisionEvent] = []
+        self._touching = False
+        self._last_sample = -1.0
+        self.trunk = trunk_body
+        self.min_clearance: float | None = None
+        self._robot_geoms = np.flatnonzero(
+            self.is_robot & ((model.geom_conaffinity & C.BIT_OBSTACLE) != 0))
+        self._obstacles = np.flatnonzero(self.is_obstacle)
+        # Bounding radius of the robot's collision geoms around the trunk, with the legs
+        # stretched: body sizes from the model, a generous fixed 0.1 m margin for leg swing.
+        self._robot_radius = 0.0
+        self._near = True
+        self._fromto = np.zeros(6)
+        self._local: np.ndarray | None = None
+        self._since_refresh = 0
+        self._ref_lb = np.inf
+        self._ref_xy = (0.0, 0.0)
+
+    def _init_radius(self, data: mujoco.MjData) -> None:
+        xy = data.geom_xpos[self._robot_geoms, :2] - data.xpos[self.trunk, :2]
+        reach = np.hypot(xy[:, 0], xy[:, 1]) + self.model.geom_rbound[self._robot_geoms]
+        self._robot_radius = float(reach.max()) + 0.1
 
     @property
     def count(self) -> int:
-        """Number of collision events so far."""
+        """Number of collision events (contact episodes) so far."""
         return len(self.events)
 
     @property
     def in_contact(self) -> bool:
-        """Whether any robot part touched an obstacle at the last update."""
-        return bool(self._active)
+        """Whether any robot part touched an obstacle at the last sample."""
+        return self._touching
+
+    @property
+    def wants_every_step(self) -> bool:
+        """Whether a touch is possible before the next control step, so that the walker
+        should call ``after_physics_step`` after every physics step (``Walker.physics_hooks``)."""
+        return self._near
+
+    def after_physics_step(self, data: mujoco.MjData) -> None:
+        """The walker's physics-rate hook: one contact sample."""
+        self.sample(data)
 
     def reset(self) -> None:
-        """Forget all events and the current contacts."""
+        """Forget all events, the current contacts and the clearance."""
         self.events.clear()
-        self._active.clear()
+        self._open.clear()
+        self._new.clear()
+        self._touching = False
+        self.min_clearance = None
+        self._near = True
+        self._last_sample = -1.0
+        self._local = None
 
-    def update(self, data: mujoco.MjData) -> list[CollisionEvent]:
-        """Read ``data.contact``; record and return the events that began since last update."""
-        new: list[CollisionEvent] = []
+    def sample(self, data: mujoco.MjData) -> None:
+        """Read ``data.contact`` after a physics step: open, extend or close episodes."""
+        t = self._last_sample = float(data.time)
         n = data.ncon
-        if n == 0:
-            self._active = set()
-            return new
-        con = data.contact
-        geom = np.asarray(con.geom[:n])
-        live = np.asarray(con.exclude[:n]) == 0
-        g1, g2 = geom[:, 0], geom[:, 1]
-        first = self.is_robot[g1] & self.is_obstacle[g2]
-        second = self.is_robot[g2] & self.is_obstacle[g1]
-        idx = np.flatnonzero(live & (first | second))
-        dist = np.asarray(con.dist[:n])
         touching: dict[int, list[int]] = {}
-        for k in idx[np.argsort(dist[idx], kind="stable")]:  # deepest contact first
-            og = int(g2[k]) if first[k] else int(g1[k])
-            touching.setdefault(og, []).append(int(k))
+        if n:
+            con = data.contact
+            geom = con.geom[:n]
+            g1, g2 = geom[:, 0], geom[:, 1]
+            first = self.is_robot[g1] & self.is_obstacle[g2]
+            second = self.is_robot[g2] & self.is_obstacle[g1]
+            hit = first | second
+            if hit.any():
+                idx = np.flatnonzero(hit & (con.exclude[:n] == 0))
+                dist = con.dist[:n]
+                for k in idx[np.argsort(dist[idx], kind="stable")]:  # deepest contact first
+                    og = int(g2[k]) if first[k] else int(g1[k])
+                    touching.setdefault(og, []).append(int(k))
+                if idx.size:
+                    deepest = float(dist[idx].min())
+                    if self.min_clearance is None or deepest < self.min_clearance:
+                        self.min_clearance = deepest
+        self._touching = bool(touching)
+        if self._open:
+            for og in [og for og, e in self._open.items()
+                       if og not in touching and t - e.last_touch >= self.gap_s - 1e-9]:
+                del self._open[og]
         m = self.model
         for og, ks in touching.items():
-            if og in self._active:
-                continue
-            k = ks[0]
-            rg = int(g1[k]) if first[k] else int(g2[k])
+            dist = data.contact.dist
             bodies = []
             for kk in ks:
-                b = m.body(int(m.geom_bodyid[int(g1[kk]) if first[kk] else int(g2[kk])])).name
-                if b not in bodies:
-                    bodies.append(b)
-            pos = con.pos[k]
-            new.append(
-                CollisionEvent(
-                    time=float(data.time),
-                    body=bodies[0],
-                    obstacle=m.geom(og).name,
-                    position=(float(pos[0]), float(pos[1]), float(pos[2])),
-                    robot_geom=rg,
-                    obstacle_geom=og,
-                    bodies=tuple(bodies),
-                )
-            )
-        active = set(touching)
-        self._active = active
-        self.events.extend(new)
+                a, b = data.contact.geom[kk]
+                rg = int(a) if self.is_robot[a] else int(b)
+                name = m.body(int(m.geom_bodyid[rg])).name
+                if name not in bodies:
+                    bodies.append(name)
+            pen = -float(dist[ks[0]])
+            ev = self._open.get(og)
+            if ev is None:
+                k = ks[0]
+                a, b = data.contact.geom[k]
+                rg = int(a) if self.is_robot[a] else int(b)
+                pos = data.contact.pos[k]
+                ev = CollisionEvent(time=t, body=bodies[0], obstacle=m.geom(og).name,
+                                    position=(float(pos[0]), float(pos[1]), float(pos[2])),
+                                    robot_geom=rg, obstacle_geom=og, bodies=tuple(bodies),
+                                    peak_penetration_m=max(pen, 0.0), last_touch=t)
+                self._open[og] = ev
+                self.events.append(ev)
+                self._new.append(ev)
+            else:
+                ev.bodies = ev.bodies + tuple(b for b in bodies if b not in ev.bodies)
+                ev.peak_penetration_m = max(ev.peak_penetration_m, pen)
+                ev.last_touch = t
+            ev.duration_s = ev.last_touch - ev.time + self.dt
+
+    def update(self, data: mujoco.MjData) -> list[CollisionEvent]:
+        """Once per control step: a contact sample (if the physics-rate hook did not take
+        one), the clearance, and the events that began since the last update."""
+        if data.time != self._last_sample:
+            self.sample(data)
+        if self.trunk is not None:
+            self._clearance(data)
+        new, self._new = self._new, []
         return new
+
+    def _lower_bounds(self, points: np.ndarray, which: np.ndarray | None = None) -> np.ndarray:
+        """(len(points), n_obstacles) lower bounds on the horizontal distance from each point
+        to each obstacle's surface: exact for upright cylinders and axis-aligned boxes (the
+        arenas' obstacles and walls), the bounding sphere otherwise."""
+        sel = slice(None) if which is None else which
+        d = points[:, None, :] - self._obs_xy[None, sel, :]
+        box = np.maximum(np.abs(d) - self._obs_half[None, sel, :], 0.0)
+        out = np.hypot(d[..., 0], d[..., 1]) - self._obs_radius[None, sel]
+        return np.where(self._obs_is_box[None, sel], np.hypot(box[..., 0], box[..., 1]), out)
+
+    def _clearance(self, data: mujoco.MjData) -> None:
+        if not self._robot_radius:
+            self._init_radius(data)
+            m, obs = self.model, self._obstacles
+            self._obs_xy = data.geom_xpos[obs, :2].copy()  # static world geoms
+            self._obs_is_box = m.geom_type[obs] == mujoco.mjtGeom.mjGEOM_BOX
+            self._obs_half = np.where(self._obs_is_box[:, None], m.geom_size[obs, :2], 0.0)
+            self._obs_radius = np.where(
+                m.geom_type[obs] == mujoco.mjtGeom.mjGEOM_CYLINDER, m.geom_size[obs, 0],
+                np.where(self._obs_is_box, 0.0, m.geom_rbound[obs]))
+        trunk = data.xpos[self.trunk, None, :2]
+        self._since_refresh += 1
+        if self._since_refresh >= REFRESH_STEPS or self._local is None:
+            # Obstacles that could come within the cap before the next refresh, and the
+            # whole robot's distance bound to them (trunk distance minus the robot's reach).
+            lower = self._lower_bounds(trunk)[0] - self._robot_radius
+            self._local = np.flatnonzero(lower < CLEARANCE_CAP_M + REFRESH_MARGIN_M)
+            self._ref_lb = float(lower[self._local].min()) if self._local.size else np.inf
+            self._ref_xy = (float(trunk[0, 0]), float(trunk[0, 1]))
+            self._since_refresh = 0
+        # Since the refresh the trunk moved by moved: no obstacle got closer than that.
+        moved = math.hypot(trunk[0, 0] - self._ref_xy[0], trunk[0, 1] - self._ref_xy[1])
+        bound = self._ref_lb - moved
+        self._near = bound < NEAR_M  # decides the contact sampling rate
+        best = CLEARANCE_CAP_M if self.min_clearance is None else self.min_clearance
+        if bound >= best:
+            return
+        lower = self._lower_bounds(trunk, self._local)[0] - self._robot_radius
+        near = self._local[lower < best]
+        if not near.size:
+            return
+        # Per robot geom and obstacle: only pairs whose bound could beat the best so far.
+        rg = self._robot_geoms
+        pair = (self._lower_bounds(data.geom_xpos[rg, :2], near)
+                - self.model.geom_rbound[rg][:, None])
+        cand = np.argwhere(pair < best)
+        if not cand.size:
+            return
+        m, cap = self.model, min(best, CLEARANCE_CAP_M)
+        for i, k in cand[np.argsort(pair[cand[:, 0], cand[:, 1]])]:  # likeliest first
+            if pair[i, k] >= cap:
+                break
+            dist = mujoco.mj_geomDistance(m, data, int(rg[i]), int(self._obstacles[near[k]]),
+                                          cap, self._fromto)
+            cap = min(cap, dist)
+        if cap < best or (self.min_clearance is None and cap < CLEARANCE_CAP_M):
+            self.min_clearance = float(cap)

@@ -113,3 +113,10 @@ def test_signal_mid_run_is_clean(sig: signal.Signals, tmp_path: Path) -> None:
                              str(rrd)], capture_output=True, text=True, timeout=60)
     assert verify.returncode == 0, verify.stdout + verify.stderr
     assert read_summary(rrd) == s
+
+
+def test_min_clearance_is_in_the_summary(quick_scenario) -> None:
+    s = run_scenario(quick_scenario("frontier", "planar", seed=3, decisions=12),
+                     scenario_path=QUICK, handle_signals=False).summary
+    assert s["collisions"] == 0
+    assert s["min_clearance_m"] is not None and 0 < s["min_clearance_m"] < 1.0

@@ -84,3 +84,77 @@ def test_feet_on_the_floor_are_not_collisions() -> None:
         mon.update(data)
     assert data.ncon > 0  # the feet touch the floor
     assert mon.count == 0
+
+
+def _exhaustive_clearance(model, data, mon: CollisionMonitor) -> float:
+    best = np.inf
+    for og in np.flatnonzero(mon.is_obstacle):
+        for rg in mon._robot_geoms:
+            best = min(best, mujoco.mj_geomDistance(model, data, int(rg), int(og), 10.0, None))
+    return float(best)
+
+
+def test_clearance_equals_the_exhaustive_minimum_along_a_drive() -> None:
+    arena = build_arena(SPEC, np.random.default_rng(0))
+    model, data, info = build_world(arena, "planar", (3.0, 3.0), 0.0)
+    trunk = model.body(C.TRUNK_BODY).id
+    mon = CollisionMonitor(model, info.obstacles, trunk_body=trunk)
+    ax, ay = (model.actuator(n).id for n in C.PLANAR_ACTUATORS[:2])
+    data.ctrl[ax], data.ctrl[ay] = 0.3, 0.1  # towards the cylinder, stopping short of it
+    mujoco.mj_forward(model, data)
+    truth = np.inf
+    for _ in range(150):
+        for _ in range(CONTROL_STEPS):
+            mujoco.mj_step(model, data)
+        mon.update(data)
+        truth = min(truth, _exhaustive_clearance(model, data, mon))
+    assert mon.count == 0 and truth < 1.0
+    assert mon.min_clearance == pytest.approx(truth, abs=1e-9)
+
+
+def test_a_touch_makes_the_clearance_negative(pushed: tuple) -> None:
+    model, data, info, _ = pushed
+    mon = CollisionMonitor(model, info.obstacles, trunk_body=model.body(C.TRUNK_BODY).id)
+    _drive(model, data, mon, 0.5, 0.0, 4.0)
+    assert mon.count == 1 and mon.min_clearance is not None and mon.min_clearance <= 0
+    ev = mon.events[0]
+    assert ev.peak_penetration_m >= -mon.min_clearance - 1e-12 >= 0
+    assert ev.duration_s > 1.0  # pushing since ~2.5 s
+
+
+def test_a_flickering_touch_is_one_event_with_its_duration(pushed: tuple) -> None:
+    model, data, info, mon = pushed
+    _drive(model, data, mon, 0.5, 0.0, 3.0)
+    assert mon.count == 1
+    breaks = 0
+    for _ in range(6):  # off and on again within the gap: the same contact episode
+        _drive(model, data, mon, -0.5, 0.0, 0.04)
+        breaks += not mon.in_contact
+        _drive(model, data, mon, 0.5, 0.0, 0.12)
+        assert mon.in_contact
+    assert breaks == 6  # the touch really broke each time
+    assert mon.count == 1
+    assert mon.events[0].duration_s > 0.9
+
+
+def test_physics_rate_sampling_changes_no_trajectory() -> None:
+    """With the monitor as the walker's physics hook the robot moves exactly as without it."""
+    from trailblaze.sim.go1.walker import Walker
+
+    poses = []
+    for hooked in (False, True):
+        arena = build_arena(SPEC, np.random.default_rng(0))
+        model, data, info = build_world(arena, "planar", (4.5, 3.5), 0.0)
+        walker = Walker(model, data, "planar")
+        mon = CollisionMonitor(model, info.obstacles, trunk_body=model.body(C.TRUNK_BODY).id)
+        calls = []
+        if hooked:
+            walker.physics_hooks.append(mon)
+            real = mon.after_physics_step
+            mon.after_physics_step = lambda d: (calls.append(d.time), real(d))  # type: ignore
+        walker.reset_controller()
+        walker.walk_to([(5.0, 3.5), (4.5, 4.5)], 10.0, lambda: mon.update(data))
+        poses.append(data.qpos.copy())
+        if hooked:
+            assert len(calls) > walker.n_sub  # near the cylinder: every physics step looked at
+    assert np.array_equal(poses[0], poses[1])
