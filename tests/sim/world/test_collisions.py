@@ -137,24 +137,34 @@ def test_a_flickering_touch_is_one_event_with_its_duration(pushed: tuple) -> Non
     assert mon.events[0].duration_s > 0.9
 
 
-def test_physics_rate_sampling_changes_no_trajectory() -> None:
-    """With the monitor as the walker's physics hook the robot moves exactly as without it."""
+class _Counting(CollisionMonitor):
+    """The monitor, counting the physics steps it was shown."""
+
+    looked = 0
+
+    def after_physics_step(self, data: mujoco.MjData) -> None:
+        self.looked += 1
+        super().after_physics_step(data)
+
+
+def _walk(hooked: bool) -> tuple[np.ndarray, int, int]:
     from trailblaze.sim.go1.walker import Walker
 
-    poses = []
-    for hooked in (False, True):
-        arena = build_arena(SPEC, np.random.default_rng(0))
-        model, data, info = build_world(arena, "planar", (4.5, 3.5), 0.0)
-        walker = Walker(model, data, "planar")
-        mon = CollisionMonitor(model, info.obstacles, trunk_body=model.body(C.TRUNK_BODY).id)
-        calls = []
-        if hooked:
-            walker.physics_hooks.append(mon)
-            real = mon.after_physics_step
-            mon.after_physics_step = lambda d: (calls.append(d.time), real(d))  # type: ignore
-        walker.reset_controller()
-        walker.walk_to([(5.0, 3.5), (4.5, 4.5)], 10.0, lambda: mon.update(data))
-        poses.append(data.qpos.copy())
-        if hooked:
-            assert len(calls) > walker.n_sub  # near the cylinder: every physics step looked at
-    assert np.array_equal(poses[0], poses[1])
+    arena = build_arena(SPEC, np.random.default_rng(0))
+    model, data, info = build_world(arena, "planar", (4.5, 3.5), 0.0)
+    walker = Walker(model, data, "planar")
+    mon = _Counting(model, info.obstacles, trunk_body=model.body(C.TRUNK_BODY).id)
+    if hooked:
+        walker.physics_hooks.append(mon)
+    walker.reset_controller()
+    walker.walk_to([(5.0, 3.5), (4.5, 4.5)], 10.0, lambda: mon.update(data))
+    return data.qpos.copy(), mon.looked, walker.n_sub
+
+
+def test_physics_rate_sampling_changes_no_trajectory() -> None:
+    """With the monitor as the walker's physics hook the robot moves exactly as without it,
+    and near the cylinder every physics step is looked at."""
+    plain, _, _ = _walk(False)
+    hooked, looked, n_sub = _walk(True)
+    assert np.array_equal(plain, hooked)
+    assert looked > n_sub
