@@ -15,11 +15,11 @@ import types
 import typing
 from typing import Any, Literal, TypedDict, Union
 
-Status = Literal["target_reached", "budget_spent", "fell", "interrupted", "error"]
+Status = Literal["target_reached", "budget_spent", "fell", "stuck", "interrupted", "error"]
 """How a physics run ended (``RunSummary.status``)."""
 STATUSES: tuple[str, ...] = typing.get_args(Status)
-EXIT_CODES: dict[str, int] = {"target_reached": 0, "budget_spent": 0, "fell": 1, "error": 1,
-                              "interrupted": 130}
+EXIT_CODES: dict[str, int] = {"target_reached": 0, "budget_spent": 0, "fell": 1, "stuck": 1,
+                              "error": 1, "interrupted": 130}
 """Exit code of ``trailblaze run`` per status (2, bad input, has no status: nothing ran)."""
 Locomotion = Literal["legged", "planar"]
 
@@ -76,6 +76,8 @@ class RunSummary(_RunSummaryRequired, total=False):
     move_timeouts: int
     collision_events: list[CollisionEvent]
     min_clearance_m: float | None
+    stuck_cell: list[int] | None
+    """Where the run stopped making progress (status stuck, or nothing left to explore)."""
     """Smallest robot-obstacle distance along the run, metres (negative: a touch); None when
     nothing came within 2 m."""
     target_coverage: float

@@ -92,6 +92,9 @@ class Episode:
         """Decisions where the safety filter replaced a_pi."""
         self.n_discovered = 0
         """n_d of the latest scan."""
+        self.idle = 0
+        """Decisions in a row, up to now, in which neither the map nor the agent's cell
+        changed (the agent is stuck when this grows while frontiers remain)."""
         self.context: MapContext | None = None
         self._counts: WindowCounts | None = None
 
@@ -105,6 +108,7 @@ class Episode:
         self.visits = np.zeros(amap.grid.shape, dtype=np.int32)
         self.steps = 0
         self.interventions = 0
+        self.idle = 0
         self.n_discovered = self.platform.scan(self)
         self.visits[self.cell] += 1
         self._counts = WindowCounts(amap.state, self.k) if self.incremental else None
@@ -123,12 +127,14 @@ class Episode:
         platform.before_move(self, a_pi, a_sigma)
         self.steps += 1
         self.interventions += a_sigma != a_pi
+        before = self.cell
         if a_sigma != NULL_ACTION:  # the null move goes nowhere
             cell = platform.move(self, a_sigma)
             if cell is None:
                 return StepResult(a_pi, a_sigma, 0, prev, ended=True)
             self.cell = cell
         n_d = self.n_discovered = platform.scan(self)
+        self.idle = 0 if (n_d or self.cell != before) else self.idle + 1
         if n_d and self._counts is not None:
             self._counts.update(self.map.state, self.map.dirty)
         self.context = self._build(prev)

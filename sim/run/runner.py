@@ -11,7 +11,9 @@ Bookkeeping readings fixed here:
 * ``coverage_at_decision[k]`` is rho after decision k + 1's move and the scan taken there;
   ``coverage`` is the final rho (the initial scan counts; a run with zero decisions reports it).
 * The run ends before a decision when rho >= target (``target_reached``), the decision or
-  sim-time budget is used up (``budget_spent``) or SIGINT/SIGTERM arrived (``interrupted``: the
+  sim-time budget is used up (``budget_spent``), the robot stopped making progress
+  (``stuck``: ``limits.stuck_decisions`` decisions in a row changed neither the map nor its
+  cell while frontiers remain) or SIGINT/SIGTERM arrived (``interrupted``: the
   current move is finished first); a fall or physics divergence ends it at once (``fell``); an
   unexpected exception gives ``error``. Summary and recording are written in every case.
 * The robot starts at the start cell's centre heading +x (yaw 0) and keeps that heading (the
@@ -32,6 +34,7 @@ import numpy as np
 import yaml
 
 from trailblaze.policy.explorers.episode import Episode
+from trailblaze.policy.mapping.frontiers import frontier_mask
 from trailblaze.policy.mapping.occupancy import OccupancyMap
 from trailblaze.policy.mapping.worlds import WorldError, check_start, random_start
 from trailblaze.sim.go1 import constants as C
@@ -212,3 +215,16 @@ def _explore(st: RunState, robot: RobotPlatform, explorer: Any, stop: SignalGuar
         st.coverage_at_decision.append(st.coverage)
         if on_progress is not None:
             on_progress(st.progress())
+        if lim.stuck_decisions and ep.idle >= lim.stuck_decisions:
+            # Frontiers of the map itself: cells navigation rules out still count as unexplored.
+            left = int(np.count_nonzero(frontier_mask(ep.map.state)))
+            if left:
+                st.status = "stuck"
+                st.reason = (f"no move changed the map or the cell for {ep.idle} decisions at "
+                             f"cell {list(ep.cell)}, {left} frontier cells left")
+            else:
+                st.status = "budget_spent"
+                st.reason = (f"nothing left to explore: no frontier, {ep.idle} decisions "
+                             f"without a change at cell {list(ep.cell)}")
+            st.stuck_cell = ep.cell
+            return

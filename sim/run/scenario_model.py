@@ -79,6 +79,9 @@ class Limits(StrictModel):
     """Simulated-time budget, seconds; status budget_spent when used up."""
     move_timeout_s: PosFloat = 20.0
     """Sim time allowed for one waypoint move before the walker gives up, seconds."""
+    stuck_decisions: Annotated[int, Field(ge=0, le=1_000_000)] = 100
+    """Decisions in a row in which no move changed the map or the robot's cell, with
+    frontiers left, after which the run ends with status stuck (0: never)."""
 
 
 class Recording(StrictModel):

@@ -68,6 +68,8 @@ class RunState:
     _live: list[Any] = field(default_factory=list)
     """The listed collision events (``CollisionEvent``s, still growing while open)."""
     min_clearance_m: float | None = None
+    stuck_cell: tuple[int, int] | None = None
+    """Where the run stopped making progress (status stuck, or nothing left to explore)."""
     episode: Episode | None = None
 
     @property
@@ -130,6 +132,7 @@ def build_summary(s: Scenario, file: str, sha: str, explorer: Any, base: Path | 
         "final_cell": list(st.cell),
         "move_timeouts": st.timeouts,
         "collision_events": st.event_list(),
+        "stuck_cell": None if st.stuck_cell is None else list(st.stuck_cell),
         "min_clearance_m": (None if st.min_clearance_m is None
                             else round(st.min_clearance_m, 6)),
         "target_coverage": s.limits.target_coverage,

@@ -1,0 +1,59 @@
+"""A robot that cannot make progress ends its run as ``stuck`` instead of spending its budget."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from trailblaze.sim.run.runner import EXIT_CODES, run_scenario
+from trailblaze.sim.run.scenario import load_scenario
+
+BOXED_IN = """\
+name: boxed_in
+seed: 0
+arena:
+  size_m: [7.0, 7.0]
+  cell_size_m: 1.0
+  obstacles:
+    boxes: {height_m: 0.6}
+    explicit:
+{boxes}
+  walls: {enabled: true}
+robot:
+  lidar: {beams: 720, range_m: 4.0, mount_height_m: 0.1}
+start: [3, 3]
+explorer: {name: frontier}
+locomotion: planar
+limits: {max_decisions: 500, stuck_decisions: STUCK, target_coverage: 0.99}
+"""
+# A 3 x 3-cell pocket (x, y in [2, 5]) fenced by thin walls just outside it; the north fence
+# has a 0.3 m gap: the LiDAR sees out through it (frontiers beyond), the 0.44 m body cannot
+# pass. No fence covers a cell centre, so every cell is free in the ground truth and the start
+# passes the start check: the robot is boxed in only as a body.
+FENCE = [((1.95, 3.5), (0.05, 1.6)), ((5.05, 3.5), (0.05, 1.6)), ((3.5, 1.95), (1.6, 0.05)),
+         ((2.65, 5.05), (0.7, 0.05)), ((4.35, 5.05), (0.7, 0.05))]
+
+
+def _boxed_in(tmp_path: Path, stuck: int) -> Path:
+    boxes = "\n".join(f"      - {{shape: box, center_m: [{x}, {y}], half_extent_m: [{hx}, {hy}]}}"
+                      for (x, y), (hx, hy) in FENCE)
+    p = tmp_path / "boxed_in.yaml"
+    p.write_text(BOXED_IN.replace("{boxes}", boxes).replace("STUCK", str(stuck)))
+    return p
+
+
+def test_a_boxed_in_robot_ends_stuck_within_the_configured_decisions(tmp_path: Path) -> None:
+    path = _boxed_in(tmp_path, 12)
+    s = run_scenario(load_scenario(path), scenario_path=path, handle_signals=False).summary
+    assert s["status"] == "stuck" and EXIT_CODES["stuck"] == 1, s["reason"]
+    assert "frontier cells left" in s["reason"] and s["decisions"] < 100
+    i, j = s["stuck_cell"]
+    assert 2 <= i <= 4 and 2 <= j <= 4  # in the pocket
+    assert s["collisions"] == 0
+
+
+def test_stuck_detection_off_spends_the_budget(tmp_path: Path) -> None:
+    path = _boxed_in(tmp_path, 0)
+    sc = load_scenario(path)
+    sc = sc.model_copy(update={"limits": sc.limits.model_copy(update={"max_decisions": 30})})
+    s = run_scenario(sc, scenario_path=path, handle_signals=False).summary
+    assert s["status"] == "budget_spent" and s["decisions"] == 30 and s["stuck_cell"] is None
