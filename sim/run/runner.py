@@ -11,7 +11,9 @@ Bookkeeping readings fixed here:
 * ``coverage_at_decision[k]`` is rho after decision k + 1's move and the scan taken there;
   ``coverage`` is the final rho (the initial scan counts; a run with zero decisions reports it).
 * The run ends before a decision when rho >= target (``target_reached``), the decision or
-  sim-time budget is used up (``budget_spent``) or SIGINT/SIGTERM arrived (``interrupted``: the
+  sim-time budget is used up (``budget_spent``), the robot stopped making progress
+  (``stuck``: ``limits.stuck_decisions`` decisions in a row changed neither the map nor its
+  cell while frontiers remain) or SIGINT/SIGTERM arrived (``interrupted``: the
   current move is finished first); a fall or physics divergence ends it at once (``fell``); an
   unexpected exception gives ``error``. Summary and recording are written in every case.
 * The robot starts at the start cell's centre heading +x (yaw 0) and keeps that heading (the
@@ -32,6 +34,7 @@ import numpy as np
 import yaml
 
 from trailblaze.policy.explorers.episode import Episode, StepResult
+from trailblaze.policy.mapping.frontiers import frontier_mask
 from trailblaze.policy.mapping.occupancy import OccupancyMap
 from trailblaze.policy.mapping.worlds import WorldError, check_start, random_start
 from trailblaze.sim.go1 import constants as C
@@ -161,14 +164,15 @@ def make_robot(st: RunState, explorer: Any, rec: Recorder | None) -> RobotPlatfo
     model.site_pos[site, 2] = lid.mount_height_m  # scan plane above the trunk origin
     mujoco.mj_forward(model, data)
     lidar = MujocoLidar(model, lid.beams, lid.range_m, site=info.lidar_site)
-    monitor = CollisionMonitor(model, info.obstacles.keys())
+    trunk = model.body(info.prefix + C.TRUNK_BODY).id
+    monitor = CollisionMonitor(model, info.obstacles.keys(), trunk_body=trunk)
     walker = Walker(model, data, s.locomotion, prefix=info.prefix)
+    walker.physics_hooks.append(monitor)  # contacts at the physics rate near obstacles
     walker.reset_controller()
     return RobotPlatform(arena=arena, model=model, data=data, site=site, lidar=lidar,
                          monitor=monitor, walker=walker,
-                         geoms=RobotGeoms(model, C.ROBOT_GEOM_GROUP),
-                         trunk=model.body(info.prefix + C.TRUNK_BODY).id, explorer=explorer,
-                         state=st, rec=rec)
+                         geoms=RobotGeoms(model, C.ROBOT_GEOM_GROUP), trunk=trunk,
+                         explorer=explorer, state=st, rec=rec)
 
 
 def log_setting(rec: Recorder, st: RunState, spec: ArenaSpec, text: str) -> None:
@@ -203,8 +207,9 @@ def start_episode(st: RunState, robot: RobotPlatform) -> Episode | None:
 
 
 def finished(st: RunState) -> bool:
-    """Whether the run ends before the next decision: the target coverage reached or a
-    decision / sim-time budget spent (``st.status`` and ``st.reason`` then say which)."""
+    """Whether the run ends before the next decision: the target coverage reached, a
+    decision / sim-time budget spent or the robot stuck (``st.status`` and ``st.reason`` then
+    say which)."""
     lim = st.scenario.limits
     if st.coverage >= lim.target_coverage:
         st.status, st.reason = "target_reached", f"coverage >= {lim.target_coverage}"
@@ -214,6 +219,20 @@ def finished(st: RunState) -> bool:
         return True
     if st.sim_time_s >= lim.max_sim_time_s:
         st.status, st.reason = "budget_spent", f"{lim.max_sim_time_s} s sim time"
+        return True
+    ep = st.episode
+    if lim.stuck_decisions and ep is not None and ep.idle >= lim.stuck_decisions:
+        # Frontiers of the map itself: cells navigation rules out still count as unexplored.
+        left = int(np.count_nonzero(frontier_mask(ep.map.state)))
+        if left:
+            st.status = "stuck"
+            st.reason = (f"no move changed the map or the cell for {ep.idle} decisions at "
+                         f"cell {list(ep.cell)}, {left} frontier cells left")
+        else:
+            st.status = "budget_spent"
+            st.reason = (f"nothing left to explore: no frontier, {ep.idle} decisions "
+                         f"without a change at cell {list(ep.cell)}")
+        st.stuck_cell = ep.cell
         return True
     return False
 
