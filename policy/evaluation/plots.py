@@ -81,5 +81,9 @@ def load_run(directory: Path) -> tuple[str, dict[str, np.ndarray]]:
 
 
 def label(explorer: str) -> str:
-    """Legend name of an explorer: a checkpoint path is shown by its file stem."""
+    """Legend name of an explorer: a checkpoint path is shown by its file stem, a plugin file
+    as ``stem:attr``."""
+    target, sep, attr = explorer.rpartition(":")
+    if sep and target.endswith(".py"):
+        return f"{Path(target).stem}:{attr}"
     return Path(explorer).stem if explorer.endswith(".pt") else explorer

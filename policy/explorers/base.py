@@ -2,7 +2,9 @@
 
 Every explorer's move then goes through the safety filter
 (``trailblaze.policy.mapping.safety_filter``); the grid world and the MuJoCo runner both call
-``Explorer.act`` the same way.
+``Explorer.act`` the same way. The view's public fields (``state``, ``cell``, ``visits``,
+``step``, ``frontier``, ``feasible``, ``moves``) are a stable API for plugin explorers
+(docs/PLUGINS.md); ``map``, ``context`` and ``edges`` are internals that may change.
 """
 
 from __future__ import annotations
@@ -13,21 +15,63 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from trailblaze.policy.graph.paper import MapContext
+from trailblaze.policy.mapping.actions import ACTIONS
 from trailblaze.policy.mapping.clearance import clear_moves
 from trailblaze.policy.mapping.occupancy import OccupancyMap
 
 
+def _readonly(a: np.ndarray) -> np.ndarray:
+    """A read-only view of ``a`` (no copy; ``a`` itself stays writeable)."""
+    v = a.view()
+    v.flags.writeable = False
+    return v
+
+
+_MOVES = _readonly(ACTIONS)
+
+
 @dataclass
 class AgentView:
-    """What an explorer may look at when it decides: the map, its cell, its own history."""
+    """What an explorer may look at when it decides: the map, its cell, its own history.
+
+    Valid for this decision only: the arrays are read-only views of the live map, which the
+    next move changes (copy what you keep).
+    """
 
     map: OccupancyMap
     cell: tuple[int, int]
+    """(row, col) of the agent's cell."""
     visits: np.ndarray
-    """(rows, cols) int32: decisions taken at each cell so far (this one included)."""
+    """(rows, cols) int32, read-only: decisions taken at each cell so far (this one
+    included)."""
     step: int = 0
     """Decisions taken before this one."""
     _ctx: MapContext | None = field(default=None, repr=False)
+
+    def __post_init__(self) -> None:
+        if self.visits.flags.writeable:
+            self.visits = _readonly(self.visits)
+
+    @property
+    def state(self) -> np.ndarray:
+        """(rows, cols) int8, read-only: -1 unknown, 0 free, 1 occupied, as navigation sees
+        the map (``OccupancyMap.nav_state``: a free cell the body cannot stand in reads 1)."""
+        return _readonly(self.context.state)
+
+    @property
+    def frontier(self) -> np.ndarray:
+        """(rows, cols) bool, read-only: frontier cells (free, next to an unknown cell)."""
+        return _readonly(self.context.frontier)
+
+    @property
+    def feasible(self) -> np.ndarray:
+        """(9,) bool, read-only: the moves the safety filter allows now, by move index."""
+        return _readonly(self.context.feasible)
+
+    @property
+    def moves(self) -> np.ndarray:
+        """(9, 2) int64, read-only: (d_row, d_col) of each move index; 4 is the null move."""
+        return _MOVES
 
     @property
     def edges(self) -> tuple[np.ndarray, np.ndarray] | None:

@@ -6,6 +6,7 @@ from trailblaze.policy.explorers.base import Explorer
 from trailblaze.policy.explorers.classical import FrontierExplorer, RandomExplorer
 from trailblaze.policy.explorers.mmpf import MMPFExplorer
 from trailblaze.policy.explorers.names import BASELINES, EXPLORER_NAMES, LEARNED
+from trailblaze.policy.explorers.plugin import is_plugin_spec, load_plugin
 from trailblaze.policy.explorers.utility import UtilityFrontierExplorer
 
 __all__ = ["BASELINES", "EXPLORER_NAMES", "LEARNED", "make_explorer"]
@@ -23,12 +24,15 @@ def make_explorer(name: str, **kwargs) -> Explorer:
     """An explorer by name: a baseline (``frontier``, ``utility``, ``mmpf``, ``random``; with
     keyword parameters for ``utility`` (``lam``, ``range_m``) and ``mmpf`` (``k_attract``,
     ``link``, ``river``), their tuned defaults otherwise), or a GNN (``sga``, ``sga-paper``,
-    a checkpoint path; ``greedy``)."""
+    a checkpoint path; ``greedy``), or a plugin ``package.module:attr`` / ``path/file.py:attr``
+    (``policy/explorers/plugin.py``; keywords ignored; raises ``PluginLoadError``)."""
     if name in _CLASSICAL:
         cls = _CLASSICAL[name]
         if name in ("frontier", "random"):
             return cls()
         return cls(**{k: v for k, v in kwargs.items() if k != "greedy"})
+    if is_plugin_spec(name):
+        return load_plugin(name)
     from trailblaze.policy.explorers.gnn import (
         load_gnn_explorer,  # deferred: torch is heavy to import
     )

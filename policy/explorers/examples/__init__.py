@@ -1,0 +1,1 @@
+"""Example plugin explorers: written against the public ``AgentView`` only (docs/PLUGINS.md)."""
