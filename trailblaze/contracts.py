@@ -74,6 +74,8 @@ class RunSummary(_RunSummaryRequired, total=False):
     max_decisions: int
     versions: dict[str, str]
     scenario_effective: dict[str, Any]
+    traceback: str
+    """Only with status ``error``: the Python traceback of the failure."""
 
 
 # ---- grid-world evaluation: ``trailblaze eval --out DIR`` -> ``DIR/metrics.json``

@@ -8,7 +8,10 @@ from pathlib import Path
 
 from trailblaze import console
 from trailblaze.policy.explorers.names import EXPLORER_NAMES
+from trailblaze.policy.explorers.plugin import FORMS, is_plugin_spec, resolve_spec
 from trailblaze.sim.errors import InputError
+
+log = console.logger(__name__)
 
 HELP = """Evaluate one or more explorers on the same random grid worlds (the paper's
 Gymnasium setting: 50 x 50 cells of 1 m, 45 circles of radius 1-3 m, LiDAR 5 m, 2,500 steps).
@@ -23,6 +26,7 @@ examples:
   trailblaze eval --explorer frontier --episodes 100 --out runs/eval/frontier
   trailblaze eval --explorer sga,sga-paper,frontier,random --episodes 100 --out runs/eval/nominal
   trailblaze eval --explorer sga --size 75 75 --obstacles 100 --out runs/eval/large
+  trailblaze eval --explorer my_policy.py:MyPolicy,frontier --episodes 20 --out runs/eval/mine
   trailblaze eval --plot runs/eval/a runs/eval/b --out runs/eval/compare
 """
 
@@ -33,7 +37,8 @@ def add_parser(sub) -> argparse.ArgumentParser:
         epilog=EXAMPLES, formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("--explorer", default="frontier",
-                   help="sga | sga-paper | frontier | random | a checkpoint path; several "
+                   help=f"{' | '.join(EXPLORER_NAMES)} | a checkpoint path | a plugin "
+                   "package.module:attr or path/to/file.py:attr (docs/PLUGINS.md); several "
                    "comma-separated (default: frontier)")
     p.add_argument("--episodes", type=int, default=100, help="worlds per explorer (default 100)")
     p.add_argument("--steps", type=int, default=2500, help="decisions per episode (default 2500)")
@@ -56,13 +61,21 @@ def _validate(args: argparse.Namespace) -> list[str]:
 
     names = [n.strip() for n in str(args.explorer).split(",") if n.strip()]
     if not names:
-        raise InputError(f"must name at least one explorer ({', '.join(EXPLORER_NAMES)} or a "
-                         "checkpoint file)", field="--explorer")
-    for n in names:
-        if n not in EXPLORER_NAMES and not Path(n).is_file():
+        raise InputError(f"must name at least one explorer ({', '.join(EXPLORER_NAMES)}, a "
+                         f"checkpoint file or a plugin {FORMS})", field="--explorer")
+    for k, n in enumerate(names):
+        if is_plugin_spec(n):
+            from trailblaze.policy.explorers.plugin import PluginLoadError, load_plugin
+
+            names[k] = resolve_spec(n)  # workers load the same file from any folder
+            try:
+                load_plugin(names[k])
+            except PluginLoadError as err:
+                raise InputError(str(err), field="--explorer") from None
+        elif n not in EXPLORER_NAMES and not Path(n).is_file():
             raise InputError(
-                f"unknown explorer {n!r}; allowed: {', '.join(EXPLORER_NAMES)}, or an "
-                "existing checkpoint file", field="--explorer")
+                f"unknown explorer {n!r}; allowed: {', '.join(EXPLORER_NAMES)}, an "
+                f"existing checkpoint file, or a plugin {FORMS}", field="--explorer")
     checks = [
         (args.episodes >= 1, "--episodes", f"must be >= 1, got {args.episodes}"),
         (args.steps >= 1, "--steps", f"must be >= 1, got {args.steps}"),
@@ -82,6 +95,7 @@ def _validate(args: argparse.Namespace) -> list[str]:
 
 def run(args: argparse.Namespace) -> int:
     from trailblaze.policy.evaluation.plots import label, load_run, plot_sim
+    from trailblaze.policy.explorers.plugin import PluginRunError
 
     out = args.out or Path("runs/eval")
     if args.plot:
@@ -120,7 +134,11 @@ def run(args: argparse.Namespace) -> int:
             results = evaluate(cfg, progress=console.interactive())
         except FileNotFoundError as err:
             raise InputError(str(err), field="--explorer") from None
-        d = out if len(names) == 1 else out / Path(name).stem
+        except PluginRunError as err:  # the plugin's own failure: one line, its trace at -v
+            log.debug(err.detail.rstrip())
+            log.error(f"trailblaze eval: error: {err}")
+            return 1
+        d = out if len(names) == 1 else out / _folder(name)
         m = save(d, cfg, results)
         runs[label(name)] = {"coverage": np.stack([r.coverage for r in results]),
                       "rate": np.array([r.interventions / max(r.decisions, 1) for r in results])}
@@ -130,7 +148,16 @@ def run(args: argparse.Namespace) -> int:
               f"interventions {m['intervention_rate']['median']:.4f} -> {d / 'metrics.json'}")
     plot_sim(runs, out)
     if len(names) > 1:
-        comp = {n: json.loads((out / Path(n).stem / "metrics.json").read_text()) for n in names}
+        comp = {n: json.loads((out / _folder(n) / "metrics.json").read_text()) for n in names}
         (out / "comparison.json").write_text(json.dumps(comp, indent=2) + "\n")
     print(f"plots: {out / 'fig_sim.png'}")
     return 0
+
+
+def _folder(name: str) -> str:
+    """The output folder of one explorer among several: its name, a checkpoint's stem, a
+    plugin's file stem or module and attribute (``greedy_unknown-GreedyUnknown``)."""
+    if is_plugin_spec(name):
+        target, _, attr = name.rpartition(":")
+        return f"{Path(target).stem if target.endswith('.py') else target}-{attr}"
+    return Path(name).stem

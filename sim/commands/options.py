@@ -14,6 +14,7 @@ from typing import Any
 
 from trailblaze.contracts import Locomotion
 from trailblaze.policy.explorers.names import EXPLORER_NAMES, LEARNED
+from trailblaze.policy.explorers.plugin import FORMS, is_plugin_spec, resolve_spec
 from trailblaze.sim.errors import InputError
 
 # Light modules only, so that building the parser stays fast: the names' one definitions.
@@ -27,7 +28,8 @@ def add_scenario_options(p: argparse.ArgumentParser, *, seed: bool = True) -> No
     if seed:
         p.add_argument("--seed", type=int, metavar="N", help="override the scenario's seed")
     p.add_argument("--explorer", metavar="E", help=f"{' | '.join(EXPLORER_CHOICES)} | a "
-                   "checkpoint path (*.pt)")
+                   "checkpoint path (*.pt) | a plugin package.module:attr or "
+                   "path/to/file.py:attr (docs/PLUGINS.md)")
     p.add_argument("--locomotion", choices=LOCOMOTION_CHOICES, help="override locomotion")
     p.add_argument("--greedy", action="store_true", help="learned policies act greedily")
     p.add_argument("--max-decisions", type=int, metavar="N", help="override the decision budget")
@@ -38,17 +40,28 @@ def add_scenario_options(p: argparse.ArgumentParser, *, seed: bool = True) -> No
 
 
 def explorer_fields(value: str) -> dict[str, Any]:
-    """``--explorer E`` as scenario fields; a path must be an existing checkpoint file."""
+    """``--explorer E`` as scenario fields; a path must be an existing checkpoint file, a
+    plugin must load (its relative file path is taken from the current folder)."""
+    if is_plugin_spec(value):
+        from trailblaze.policy.explorers.plugin import PluginLoadError, load_plugin
+
+        spec = resolve_spec(value)
+        try:
+            load_plugin(spec)
+        except PluginLoadError as err:
+            raise InputError(str(err), field="--explorer") from None
+        return {"explorer.name": spec, "explorer.checkpoint": None}
     if value.endswith(".pt") or "/" in value:
         if not Path(value).is_file():
-            raise InputError(f"no checkpoint file {value!r}; an explorer is one of {_NAMES} "
-                             "or an existing checkpoint (*.pt)", field="--explorer")
+            raise InputError(f"no checkpoint file {value!r}; an explorer is one of {_NAMES}, "
+                             f"an existing checkpoint (*.pt) or a plugin {FORMS}",
+                             field="--explorer")
         # The loader reads the network kind from the checkpoint's metadata.
         return {"explorer.name": "sga", "explorer.checkpoint": str(Path(value).resolve())}
 
     if value not in EXPLORER_NAMES:
-        raise InputError(f"unknown explorer {value!r}; allowed: {_NAMES}, or a checkpoint path "
-                         "(*.pt)", field="--explorer")
+        raise InputError(f"unknown explorer {value!r}; allowed: {_NAMES}, a checkpoint path "
+                         f"(*.pt), or a plugin {FORMS}", field="--explorer")
     return {"explorer.name": value, "explorer.checkpoint": None}
 
 

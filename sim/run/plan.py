@@ -8,11 +8,12 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from trailblaze.policy.explorers.plugin import is_plugin_spec, resolve_spec
 from trailblaze.policy.explorers.registry import LEARNED
 from trailblaze.sim.errors import InputError
 from trailblaze.sim.run.provenance import sha256_file
 from trailblaze.sim.run.scenario import load_scenario, override
-from trailblaze.sim.run.setup import resolve_checkpoint
+from trailblaze.sim.run.setup import load_explorer, resolve_checkpoint
 
 
 @dataclass(frozen=True)
@@ -57,7 +58,10 @@ def field_overrides(explorer: str | None = None, locomotion: str | None = None,
     """Scenario field overrides of the sweep's command-line options (as ``trailblaze run``)."""
     out: dict[str, Any] = {}
     if explorer is not None:
-        if explorer.endswith(".pt") or "/" in explorer:
+        if is_plugin_spec(explorer):
+            out["explorer.name"] = resolve_spec(explorer)
+            out["explorer.checkpoint"] = None
+        elif explorer.endswith(".pt") or "/" in explorer:
             out["explorer.name"] = "sga"
             out["explorer.checkpoint"] = str(Path(explorer).resolve())
         else:
@@ -102,7 +106,10 @@ def plan(paths: Sequence[str | Path], seeds: Iterable[int], overrides: dict[str,
 
 
 def _check_checkpoint(s: Any, path: Path) -> None:
-    """A GNN explorer's checkpoint must exist before a sweep starts (every run would fail)."""
+    """A GNN explorer's checkpoint must exist, a plugin must load, before a sweep starts
+    (every run would fail)."""
+    if is_plugin_spec(s.explorer.name):
+        load_explorer(s, str(path), path.resolve().parent)
     if s.explorer.name not in LEARNED:
         return
 

@@ -103,7 +103,6 @@ def run_scenario(
     except WorldError as err:
         raise input_error(err, file) from None
     explorer = load_explorer(scenario, file, base)
-    explorer.reset(rng_explorer)
 
     t_wall0 = time.perf_counter()
     rec = Recorder(rrd_path) if rrd_path is not None else None
@@ -114,6 +113,7 @@ def run_scenario(
     with stop:
         try:
             try:
+                explorer.reset(rng_explorer)  # a plugin's own code: its failure is an error
                 robot = _robot(state, explorer, rec)
                 if rec is not None:
                     _log_setting(rec, state, spec, text)
@@ -128,6 +128,8 @@ def run_scenario(
                 state.reason = f"{stop.name or 'signal'} received"
             wall = time.perf_counter() - t_wall0
             summary = build_summary(scenario, file, sha, explorer, base, state, wall)
+            if tb is not None:
+                summary["traceback"] = tb
             if summary_path is not None:
                 out = Path(summary_path)
                 out.parent.mkdir(parents=True, exist_ok=True)

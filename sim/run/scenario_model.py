@@ -10,8 +10,9 @@ from __future__ import annotations
 
 from typing import Annotated, Any, Literal, get_args
 
-from pydantic import Field, model_validator
+from pydantic import Field, field_validator, model_validator
 
+from trailblaze.policy.explorers.plugin import FORMS, is_plugin_spec
 from trailblaze.policy.explorers.registry import EXPLORER_NAMES, LEARNED
 from trailblaze.sim.go1.model import RobotMode
 from trailblaze.sim.world.spec import ArenaSpec, PosFloat, StrictModel
@@ -53,13 +54,23 @@ class Robot(StrictModel):
 class Explorer(StrictModel):
     """Which explorer picks the waypoints (always behind the safety filter)."""
 
-    name: Literal[EXPLORER_NAMES] = "sga"  # type: ignore[valid-type]
-    """sga (shipped policy), sga-paper (the paper's networks), frontier, random."""
+    name: str = "sga"
+    """sga (shipped policy), sga-paper (the paper's networks), frontier, utility, mmpf,
+    random, or a plugin explorer package.module:attr / path/to/file.py:attr (a relative path:
+    from the scenario file's folder, else the working directory; docs/PLUGINS.md)."""
     checkpoint: str | None = None
     """GNN checkpoint path (sga / sga-paper only): absolute, or relative to the working
     directory, else to the scenario file's folder; default: the shipped checkpoint."""
     greedy: bool = False
     """Learned policies take their most likely action instead of sampling."""
+
+    @field_validator("name")
+    @classmethod
+    def _known(cls, v: str) -> str:
+        if v not in EXPLORER_NAMES and not is_plugin_spec(v):
+            raise ValueError(f"must be one of {', '.join(EXPLORER_NAMES)}, or a plugin {FORMS}"
+                             f", got {v!r}")
+        return v
 
     @model_validator(mode="after")
     def _check(self) -> Explorer:

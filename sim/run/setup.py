@@ -6,6 +6,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+from trailblaze.policy.explorers.plugin import PluginLoadError, is_plugin_spec, resolve_spec
 from trailblaze.policy.explorers.registry import BASELINES, make_explorer
 from trailblaze.policy.mapping.worlds import WorldError
 from trailblaze.resources import CHECKPOINT_DIR
@@ -32,6 +33,11 @@ def load_explorer(s: Scenario, file: str, base: Path | None) -> Any:
     name = s.explorer.name
     if name in BASELINES:
         return make_explorer(name)
+    if is_plugin_spec(name):  # a relative file: from the scenario's folder, else the cwd
+        try:
+            return make_explorer(resolve_spec(name, base))
+        except PluginLoadError as err:
+            raise InputError(str(err), file=file, field="explorer.name") from None
     ckpt = resolve_checkpoint(s, base)
     if not ckpt.is_file() and s.explorer.checkpoint is None:
         raise InputError(f"the shipped checkpoint of {name!r} ({ckpt}) is missing; train it or "

@@ -54,8 +54,11 @@ def test_every_help_ends_with_examples(command: str | None,
 def test_choices_have_one_definition() -> None:
     assert EXPLORER_CHOICES == EXPLORER_NAMES
     assert LOCOMOTION_CHOICES == LOCOMOTION_MODES == typing.get_args(RobotMode)
-    assert typing.get_args(Scenario.model_fields["explorer"].annotation.model_fields["name"]
-                           .annotation) == EXPLORER_NAMES
+    model = Scenario.model_fields["explorer"].annotation  # registered names, or a plugin spec
+    assert all(model(name=n).name == n for n in (*EXPLORER_NAMES, "pkg.mod:Attr", "f.py:A"))
+    with pytest.raises(ValueError, match=f"must be one of {', '.join(EXPLORER_NAMES)}, or a "
+                       "plugin"):
+        model(name="oracle")
 
 
 def test_scenarios_lists_the_shipped_ones(capsys: pytest.CaptureFixture[str]) -> None:
