@@ -30,6 +30,7 @@ examples:
   trailblaze run quick                                   a shipped scenario, by name
   trailblaze run scenarios/nominal.yaml --max-decisions 200 --rrd runs/n200.rrd
   trailblaze run quick --explorer frontier --locomotion planar --seed 3
+  trailblaze run quick --explorer my_policy.py:MyPolicy    your own explorer (docs/PLUGINS.md)
   trailblaze run quick --set arena.obstacles.cylinders.count=5 --set robot.lidar.range_m=4
   trailblaze run quick --json > summary.json             the summary JSON on stdout
   trailblaze run --schema                                every scenario field (JSON schema)

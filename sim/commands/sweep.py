@@ -30,6 +30,7 @@ EXAMPLES = """\
 examples:
   trailblaze sweep quick --seeds 0:8 --locomotion planar --out runs/quick-sweep
   trailblaze sweep lab_4x5 lab_6x5 --seeds 0:10 --explorer frontier --out runs/lab
+  trailblaze sweep quick --seeds 0:8 --explorer my_policy.py:MyPolicy --out runs/mine
   trailblaze sweep nominal --seeds 0:100 --set arena.obstacles.cylinders.count=60
   trailblaze sweep scenarios/nominal.yaml --seeds 0:1000 --backend ray --address HEAD_IP:6379
   trailblaze sweep quick --seeds 0:8 --out runs/quick-sweep   (again: resumes, skips what is done)
