@@ -92,7 +92,6 @@ def run_scenario(
     arena, start, rng_explorer = build_setting(scenario, file)
     spec = scenario.arena
     explorer = load_explorer(scenario, file, base)
-    explorer.reset(rng_explorer)
 
     t_wall0 = time.perf_counter()
     rec = Recorder(rrd_path) if rrd_path is not None else None
@@ -103,6 +102,7 @@ def run_scenario(
     with stop:
         try:
             try:
+                explorer.reset(rng_explorer)  # a plugin's own code: its failure is an error
                 robot = make_robot(state, explorer, rec)
                 if rec is not None:
                     log_setting(rec, state, spec, text)
@@ -117,6 +117,8 @@ def run_scenario(
                 state.reason = f"{stop.name or 'signal'} received"
             wall = time.perf_counter() - t_wall0
             summary = build_summary(scenario, file, sha, explorer, base, state, wall)
+            if tb is not None:
+                summary["traceback"] = tb
             if summary_path is not None:
                 out = Path(summary_path)
                 out.parent.mkdir(parents=True, exist_ok=True)
