@@ -81,5 +81,8 @@ def load_run(directory: Path) -> tuple[str, dict[str, np.ndarray]]:
 
 
 def label(explorer: str) -> str:
-    """Legend name of an explorer: a checkpoint path is shown by its file stem."""
+    """Legend name of an explorer: a checkpoint path is shown by its file stem, an exported
+    policy by its file name (``sga.onnx`` beside ``sga``)."""
+    if explorer.endswith(".onnx"):
+        return Path(explorer).name
     return Path(explorer).stem if explorer.endswith(".pt") else explorer

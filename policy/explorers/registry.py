@@ -23,12 +23,16 @@ def make_explorer(name: str, **kwargs) -> Explorer:
     """An explorer by name: a baseline (``frontier``, ``utility``, ``mmpf``, ``random``; with
     keyword parameters for ``utility`` (``lam``, ``range_m``) and ``mmpf`` (``k_attract``,
     ``link``, ``river``), their tuned defaults otherwise), or a GNN (``sga``, ``sga-paper``,
-    a checkpoint path; ``greedy``)."""
+    a checkpoint path; ``greedy``), or an exported ``*.onnx`` policy (``greedy``)."""
     if name in _CLASSICAL:
         cls = _CLASSICAL[name]
         if name in ("frontier", "random"):
             return cls()
         return cls(**{k: v for k, v in kwargs.items() if k != "greedy"})
+    if name.endswith(".onnx"):  # an exported policy (trailblaze export), run by onnxruntime
+        from trailblaze.policy.explorers.onnx import OnnxExplorer
+
+        return OnnxExplorer(name, greedy=bool(kwargs.get("greedy", False)))
     from trailblaze.policy.explorers.gnn import (
         load_gnn_explorer,  # deferred: torch is heavy to import
     )

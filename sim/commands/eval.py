@@ -33,7 +33,8 @@ def add_parser(sub) -> argparse.ArgumentParser:
         epilog=EXAMPLES, formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("--explorer", default="frontier",
-                   help="sga | sga-paper | frontier | random | a checkpoint path; several "
+                   help="sga | sga-paper | frontier | random | a checkpoint path | an exported "
+                   "policy (*.onnx); several "
                    "comma-separated (default: frontier)")
     p.add_argument("--episodes", type=int, default=100, help="worlds per explorer (default 100)")
     p.add_argument("--steps", type=int, default=2500, help="decisions per episode (default 2500)")
@@ -63,6 +64,13 @@ def _validate(args: argparse.Namespace) -> list[str]:
             raise InputError(
                 f"unknown explorer {n!r}; allowed: {', '.join(EXPLORER_NAMES)}, or an "
                 "existing checkpoint file", field="--explorer")
+        if n.endswith(".onnx"):  # refused here, not in a worker process
+            from trailblaze.policy.explorers.onnx import OnnxModelError, read_policy
+
+            try:
+                read_policy(n)
+            except OnnxModelError as err:
+                raise InputError(str(err), field="--explorer") from None
     checks = [
         (args.episodes >= 1, "--episodes", f"must be >= 1, got {args.episodes}"),
         (args.steps >= 1, "--steps", f"must be >= 1, got {args.steps}"),
@@ -78,6 +86,11 @@ def _validate(args: argparse.Namespace) -> list[str]:
         if not ok:
             raise InputError(msg, field=name)
     return names
+
+
+def _subdir(name: str) -> str:
+    """An explorer's folder in a comparison: a checkpoint's stem, an export's file name."""
+    return Path(name).name if name.endswith(".onnx") else Path(name).stem
 
 
 def run(args: argparse.Namespace) -> int:
@@ -120,7 +133,7 @@ def run(args: argparse.Namespace) -> int:
             results = evaluate(cfg, progress=console.interactive())
         except FileNotFoundError as err:
             raise InputError(str(err), field="--explorer") from None
-        d = out if len(names) == 1 else out / Path(name).stem
+        d = out if len(names) == 1 else out / _subdir(name)
         m = save(d, cfg, results)
         runs[label(name)] = {"coverage": np.stack([r.coverage for r in results]),
                       "rate": np.array([r.interventions / max(r.decisions, 1) for r in results])}
@@ -130,7 +143,7 @@ def run(args: argparse.Namespace) -> int:
               f"interventions {m['intervention_rate']['median']:.4f} -> {d / 'metrics.json'}")
     plot_sim(runs, out)
     if len(names) > 1:
-        comp = {n: json.loads((out / Path(n).stem / "metrics.json").read_text()) for n in names}
+        comp = {n: json.loads((out / _subdir(n) / "metrics.json").read_text()) for n in names}
         (out / "comparison.json").write_text(json.dumps(comp, indent=2) + "\n")
     print(f"plots: {out / 'fig_sim.png'}")
     return 0

@@ -27,7 +27,7 @@ def add_scenario_options(p: argparse.ArgumentParser, *, seed: bool = True) -> No
     if seed:
         p.add_argument("--seed", type=int, metavar="N", help="override the scenario's seed")
     p.add_argument("--explorer", metavar="E", help=f"{' | '.join(EXPLORER_CHOICES)} | a "
-                   "checkpoint path (*.pt)")
+                   "checkpoint path (*.pt) | an exported policy (*.onnx)")
     p.add_argument("--locomotion", choices=LOCOMOTION_CHOICES, help="override locomotion")
     p.add_argument("--greedy", action="store_true", help="learned policies act greedily")
     p.add_argument("--max-decisions", type=int, metavar="N", help="override the decision budget")
@@ -38,11 +38,12 @@ def add_scenario_options(p: argparse.ArgumentParser, *, seed: bool = True) -> No
 
 
 def explorer_fields(value: str) -> dict[str, Any]:
-    """``--explorer E`` as scenario fields; a path must be an existing checkpoint file."""
-    if value.endswith(".pt") or "/" in value:
+    """``--explorer E`` as scenario fields; a path must be an existing checkpoint file (a
+``*.onnx`` export too: the registry runs it through onnxruntime)."""
+    if value.endswith((".pt", ".onnx")) or "/" in value:
         if not Path(value).is_file():
             raise InputError(f"no checkpoint file {value!r}; an explorer is one of {_NAMES} "
-                             "or an existing checkpoint (*.pt)", field="--explorer")
+                             "or an existing checkpoint (*.pt, *.onnx)", field="--explorer")
         # The loader reads the network kind from the checkpoint's metadata.
         return {"explorer.name": "sga", "explorer.checkpoint": str(Path(value).resolve())}
 

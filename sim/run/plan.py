@@ -57,7 +57,7 @@ def field_overrides(explorer: str | None = None, locomotion: str | None = None,
     """Scenario field overrides of the sweep's command-line options (as ``trailblaze run``)."""
     out: dict[str, Any] = {}
     if explorer is not None:
-        if explorer.endswith(".pt") or "/" in explorer:
+        if explorer.endswith((".pt", ".onnx")) or "/" in explorer:
             out["explorer.name"] = "sga"
             out["explorer.checkpoint"] = str(Path(explorer).resolve())
         else:

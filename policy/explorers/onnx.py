@@ -1,0 +1,126 @@
+"""An exported policy (``trailblaze export``) as an ``Explorer``, run by onnxruntime, no torch.
+
+The graph is built exactly as ``GNNExplorer`` builds it (``policy.graph.builders``, observation
+kind, frontier cap and window from the model's metadata), fed unpadded (docs/ONNX.md), and the
+move is drawn from the softmax of the logits with the episode's generator, or taken greedily.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from trailblaze.policy.explorers.base import AgentView, Explorer
+from trailblaze.policy.graph import OBSERVATIONS
+from trailblaze.policy.graph.builders import graph_builder
+from trailblaze.policy.graph.paper import ExplorationGraph, MapContext
+from trailblaze.policy.mapping.actions import N_ACTIONS
+
+REQUIRED = ("trailblaze.format", "observation", "k", "max_frontiers")
+"""``metadata_props`` every exported Trailblaze policy carries (``policy.learn.export``)."""
+
+
+class OnnxModelError(ValueError):
+    """A file that is not an exported Trailblaze policy; ``str`` is one line."""
+
+
+def _session(path: Path):
+    try:
+        import onnxruntime as ort  # deferred: only ONNX explorers need it
+    except ImportError:
+        raise OnnxModelError(f"{path}: running an ONNX policy needs onnxruntime "
+                             "(pip install 'trailblaze[onnx]')") from None
+    if not path.is_file():
+        raise OnnxModelError(f"{path}: no such ONNX file")
+    opts = ort.SessionOptions()
+    # One small graph per decision: extra threads only contend (as torch in sim.run.setup).
+    opts.intra_op_num_threads = 1
+    opts.inter_op_num_threads = 1
+    opts.log_severity_level = 3
+    try:
+        return ort.InferenceSession(str(path), opts, providers=["CPUExecutionProvider"])
+    except Exception as exc:  # onnxruntime raises its own types for a bad file
+        text = str(exc)
+        if "INVALID_PROTOBUF" in text or "Protobuf parsing failed" in text:
+            raise OnnxModelError(f"{path}: not an ONNX file (protobuf parsing failed)") from None
+        first = next((ln.strip() for ln in text.splitlines() if ln.strip()), type(exc).__name__)
+        raise OnnxModelError(f"{path}: not a loadable ONNX model ({first[:160]})") from None
+
+
+def read_policy(path: str | Path):
+    """(onnxruntime session, metadata dict) of an exported policy; ``OnnxModelError`` else."""
+    path = Path(path)
+    sess = _session(path)
+    meta = dict(sess.get_modelmeta().custom_metadata_map)
+    missing = [k for k in REQUIRED if k not in meta]
+    names = [i.name for i in sess.get_inputs()]
+    if missing or names != ["x", "edge_index", "edge_attr", "action_mask"]:
+        raise OnnxModelError(
+            f"{path}: not a Trailblaze policy (metadata_props {', '.join(REQUIRED)} and inputs "
+            f"x, edge_index, edge_attr, action_mask expected; got inputs {', '.join(names)})")
+    if meta["observation"] not in OBSERVATIONS:
+        raise OnnxModelError(f"{path}: metadata observation must be one of "
+                             f"{', '.join(OBSERVATIONS)}; got {meta['observation']!r}")
+    return sess, meta
+
+
+class OnnxExplorer(Explorer):
+    """Samples a move from an exported policy's softmax (seeded by ``reset``), or its mode.
+
+    After each ``act``: ``last_probs`` (9,) action probabilities, ``last_value`` the critic's
+    value. ``checkpoint_path`` is the .onnx file (the run summary's checkpoint identity).
+    """
+
+    def __init__(self, path: str | Path, greedy: bool = False, name: str | None = None) -> None:
+        self.checkpoint_path = Path(path)
+        self.session, self.meta = read_policy(self.checkpoint_path)
+        self.name = name or self.checkpoint_path.stem
+        self.greedy = bool(greedy)
+        self.observation_kind = self.meta["observation"]
+        self.builder = graph_builder(self.observation_kind, int(self.meta["max_frontiers"]),
+                                     int(self.meta["k"]))
+        self.rng = np.random.default_rng(0)
+        self.last_probs: np.ndarray | None = None
+        self.last_value: float | None = None
+
+    def reset(self, rng: np.random.Generator) -> None:
+        self.rng = rng
+
+    def _graph(self, view: AgentView) -> ExplorationGraph:
+        ctx = view.context
+        if ctx.counts.k != self.builder.k:
+            ctx = MapContext.build(view.map.state, view.cell, self.builder.k)
+        return self.builder.graph(ctx, view.visits)
+
+    def evaluate(self, g: ExplorationGraph) -> tuple[np.ndarray, float]:
+        """(logits (9,) float32, value) of one unpadded graph."""
+        logits, value = self.session.run(None, {
+            "x": np.ascontiguousarray(g.x, dtype=np.float32),
+            "edge_index": np.ascontiguousarray(g.edge_index, dtype=np.int64),
+            "edge_attr": np.ascontiguousarray(g.edge_attr, dtype=np.float32),
+            "action_mask": np.asarray(g.feasible, dtype=np.float32),
+        })
+        return logits, float(value[0])
+
+    def _probs(self, g: ExplorationGraph) -> np.ndarray:
+        logits, self.last_value = self.evaluate(g)
+        z = logits.astype(np.float64)
+        e = np.exp(z - z.max())
+        return e / e.sum()
+
+    def _choose(self, p: np.ndarray) -> int:
+        """As ``GNNExplorer._choose``: the same draw from the same generator."""
+        if self.greedy:
+            return int(np.argmax(p))
+        c = np.cumsum(p)
+        return int(min(np.searchsorted(c, self.rng.random() * c[-1], side="right"),
+                       N_ACTIONS - 1))
+
+    def act(self, view: AgentView) -> int:
+        self.last_probs = self._probs(self._graph(view))
+        return self._choose(self.last_probs)
+
+    def act_batch(self, views: list[AgentView]) -> list[int]:
+        """One move per view, drawn in order from the one generator (as ``GNNExplorer``)."""
+        return [self.act(v) for v in views]
