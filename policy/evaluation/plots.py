@@ -81,8 +81,10 @@ def load_run(directory: Path) -> tuple[str, dict[str, np.ndarray]]:
 
 
 def label(explorer: str) -> str:
-    """Legend name of an explorer: a checkpoint path is shown by its file stem, a plugin file
-    as ``stem:attr``."""
+    """Legend name of an explorer: a checkpoint path is shown by its file stem, an exported
+    policy by its file name (``sga.onnx`` beside ``sga``), a plugin file as ``stem:attr``."""
+    if explorer.endswith(".onnx"):
+        return Path(explorer).name
     target, sep, attr = explorer.rpartition(":")
     if sep and target.endswith(".py"):
         return f"{Path(target).stem}:{attr}"

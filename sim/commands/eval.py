@@ -37,9 +37,9 @@ def add_parser(sub) -> argparse.ArgumentParser:
         epilog=EXAMPLES, formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("--explorer", default="frontier",
-                   help=f"{' | '.join(EXPLORER_NAMES)} | a checkpoint path | a plugin "
-                   "package.module:attr or path/to/file.py:attr (docs/PLUGINS.md); several "
-                   "comma-separated (default: frontier)")
+                   help=f"{' | '.join(EXPLORER_NAMES)} | a checkpoint path | an exported policy "
+                   "(*.onnx) | a plugin package.module:attr or path/to/file.py:attr "
+                   "(docs/PLUGINS.md); several comma-separated (default: frontier)")
     p.add_argument("--episodes", type=int, default=100, help="worlds per explorer (default 100)")
     p.add_argument("--steps", type=int, default=2500, help="decisions per episode (default 2500)")
     p.add_argument("--size", type=int, nargs=2, default=(50, 50), metavar=("H", "W"),
@@ -76,6 +76,13 @@ def _validate(args: argparse.Namespace) -> list[str]:
             raise InputError(
                 f"unknown explorer {n!r}; allowed: {', '.join(EXPLORER_NAMES)}, an "
                 f"existing checkpoint file, or a plugin {FORMS}", field="--explorer")
+        if n.endswith(".onnx"):  # refused here, not in a worker process
+            from trailblaze.policy.explorers.onnx import OnnxModelError, read_policy
+
+            try:
+                read_policy(n)
+            except OnnxModelError as err:
+                raise InputError(str(err), field="--explorer") from None
     checks = [
         (args.episodes >= 1, "--episodes", f"must be >= 1, got {args.episodes}"),
         (args.steps >= 1, "--steps", f"must be >= 1, got {args.steps}"),
@@ -155,9 +162,10 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _folder(name: str) -> str:
-    """The output folder of one explorer among several: its name, a checkpoint's stem, a
-    plugin's file stem or module and attribute (``greedy_unknown-GreedyUnknown``)."""
+    """The output folder of one explorer among several: its name, a checkpoint's stem, an
+    export's file name (``sga.onnx`` beside ``sga``), a plugin's file stem or module and
+    attribute (``greedy_unknown-GreedyUnknown``)."""
     if is_plugin_spec(name):
         target, _, attr = name.rpartition(":")
         return f"{Path(target).stem if target.endswith('.py') else target}-{attr}"
-    return Path(name).stem
+    return Path(name).name if name.endswith(".onnx") else Path(name).stem

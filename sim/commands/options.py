@@ -28,8 +28,8 @@ def add_scenario_options(p: argparse.ArgumentParser, *, seed: bool = True) -> No
     if seed:
         p.add_argument("--seed", type=int, metavar="N", help="override the scenario's seed")
     p.add_argument("--explorer", metavar="E", help=f"{' | '.join(EXPLORER_CHOICES)} | a "
-                   "checkpoint path (*.pt) | a plugin package.module:attr or "
-                   "path/to/file.py:attr (docs/PLUGINS.md)")
+                   "checkpoint path (*.pt) | an exported policy (*.onnx) | a plugin "
+                   "package.module:attr or path/to/file.py:attr (docs/PLUGINS.md)")
     p.add_argument("--locomotion", choices=LOCOMOTION_CHOICES, help="override locomotion")
     p.add_argument("--greedy", action="store_true", help="learned policies act greedily")
     p.add_argument("--max-decisions", type=int, metavar="N", help="override the decision budget")
@@ -40,8 +40,9 @@ def add_scenario_options(p: argparse.ArgumentParser, *, seed: bool = True) -> No
 
 
 def explorer_fields(value: str) -> dict[str, Any]:
-    """``--explorer E`` as scenario fields; a path must be an existing checkpoint file, a
-    plugin must load (its relative file path is taken from the current folder)."""
+    """``--explorer E`` as scenario fields; a path must be an existing checkpoint file (a
+    ``*.onnx`` export too: the registry runs it through onnxruntime), a plugin must load (its
+    relative file path is taken from the current folder)."""
     if is_plugin_spec(value):
         from trailblaze.policy.explorers.plugin import PluginLoadError, load_plugin
 
@@ -51,10 +52,10 @@ def explorer_fields(value: str) -> dict[str, Any]:
         except PluginLoadError as err:
             raise InputError(str(err), field="--explorer") from None
         return {"explorer.name": spec, "explorer.checkpoint": None}
-    if value.endswith(".pt") or "/" in value:
+    if value.endswith((".pt", ".onnx")) or "/" in value:
         if not Path(value).is_file():
             raise InputError(f"no checkpoint file {value!r}; an explorer is one of {_NAMES}, "
-                             f"an existing checkpoint (*.pt) or a plugin {FORMS}",
+                             f"an existing checkpoint (*.pt, *.onnx) or a plugin {FORMS}",
                              field="--explorer")
         # The loader reads the network kind from the checkpoint's metadata.
         return {"explorer.name": "sga", "explorer.checkpoint": str(Path(value).resolve())}

@@ -61,7 +61,7 @@ def field_overrides(explorer: str | None = None, locomotion: str | None = None,
         if is_plugin_spec(explorer):
             out["explorer.name"] = resolve_spec(explorer)
             out["explorer.checkpoint"] = None
-        elif explorer.endswith(".pt") or "/" in explorer:
+        elif explorer.endswith((".pt", ".onnx")) or "/" in explorer:
             out["explorer.name"] = "sga"
             out["explorer.checkpoint"] = str(Path(explorer).resolve())
         else:
