@@ -39,6 +39,7 @@ def test_wheel_claims_one_import_name_and_carries_its_data(wheel: Path) -> None:
     assert tops == {"trailblaze", wheel.name.split("-")[0] + "-" + wheel.name.split("-")[1]
                     + ".dist-info"}
     for data in ("trailblaze/assets/go1/go1.xml", "trailblaze/scenarios/quick.yaml",
+                 "trailblaze/scenarios/suites/default.yaml",
                  "trailblaze/policy/checkpoints/sga.pt", "trailblaze/policy/checkpoints/sga.json",
                  "trailblaze/sim/cli.py", "trailblaze/policy/mapping/grid.py"):
         assert data in names

@@ -19,6 +19,8 @@ ASSETS_DIR = _package_dir("trailblaze.assets")
 """MJCF data: ``go1/go1.xml`` and ``go1/scene_flat.xml``."""
 SCENARIOS_DIR = _package_dir("trailblaze.scenarios")
 """The shipped scenario YAML files (``trailblaze scenarios`` lists them)."""
+SUITES_DIR = SCENARIOS_DIR / "suites"
+"""The shipped validation suites (``trailblaze validate --suite NAME``), not scenarios."""
 CHECKPOINT_DIR = _package_dir("trailblaze.policy") / "checkpoints"
 """The shipped policy checkpoints (``sga.pt``, ``sga-paper.pt`` and their JSON metadata)."""
 
@@ -27,5 +29,11 @@ def shipped_scenarios() -> dict[str, Path]:
     """Shipped scenario name (file stem, with sub-folder: ``realism/lab``) -> its path."""
     out = {}
     for p in sorted(SCENARIOS_DIR.rglob("*.yaml")):
-        out[p.relative_to(SCENARIOS_DIR).with_suffix("").as_posix()] = p
+        if SUITES_DIR not in p.parents:
+            out[p.relative_to(SCENARIOS_DIR).with_suffix("").as_posix()] = p
     return out
+
+
+def shipped_suites() -> dict[str, Path]:
+    """Shipped validation suite name (file stem) -> its path."""
+    return {p.stem: p for p in sorted(SUITES_DIR.glob("*.yaml"))}
