@@ -6,4 +6,4 @@ the parser for ``trailblaze --help`` or another command must not pay for it. Tho
 imports of project modules inside functions besides torch-heavy ones; ``tests/test_architecture.py``
 checks that none of them hides an import cycle."""
 
-COMMANDS = ("run", "scenarios", "inspect", "train", "eval", "bench", "sweep")
+COMMANDS = ("run", "scenarios", "inspect", "train", "eval", "bench", "sweep", "validate")
