@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import rerun.blueprint as rrb
 
+from trailblaze.sim.run.record_data import EVENTS_ENTITY
+
 APPLICATION_ID = "trailblaze"
 SUMMARY_ENTITY = "summary"
 """The run's summary JSON (static text)."""
@@ -14,7 +16,7 @@ SCENARIO_ENTITY = "scenario"
 
 def blueprint() -> rrb.Blueprint:
     """Default viewer layout: 3D world left; map image, action probabilities, time series and
-    the summary text on the right."""
+    the events log (click a line to jump to it), summary and scenario texts on the right."""
     return rrb.Blueprint(
         rrb.Horizontal(
             rrb.Spatial3DView(name="world", origin="world"),
@@ -24,13 +26,14 @@ def blueprint() -> rrb.Blueprint:
                     rrb.TimeSeriesView(name="coverage", origin="metrics",
                                        contents="$origin/coverage"),
                     rrb.TimeSeriesView(
-                        name="decisions, interventions, collisions", origin="metrics",
+                        name="decisions, interventions, collisions, frontiers", origin="metrics",
                         contents=["$origin/decisions", "$origin/interventions",
-                                  "$origin/collisions"]),
+                                  "$origin/collisions", "$origin/frontiers"]),
                 ),
                 rrb.Horizontal(
                     rrb.BarChartView(name="action probabilities", origin="policy/probs"),
                     rrb.Tabs(
+                        rrb.TextLogView(name="events", origin=EVENTS_ENTITY),
                         rrb.TextDocumentView(name="summary", origin=SUMMARY_ENTITY),
                         rrb.TextDocumentView(name="scenario", origin=SCENARIO_ENTITY),
                     ),

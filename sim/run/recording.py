@@ -7,6 +7,7 @@ Entity paths follow the frame tree (world frame: x east, y north, z up, metres):
 * ``world/robot/bodies/boxes|capsules|spheres|cylinders``: the robot's MuJoCo geoms at their
   world poses, logged at the scenario's body pose rate on ``sim_time``.
 * ``world/robot/lidar``: hit points of each scan; ``world/robot/trajectory``: the trunk path.
+* ``decisions``, ``world/robot/trunk``, ``events``: data for reading back (``record_data``).
 * ``world/map``: known-occupied cells (boxes); ``world/frontiers``: frontier cell centres.
 * ``world/graph/nodes|edges``: the exploration graph; edge colour and width show the GATv2
   attention weight alpha (last layer, mean over heads) when the explorer is a GNN.
@@ -36,6 +37,7 @@ from trailblaze.policy.mapping.actions import ACTIONS
 from trailblaze.policy.mapping.grid import FREE, OCCUPIED, GridSpec
 from trailblaze.sim.run.blueprint import APPLICATION_ID, SCENARIO_ENTITY, SUMMARY_ENTITY, blueprint
 from trailblaze.sim.run.readback import read_summary
+from trailblaze.sim.run.record_data import log_decision_record, log_event, send_trunk
 
 __all__ = ["APPLICATION_ID", "MAX_STRIP_POINTS", "SCENARIO_ENTITY", "SUMMARY_ENTITY", "Recorder",
            "RobotGeoms", "blueprint", "read_summary"]
@@ -90,6 +92,7 @@ class Recorder:
         self._trail: list[tuple[float, float, float]] = []
         self._geoms: RobotGeoms | None = None
         self._poses: list[tuple[float, int, np.ndarray, np.ndarray, np.ndarray]] = []
+        self._trunk: list[tuple[float, int, np.ndarray, np.ndarray]] = []
         self._closed = False
 
     # ------------------------------------------------------------------ time
@@ -216,7 +219,12 @@ class Recorder:
                 fill_mode="solid"), static=True)
 
     def flush_robot(self) -> None:
-        """Send the buffered body poses as columns on both timelines."""
+        """Send the buffered body and trunk poses as columns on both timelines."""
+        if self._trunk:
+            tr, self._trunk = self._trunk, []
+            send_trunk(self.rec, [rr.TimeColumn("sim_time", duration=[p[0] for p in tr]),
+                                  rr.TimeColumn("decision", sequence=[p[1] for p in tr])],
+                       np.stack([p[2] for p in tr]), np.stack([p[3] for p in tr]))
         if not self._poses or self._geoms is None:
             return
         geoms, poses = self._geoms, self._poses
@@ -250,9 +258,17 @@ class Recorder:
             self.rec.send_columns(f"world/robot/bodies/{name}", indexes=idx,
                                   columns=part(cols, n))
 
-    def add_trail_point(self, xyz: np.ndarray) -> None:
-        """Remember a trunk position for the trajectory strip (logged with each decision)."""
+    def add_trail_point(self, xyz: np.ndarray, quat_wxyz: np.ndarray) -> None:
+        """Remember a trunk pose: the trajectory strip (logged with each decision), the trunk
+        pose columns (sent with the body poses)."""
         self._trail.append((float(xyz[0]), float(xyz[1]), float(xyz[2])))
+        q = quat_wxyz
+        self._trunk.append((self._sim_time, self._decision, np.array(xyz, dtype=float),
+                            np.array([q[1], q[2], q[3], q[0]], dtype=float)))
+
+    def log_event(self, kind: str, text: str, **fields: object) -> None:
+        """An event at the current time (``record_data.log_event``; kinds: EVENT_LEVELS)."""
+        log_event(self.rec, kind, text, self._decision, **fields)  # type: ignore[arg-type]
 
     # ------------------------------------------------------------------ per scan / decision
     def log_scan(self, origin_xyz: np.ndarray, points_xy: np.ndarray, hits: np.ndarray) -> None:
@@ -320,6 +336,7 @@ class Recorder:
             di, dj = ACTIONS[a]
             return [[float(dj) * res * 0.9, float(di) * res * 0.9, 0.0]]
 
+        log_decision_record(self.rec, self._decision + 1, cell, a_pi, a_sigma)
         intervened = a_pi != a_sigma
         self.rec.log("world/decision/a_pi", rr.Arrows3D(
             origins=start, vectors=vec(a_pi), colors=[(230, 40, 40) if intervened else

@@ -57,11 +57,14 @@ class RobotPlatform:
             rec.set_time(float(data.time), st.decisions)
             rec.log_metrics(collisions=st.collisions)
             rec.log_collisions(np.array([e.position for e in self.monitor.events]))
+            for e in new:
+                rec.log_event("collision", f"collision: {e.body} hit {e.obstacle}",
+                              body=e.body, obstacle=e.obstacle, position=e.position)
         if data.time + 1e-9 >= self.next_pose:
             self.next_pose = max(self.next_pose + self.period, float(data.time))
             rec.set_time(float(data.time), st.decisions)
             rec.log_robot(data, self.geoms)
-            rec.add_trail_point(data.xpos[self.trunk])
+            rec.add_trail_point(data.xpos[self.trunk], data.xquat[self.trunk])
 
     # ------------------------------------------------------------------ Platform hooks
     def scan(self, ep: Episode) -> int:
@@ -75,9 +78,11 @@ class RobotPlatform:
         if rec is not None:
             rec.set_time(st.sim_time_s, st.decisions)
             rec.log_scan(data.site_xpos[self.site], scan.points(), scan.hits)
-            rec.log_map(self.grid, ep.map.state, frontier_mask(ep.map.state), ep.cell)
+            frontier = frontier_mask(ep.map.state)
+            rec.log_map(self.grid, ep.map.state, frontier, ep.cell)
             rec.log_metrics(coverage=st.coverage, interventions=st.interventions,
-                            collisions=st.collisions, decisions=st.decisions)
+                            collisions=st.collisions, decisions=st.decisions,
+                            frontiers=int(np.count_nonzero(frontier)))
         return n_d
 
     def before_move(self, ep: Episode, a_pi: int, a_sigma: int) -> None:
@@ -101,12 +106,22 @@ class RobotPlatform:
         if res.status == "fell":
             st.sim_time_s = float(self.data.time)
             st.status, st.reason = "fell", res.reason
+            self.log_event("fall", f"fell: {res.reason}", detail=res.reason)
             return None
         if res.status == "arrived":
             return cells[-1]
         st.timeouts += 1
         i, j = grid.world_to_cell(np.array(res.xy))
-        return (int(np.clip(i, 0, grid.rows - 1)), int(np.clip(j, 0, grid.cols - 1)))
+        end = (int(np.clip(i, 0, grid.rows - 1)), int(np.clip(j, 0, grid.cols - 1)))
+        self.log_event("timeout", f"move timeout: {res.reason}; ended in cell {end}, not "
+                       f"{tuple(cells[-1])}", detail=res.reason)
+        return end
+
+    def log_event(self, kind: str, text: str, **fields: object) -> None:
+        """An event at the current sim time in the recording (``record_data``)."""
+        if self.rec is not None:
+            self.rec.set_time(float(self.data.time), self.st.decisions)
+            self.rec.log_event(kind, text, **fields)
 
 
 def draw_graph(explorer: Any, ctx: MapContext, cell: tuple[int, int],

@@ -185,6 +185,7 @@ def _explore(st: RunState, robot: RobotPlatform, explorer: Any, stop: SignalGuar
         reason = robot.walker.stand(SETTLE_S, robot.on_step)
         if reason != "ok":
             st.status, st.reason = "fell", f"while standing: {reason}"
+            robot.log_event("fall", f"fell while standing: {reason}", detail=reason)
             return
     robot.on_step()
     ep.reset(amap, st.start)
