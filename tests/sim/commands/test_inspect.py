@@ -1,0 +1,110 @@
+"""``trailblaze inspect`` on real recordings: --export, --events, --plot, several recordings
+side by side, and bad input (not a recording, another application's, a truncated file)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+import rerun as rr
+from matplotlib.image import imread
+
+from trailblaze.resources import SCENARIOS_DIR
+from trailblaze.sim.cli import main
+from trailblaze.sim.run.runner import run_scenario
+
+QUICK = SCENARIOS_DIR / "quick.yaml"
+
+
+@pytest.fixture(scope="module")
+def rrds(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
+    """Two short planar quick runs: frontier seed 3, random seed 5 (an arena of its own)."""
+    from trailblaze.sim.run.scenario import load_scenario, override
+
+    tmp = tmp_path_factory.mktemp("inspect")
+    out = {}
+    for name, explorer, seed in (("front", "frontier", 3), ("rand", "random", 5)):
+        s = override(load_scenario(QUICK), {"explorer.name": explorer, "locomotion": "planar",
+                                            "seed": seed, "limits.max_decisions": 8})
+        out[name] = tmp / f"{name}.rrd"
+        run_scenario(s, scenario_path=QUICK, rrd_path=out[name], handle_signals=False)
+    return out
+
+
+def _one_line(capsys: pytest.CaptureFixture[str], *needles: str) -> str:
+    err = capsys.readouterr().err
+    lines = [ln for ln in err.splitlines() if ln.strip()]
+    assert len(lines) == 1 and "Traceback" not in err, err
+    for n in needles:
+        assert n in lines[0], lines[0]
+    return lines[0]
+
+
+def test_export_events_and_plot(rrds: dict[str, Path], tmp_path: Path,
+                                capsys: pytest.CaptureFixture[str]) -> None:
+    png = tmp_path / "run.png"
+    assert main(["inspect", str(rrds["front"]), "--export", str(tmp_path / "x"), "--events",
+                 "--plot", str(png)]) == 0
+    out = capsys.readouterr().out
+    summary = json.loads((tmp_path / "x" / "summary.json").read_text())
+    assert f"rows: decisions {summary['decisions']}," in out
+    assert "no events" in out  # a planar frontier run on quick: nothing went wrong
+    for name in ("decisions", "trajectory", "events"):
+        assert (tmp_path / "x" / f"{name}.csv").is_file()
+    img = imread(png)
+    assert img.shape[0] > 400 and img.shape[1] > 1000 and img.std() > 0.05
+
+
+def test_compare_two_runs(rrds: dict[str, Path], tmp_path: Path,
+                          capsys: pytest.CaptureFixture[str]) -> None:
+    png = tmp_path / "cov.png"
+    assert main(["inspect", str(rrds["front"]), str(rrds["rand"]), "--plot", str(png)]) == 0
+    out = capsys.readouterr().out
+    lines = {ln.split("  ")[0]: ln for ln in out.splitlines()}
+    assert "front" in lines[""] and "rand" in lines[""]
+    assert "frontier" in lines["explorer"] and "random" in lines["explorer"]
+    assert "*" in lines["coverage (higher better)"]
+    assert "note: the seeds differ" in out and "scenarios differ" not in out
+    assert imread(png).std() > 0.05
+    assert main(["inspect", str(rrds["front"]), str(rrds["rand"]), "--json"]) == 0
+    assert [s["explorer"] for s in json.loads(capsys.readouterr().out)] == ["frontier", "random"]
+
+
+def test_not_a_recording(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    bad = tmp_path / "notes.rrd"
+    bad.write_text("not a recording at all\n" * 10)
+    assert main(["inspect", str(bad)]) == 2
+    _one_line(capsys, "notes.rrd", "not a Rerun recording")
+    assert main(["inspect", str(tmp_path / "missing.rrd")]) == 2
+    _one_line(capsys, "missing.rrd", "no such file")
+
+
+def test_another_applications_recording(tmp_path: Path,
+                                        capsys: pytest.CaptureFixture[str]) -> None:
+    other = tmp_path / "other.rrd"
+    rec = rr.RecordingStream("someone_else")
+    rec.save(str(other))
+    rec.log("points", rr.Points3D([[0, 0, 0]]))
+    rec.flush()
+    rec.disconnect()
+    assert main(["inspect", str(other), "--export", str(tmp_path / "x")]) == 2
+    _one_line(capsys, "other.rrd", "'someone_else'", "not 'trailblaze'")
+    assert not (tmp_path / "x").exists()
+
+
+def test_truncated_recording_reads_what_it_holds(rrds: dict[str, Path], tmp_path: Path,
+                                                 capsys: pytest.CaptureFixture[str]) -> None:
+    data = rrds["front"].read_bytes()
+    half = tmp_path / "half.rrd"
+    half.write_bytes(data[: len(data) // 2])
+    assert main(["inspect", str(half)]) == 2
+    line = _one_line(capsys, "half.rrd", "truncated file", "recovered")
+    assert "no summary" in line
+    assert main(["inspect", str(half), "--export", str(tmp_path / "x")]) == 2
+    capsys.readouterr()
+    rows = (tmp_path / "x" / "decisions.csv").read_text().splitlines()
+    from trailblaze.sim.run.readback import read_summary
+
+    assert 1 < len(rows) <= read_summary(rrds["front"])["decisions"]  # header, some decisions
+    assert not (tmp_path / "x" / "summary.json").exists()
