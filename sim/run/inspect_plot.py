@@ -63,7 +63,8 @@ def _events(ax: Any, events: Table, xy_of: Any) -> None:
         if pts:
             p = np.asarray(pts, dtype=float)
             ax.scatter(p[:, 0], p[:, 1], marker=marker, s=260 if kind == "fall" else 110,
-                       c=colour, ec="white", lw=0.8, zorder=8, label=f"{label} ({len(p)})")
+                       c=colour, ec="white", lw=0.8, zorder=9 if kind == "fall" else 8,
+                       label=f"{label} ({len(p)})")
 
 
 def plot_run(rec: Recording, decisions: Table, trajectory: Table, events: Table,
@@ -115,22 +116,34 @@ def plot_run(rec: Recording, decisions: Table, trajectory: Table, events: Table,
           if flag]
     for k, n in enumerate(iv):
         ac.axvline(n, c="#ff7f0e", lw=0.8, alpha=0.6, label="intervention" if k == 0 else None)
-    for kind, (marker, colour, label) in _EVENT_STYLE.items():
+    row = 0
+    for kind, (marker, colour, label) in _EVENT_STYLE.items():  # one row of marks per kind
         ds = [n for k, n in zip(events["kind"], events["decision"], strict=True)
               if k == kind and n is not None]
-        if ds:
-            y = np.interp(ds, d, cov) if d.size else np.zeros(len(ds))
-            ac.scatter(ds, y, marker=marker, s=200 if kind == "fall" else 90, c=colour,
-                       ec="white", zorder=5, label=label)
+        if not ds:
+            continue
+        row += 1
+        at, n = np.unique(ds, return_counts=True)
+        y = np.full(len(at), 0.035 * row)
+        size = (200 if kind == "fall" else 70) + 25 * np.minimum(n, 8)
+        ac.scatter(at, y, marker=marker, s=size, c=colour, ec="white", zorder=5,
+                   label=f"{label}s in the decision's move")
+        for x_, y_, c_ in zip(at, y, n, strict=True):
+            if c_ > 1:
+                ac.annotate(str(c_), (x_, y_), xytext=(7, 2), textcoords="offset points",
+                            fontsize=7, color=colour)
     if "target_coverage" in s:
         ac.axhline(s["target_coverage"], ls="--", c="grey", lw=1, label="target")
+    from matplotlib.ticker import MaxNLocator
+
+    ac.xaxis.set_major_locator(MaxNLocator(integer=True))
     ac.set_ylim(0, 1.02)
     ac.set_xlabel("decision")
     ac.set_ylabel("coverage (fraction of free cells known)")
     ac.set_title(f"{s.get('status', '?')}: coverage {s.get('coverage', float('nan')):.3f} after "
                  f"{s.get('decisions', len(d))} decisions")
     ac.grid(alpha=0.3)
-    ac.legend(loc="lower right", fontsize=8)
+    ac.legend(loc="upper left", fontsize=8)
     fig.tight_layout()
     fig.savefig(out, dpi=130)
     plt.close(fig)

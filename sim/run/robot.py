@@ -113,13 +113,16 @@ class RobotPlatform:
         st.timeouts += 1
         i, j = grid.world_to_cell(np.array(res.xy))
         end = (int(np.clip(i, 0, grid.rows - 1)), int(np.clip(j, 0, grid.cols - 1)))
-        self.log_event("timeout", f"move timeout: {res.reason}; ended in cell {end}, not "
-                       f"{tuple(cells[-1])}", detail=res.reason)
+        off = "" if end == tuple(cells[-1]) else f", not {tuple(cells[-1])}"
+        self.log_event("timeout", f"move timeout: {res.reason}; ended in cell {end}{off}",
+                       detail=res.reason)
         return end
 
     def log_event(self, kind: str, text: str, **fields: object) -> None:
-        """An event at the current sim time in the recording (``record_data``)."""
+        """An event at the current sim time in the recording (``record_data``); at the trunk's
+        position unless ``position`` is given."""
         if self.rec is not None:
+            fields.setdefault("position", tuple(float(v) for v in self.data.xpos[self.trunk]))
             self.rec.set_time(float(self.data.time), self.st.decisions)
             self.rec.log_event(kind, text, **fields)
 
