@@ -201,6 +201,7 @@ def start_episode(st: RunState, robot: RobotPlatform) -> Episode | None:
         reason = robot.walker.stand(SETTLE_S, robot.on_step)
         if reason != "ok":
             st.status, st.reason = "fell", f"while standing: {reason}"
+            robot.log_event("fall", f"fell while standing: {reason}", detail=reason)
             return None
     robot.on_step()
     ep.reset(amap, st.start)
