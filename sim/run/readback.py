@@ -91,6 +91,12 @@ def read_recording(path: str | Path, entities: tuple[str, ...] = ()) -> Recordin
                 raise RecordingError(f"truncated and unreadable ({_first_line(err2)})") from None
         finally:
             os.unlink(tmp.name)
+        return rec
+    # The reader may also stop quietly at a message cut short: no end-of-stream message.
+    cut = _whole_prefix(p)
+    if cut is not None and not cut[2]:
+        rec.truncated = (f"truncated file: read {cut[1]} of {cut[0]} bytes (up to its last "
+                         "whole message)")
     return rec
 
 

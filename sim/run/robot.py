@@ -58,7 +58,8 @@ class RobotPlatform:
             rec.set_time(float(data.time), st.decisions)
             rec.log_metrics(collisions=st.collisions)
             rec.log_collisions(np.array([e.position for e in self.monitor.events]))
-            for e in new:
+            for e in new:  # at the physics step the contact began, not this control step
+                rec.set_time(e.time, st.decisions)
                 rec.log_event("collision", f"collision: {e.body} hit {e.obstacle}",
                               body=e.body, obstacle=e.obstacle, position=e.position)
         if data.time + 1e-9 >= self.next_pose:

@@ -93,18 +93,45 @@ def test_another_applications_recording(tmp_path: Path,
     assert not (tmp_path / "x").exists()
 
 
+def _message_starts(data: bytes) -> list[int]:
+    """Byte offsets of the messages of an .rrd file (after its 12-byte header, each message
+    has a 16-byte header: kind, payload length)."""
+    import struct
+
+    off, starts = 12, []
+    while off + 16 <= len(data):
+        starts.append(off)
+        off += 16 + struct.unpack_from("<QQ", data, off)[1]
+    return starts
+
+
 def test_truncated_recording_reads_what_it_holds(rrds: dict[str, Path], tmp_path: Path,
                                                  capsys: pytest.CaptureFixture[str]) -> None:
+    """An interrupted write (the file cut inside a message): one line naming what was
+    recovered, exit 2; what the whole messages hold is still exported."""
+    from trailblaze.sim.run.readback import read_summary
+
     data = rrds["front"].read_bytes()
+    decisions = read_summary(rrds["front"])["decisions"]
     half = tmp_path / "half.rrd"
     half.write_bytes(data[: len(data) // 2])
     assert main(["inspect", str(half)]) == 2
     line = _one_line(capsys, "half.rrd", "truncated file", "recovered")
     assert "no summary" in line
-    assert main(["inspect", str(half), "--export", str(tmp_path / "x")]) == 2
-    capsys.readouterr()
-    rows = (tmp_path / "x" / "decisions.csv").read_text().splitlines()
-    from trailblaze.sim.run.readback import read_summary
-
-    assert 1 < len(rows) <= read_summary(rrds["front"])["decisions"]  # header, some decisions
-    assert not (tmp_path / "x" / "summary.json").exists()
+    # The recorder flushes its chunks late in a short run: cut inside later and later
+    # messages until the decisions are among the whole ones but the summary is not.
+    for start in reversed(_message_starts(data)[-12:]):
+        half.write_bytes(data[: start + 10])
+        out = tmp_path / f"x{start}"
+        code = main(["inspect", str(half), "--export", str(out)])
+        err = capsys.readouterr().err
+        assert "Traceback" not in err
+        if code == 0:  # only the footer was cut: everything, the summary too, was read
+            assert (out / "summary.json").exists()
+            continue
+        assert code == 2
+        rows = (out / "decisions.csv").read_text().splitlines()
+        if len(rows) > 1 and not (out / "summary.json").exists():
+            assert len(rows) - 1 <= decisions  # header, then the decisions it holds
+            return
+    raise AssertionError("no cut kept the decisions and lost the summary")
