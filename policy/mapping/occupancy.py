@@ -39,14 +39,18 @@ class Scan:
     origin: (2,) world x, y of the beam origin, metres.
     angles: (n,) beam directions in the world frame, radians (0 = +x, counter-clockwise).
     ranges: (n,) measured distance along each beam in the horizontal plane, metres; a miss
-        is reported as ``max_range`` (anything >= max_range is read as a miss).
+        is reported as ``max_range`` (anything >= max_range is read as a miss); NaN: no
+        return (a dropped beam), which proves nothing: no free cell, no hit.
     max_range: sensor range l, metres.
+    returned: (n,) bool or None: False marks a beam whose return was filtered out (a floor
+        hit): free up to its range, no hit. None: every range below max_range is a hit.
     """
 
     origin: np.ndarray
     angles: np.ndarray
     ranges: np.ndarray
     max_range: float
+    returned: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         if not self.max_range > 0:
@@ -57,7 +61,8 @@ class Scan:
     @property
     def hits(self) -> np.ndarray:
         """Bool (n,): beams that hit something before max_range."""
-        return np.asarray(self.ranges) < self.max_range
+        hit = np.asarray(self.ranges) < self.max_range
+        return hit if self.returned is None else hit & np.asarray(self.returned, dtype=bool)
 
     def points(self) -> np.ndarray:
         """(n, 2) world xy of every beam's end point (hit or max range)."""
@@ -220,7 +225,7 @@ class OccupancyMap:
         free_idx = base + flat_off[(dist < ranges[beam_lo]) & (dist < ranges[beam_hi])]
         self._free.ravel()[free_idx] = True
         self._state.ravel()[free_idx] = FREE
-        hit = ranges < L
+        hit = scan.hits
         if np.any(hit):
             r = ranges[hit] + _NUDGE_M
             hj = np.floor((ox - g.origin[0] + r * cos[hit]) / res).astype(np.int64)

@@ -76,6 +76,8 @@ class Walker:
         self.physics_hooks: list[PhysicsHook] = []
         """Observers called after physics steps (``CollisionMonitor``: contacts at the physics
         rate); each says per control step whether it wants every step."""
+        self.pose_source: Callable[[], tuple[float, float, float]] | None = None
+        """The pose walk_to steers by (the robot's estimate); None: the true ``pose()``."""
         self.cmd = np.zeros(3)
         self.yaw_ref: float | None = None
         self._warn0 = self._bad_warnings()
@@ -304,7 +306,8 @@ class Walker:
         ]
         if not targets:
             raise ValueError("walk_to needs at least one target")
-        x, y, yaw0 = self.pose()
+        nav = self.pose_source or self.pose
+        x, y, yaw0 = nav()
         if heading_rad is not None:
             self.yaw_ref = float(heading_rad)
         elif self.yaw_ref is None:
@@ -314,7 +317,7 @@ class Walker:
         t0 = float(self.data.time)
         dist = 0.0
         idx = 0
-        last_x, last_y = x, y
+        last_x, last_y, _ = self.pose()
         vmax = cfg.max_speed_mps * (1.0 if legged else cfg.planar_speed_scale)
         dv_max = cfg.max_accel_mps2 * self.dt * (1.0 if legged else 10.0)
         if legged:
@@ -323,7 +326,7 @@ class Walker:
         reason = f"not within {cfg.arrive_tol_m} m after {timeout_s} s"
         cmd = self.cmd
         while True:
-            x, y, yaw = self.pose()
+            x, y, yaw = nav()
             tx, ty = targets[idx]
             ex, ey = tx - x, ty - y
             final = idx == len(targets) - 1
@@ -371,7 +374,7 @@ class Walker:
             if fell is not None:
                 status, reason = "fell", fell
                 break
-        x, y, yaw = self.pose()
+        x, y, yaw = nav()
         if status == "arrived":
             cmd[:] = 0.0
         return MoveResult(

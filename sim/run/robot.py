@@ -7,10 +7,16 @@ route of the paper's lab; ``policy.mapping.clearance.route``). The agent's cell 
 is the waypoint cell when the walker arrived; after a walker timeout it is the cell the trunk
 actually ended in (clamped into the grid), so the map and the explorer keep describing where
 the robot really is. A fall ends the episode during the move.
+
+Sensing realism (``trailblaze.sim.run.estimator``): every scan is moved into the frame of the
+robot's pose estimate before it is mapped, the walker steers by that estimate, and with
+``robot.latency_s`` > 0 a decision maps the scan and estimate from ``latency_s`` earlier
+(kept every control step). Each scan's estimate error goes to ``RunState.pose_errors``.
 """
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import mujoco
@@ -21,6 +27,7 @@ from trailblaze.policy.graph.paper import GraphBuilder, MapContext
 from trailblaze.policy.mapping.actions import ACTIONS
 from trailblaze.policy.mapping.clearance import route as move_route
 from trailblaze.policy.mapping.frontiers import coverage, frontier_mask
+from trailblaze.sim.run.estimator import DelayLine, PoseEstimator, Sensed, reframe
 from trailblaze.sim.run.recording import Recorder, RobotGeoms
 from trailblaze.sim.run.summary import RunState
 
@@ -30,7 +37,8 @@ class RobotPlatform:
 
     def __init__(self, *, arena: Any, model: mujoco.MjModel, data: mujoco.MjData, site: int,
                  lidar: Any, monitor: Any, walker: Any, geoms: RobotGeoms, trunk: int,
-                 explorer: Any, state: RunState, rec: Recorder | None) -> None:
+                 explorer: Any, state: RunState, rec: Recorder | None,
+                 estimator: PoseEstimator | None = None, latency_s: float = 0.0) -> None:
         self.grid = arena.grid
         self.gt = arena.world.occupied
         self.model, self.data, self.site, self.trunk = model, data, site, trunk
@@ -41,6 +49,8 @@ class RobotPlatform:
         self.period = 1.0 / s.recording.body_pose_rate_hz
         self.next_pose = 0.0
         self.builder = GraphBuilder()
+        self.estimator = estimator
+        self.delay = DelayLine(latency_s) if latency_s > 0 else None
         self.path: list[tuple[int, int]] = []
         """Cells the agent was in at each decision, then after each move (drawn each decision)."""
 
@@ -48,6 +58,11 @@ class RobotPlatform:
     def on_step(self) -> None:
         """Collisions, and the body poses at the recording's rate."""
         st, data, rec = self.st, self.data, self.rec
+        if self.estimator is not None:
+            self.estimator.update()
+        if self.delay is not None:
+            mujoco.mj_kinematics(self.model, data)
+            self.delay.push(self.sense())
         new = self.monitor.update(data)
         st.collisions = self.monitor.count
         st.min_clearance_m = self.monitor.min_clearance
@@ -73,7 +88,17 @@ class RobotPlatform:
         """One LiDAR scan from the robot's pose into the map; coverage and the recording."""
         st, data, rec = self.st, self.data, self.rec
         mujoco.mj_kinematics(self.model, data)
-        scan = self.lidar.scan(data)
+        if self.estimator is None:
+            scan = self.lidar.scan(data)
+        else:
+            used = self.sense()
+            if self.delay is not None:
+                self.delay.push(used)
+                used = self.delay.at(float(data.time))
+            scan = used.scan
+            st.pose_errors.append(math.hypot(used.est[0] - used.truth[0],
+                                             used.est[1] - used.truth[1]))
+            st.scan_ages_s.append(float(data.time) - used.time)
         n_d = ep.map.integrate(scan)
         st.coverage = coverage(ep.map.state, self.gt)
         st.sim_time_s = float(data.time)
@@ -85,7 +110,16 @@ class RobotPlatform:
             rec.log_metrics(coverage=st.coverage, interventions=st.interventions,
                             collisions=st.collisions, decisions=st.decisions,
                             frontiers=int(np.count_nonzero(frontier)))
+            if st.pose_errors:
+                rec.log_metrics(pose_error_m=st.pose_errors[-1])
         return n_d
+
+    def sense(self) -> Sensed:
+        """A scan now, in the frame of the current pose estimate (kinematics must be current)."""
+        assert self.estimator is not None
+        truth, est = self.estimator.truth(), self.estimator.pose()
+        return Sensed(float(self.data.time), reframe(self.lidar.scan(self.data), truth, est),
+                      est, truth)
 
     def before_move(self, ep: Episode, a_pi: int, a_sigma: int) -> None:
         """The decision in the recording: its graph, a_pi, a_sigma, the path so far."""

@@ -39,6 +39,7 @@ from trailblaze.policy.mapping.occupancy import OccupancyMap
 from trailblaze.policy.mapping.worlds import WorldError, check_start, random_start
 from trailblaze.sim.go1 import constants as C
 from trailblaze.sim.go1.walker import Walker
+from trailblaze.sim.run.estimator import PoseEstimator
 from trailblaze.sim.run.provenance import sha256_file
 from trailblaze.sim.run.recording import Recorder, RobotGeoms
 from trailblaze.sim.run.robot import RobotPlatform
@@ -54,7 +55,13 @@ from trailblaze.sim.run.summary import (
     build_summary,
     effective_scenario,
 )
-from trailblaze.sim.world.arena import ArenaSpec, build_arena, build_world, wall_boxes
+from trailblaze.sim.world.arena import (
+    FLOOR_GEOM_GROUP,
+    ArenaSpec,
+    build_arena,
+    build_world,
+    wall_boxes,
+)
 from trailblaze.sim.world.collisions import CollisionMonitor
 from trailblaze.sim.world.lidar import MujocoLidar
 
@@ -89,7 +96,7 @@ def run_scenario(
     raw = Path(scenario_path).read_bytes() if scenario_path is not None else b""
     text = raw.decode("utf-8", errors="replace")
     sha = sha256_file(Path(scenario_path)) if scenario_path is not None else ""
-    arena, start, rng_explorer = build_setting(scenario, file)
+    arena, start, rng_explorer, rng_sensing = build_setting(scenario, file, sensing=True)
     spec = scenario.arena
     explorer = load_explorer(scenario, file, base)
 
@@ -103,7 +110,7 @@ def run_scenario(
         try:
             try:
                 explorer.reset(rng_explorer)  # a plugin's own code: its failure is an error
-                robot = make_robot(state, explorer, rec)
+                robot = make_robot(state, explorer, rec, rng_sensing)
                 if rec is not None:
                     log_setting(rec, state, spec, text)
                 _explore(state, robot, explorer, stop, on_progress)
@@ -131,14 +138,16 @@ def run_scenario(
     return RunResult(summary, Path(rrd_path) if rrd_path is not None else None, error, tb)
 
 
-def build_setting(scenario: Scenario, file: str = "<scenario>",
-                  ) -> tuple[Any, tuple[int, int], np.random.Generator]:
-    """(arena, start cell, the explorer's generator) of ``scenario.seed``: the seed is split
-    into three independent streams (arena, start, explorer), so the same seed gives the same
+def build_setting(scenario: Scenario, file: str = "<scenario>", sensing: bool = False,
+                  ) -> Any:
+    """(arena, start cell, the explorer's generator) of ``scenario.seed``, and with
+    ``sensing`` the sensor-noise generator as a fourth item: the seed is split into four
+    independent streams (arena, start, explorer, sensing; the first three are what a
+    three-way split gave, so earlier runs are unchanged), so the same seed gives the same
     world and start in ``run_scenario`` and in the physics environments. A world that cannot
     be built is an InputError naming ``file`` and the field."""
-    rng_arena, rng_start, rng_explorer = (
-        np.random.default_rng(s) for s in np.random.SeedSequence(scenario.seed).spawn(3)
+    rng_arena, rng_start, rng_explorer, rng_sensing = (
+        np.random.default_rng(s) for s in np.random.SeedSequence(scenario.seed).spawn(4)
     )
     try:
         arena = build_arena(scenario.arena, rng_arena)
@@ -151,13 +160,17 @@ def build_setting(scenario: Scenario, file: str = "<scenario>",
             check_start(arena.world, start)
     except WorldError as err:
         raise input_error(err, file) from None
+    if sensing:
+        return arena, start, rng_explorer, rng_sensing
     return arena, start, rng_explorer
 
 
-def make_robot(st: RunState, explorer: Any, rec: Recorder | None) -> RobotPlatform:
+def make_robot(st: RunState, explorer: Any, rec: Recorder | None,
+               rng_sensing: np.random.Generator | None = None) -> RobotPlatform:
     """The world model with the robot at the start cell's centre, its LiDAR, collision
-    monitor and walker: the episode's platform (``explorer``: whose graph the recording
-    draws; None draws the paper's graph)."""
+    monitor, walker and pose estimate: the episode's platform (``explorer``: whose graph the
+    recording draws; None draws the paper's graph; ``rng_sensing``: the sensor noise's
+    generator, default the seed's fourth stream)."""
     s, arena = st.scenario, st.arena
     lid = s.robot.lidar
     start_xy = arena.grid.cell_center(*st.start)
@@ -165,16 +178,30 @@ def make_robot(st: RunState, explorer: Any, rec: Recorder | None) -> RobotPlatfo
     site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, info.lidar_site)
     model.site_pos[site, 2] = lid.mount_height_m  # scan plane above the trunk origin
     mujoco.mj_forward(model, data)
-    lidar = MujocoLidar(model, lid.beams, lid.range_m, site=info.lidar_site)
+    if rng_sensing is None:
+        rng_sensing = np.random.default_rng(np.random.SeedSequence(s.seed).spawn(4)[3])
+    groups = (C.WORLD_GEOM_GROUP, FLOOR_GEOM_GROUP) if lid.tilt_with_body else (
+        C.WORLD_GEOM_GROUP,)
+    lidar = MujocoLidar(model, lid.beams, lid.range_m, site=info.lidar_site, geomgroups=groups,
+                        floor_clearance=lid.floor_filter_m, noise_std_m=lid.noise_std_m,
+                        dropout=lid.dropout, quantization_m=lid.quantization_m,
+                        tilt_with_body=lid.tilt_with_body, rng=rng_sensing)
     trunk = model.body(info.prefix + C.TRUNK_BODY).id
     monitor = CollisionMonitor(model, info.obstacles.keys(), trunk_body=trunk)
     walker = Walker(model, data, s.locomotion, prefix=info.prefix)
     walker.physics_hooks.append(monitor)  # contacts at the physics rate near obstacles
     walker.reset_controller()
+    loc = s.robot.localization
+    estimator = None
+    if loc.mode != "ground_truth" or s.robot.latency_s > 0:
+        estimator = PoseEstimator(loc, model, data, trunk, info.prefix, rng_sensing)
+        if loc.mode != "ground_truth":
+            walker.pose_source = estimator.pose
     return RobotPlatform(arena=arena, model=model, data=data, site=site, lidar=lidar,
                          monitor=monitor, walker=walker,
                          geoms=RobotGeoms(model, C.ROBOT_GEOM_GROUP), trunk=trunk,
-                         explorer=explorer, state=st, rec=rec)
+                         explorer=explorer, state=st, rec=rec, estimator=estimator,
+                         latency_s=s.robot.latency_s)
 
 
 def log_setting(rec: Recorder, st: RunState, spec: ArenaSpec, text: str) -> None:

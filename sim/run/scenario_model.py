@@ -31,6 +31,42 @@ class Lidar(StrictModel):
     """Maximum range l, metres (the paper: 5.0 in simulation, 2.12 in the lab)."""
     mount_height_m: Annotated[float, Field(ge=0, le=1)] = 0.1
     """Height of the scan plane above the trunk origin, metres (go1.xml's lidar site: 0.1)."""
+    noise_std_m: Annotated[float, Field(ge=0, le=1)] = 0.0
+    """Gaussian range noise on every return, standard deviation in metres (0: exact; 2-D
+    LiDAR datasheets give about 0.01-0.03)."""
+    dropout: Annotated[float, Field(ge=0, lt=1)] = 0.0
+    """Probability that a beam gives no return; a dropped beam is unknown, never free."""
+    quantization_m: Annotated[float, Field(ge=0, le=1)] = 0.0
+    """Range resolution, metres: returns are rounded to multiples of it (0: none)."""
+    tilt_with_body: bool = False
+    """Beams follow the trunk's roll and pitch (false: levelled); returns whose hit point lies
+    below ``floor_filter_m`` above the ground are dropped as floor hits."""
+    floor_filter_m: Annotated[float, Field(ge=0, le=1)] = 0.05
+    """With ``tilt_with_body``: returns ending lower than this above the ground are floor."""
+
+
+class Localization(StrictModel):
+    """Where the robot thinks it is: the pose the map and the walker use."""
+
+    mode: Literal["ground_truth", "noisy", "odometry"] = "ground_truth"
+    """ground_truth: the simulator's pose; noisy: it plus Gaussian noise and a drifting bias;
+    odometry: dead reckoning from the IMU gyro (yaw) and the trunk velocimeter (xy), with
+    sensor noise and bias, so it drifts."""
+    noise_std_m: Annotated[float, Field(ge=0, le=1)] = 0.02
+    """noisy: Gaussian noise on x and y of every estimate, metres."""
+    yaw_noise_std_rad: Annotated[float, Field(ge=0, le=1)] = 0.01
+    """noisy: Gaussian noise on the yaw of every estimate, radians."""
+    drift_m_per_m: Annotated[float, Field(ge=0, le=1)] = 0.02
+    """noisy: the bias random-walks by this standard deviation per metre walked (x and y)."""
+    gyro_noise_std_rad_s: Annotated[float, Field(ge=0, le=1)] = 0.005
+    """odometry: white noise on the gyro's yaw rate, rad/s per control step."""
+    gyro_bias_std_rad_s: Annotated[float, Field(ge=0, le=0.1)] = 0.002
+    """odometry: the gyro's constant yaw-rate bias is drawn with this std, rad/s."""
+    velocity_noise_std_mps: Annotated[float, Field(ge=0, le=1)] = 0.05
+    """odometry: white noise on each body-frame velocity reading, m/s."""
+    velocity_scale_std: Annotated[float, Field(ge=0, le=0.5)] = 0.03
+    """odometry: the velocity readings' scale error (foot slip, leg-length error) is drawn
+    with this std, per axis."""
 
 
 _HalfExtent = Annotated[float, Field(ge=0, le=2)]
@@ -49,6 +85,11 @@ class Robot(StrictModel):
     plus the same margin. A move is feasible only if this box swept along its path between
     cell centres holds no LiDAR hit. [0, 0] gives the paper's grid-only safety filter, under
     which the real body touches obstacles (docs/RESULTS.md)."""
+    localization: Localization = Localization()
+    """Pose estimate."""
+    latency_s: Annotated[float, Field(ge=0, le=1)] = 0.0
+    """Sensing delay, seconds: each decision maps the scan and pose estimate taken this long
+    before it (0: the current ones)."""
 
 
 class Explorer(StrictModel):
@@ -110,7 +151,7 @@ class Scenario(StrictModel):
     name: Annotated[str, Field(min_length=1, max_length=100, pattern=r"^[A-Za-z0-9_.-]+$")]
     """Scenario name (letters, digits, _ . -); default output folder runs/<name>/."""
     seed: Annotated[int, Field(ge=0, le=2**63 - 1)] = 0
-    """Seed of every random draw (arena, start, policy sampling)."""
+    """Seed of every random draw (arena, start, policy sampling, sensor noise)."""
     arena: ArenaSpec = ArenaSpec()
     """Arena."""
     robot: Robot = Robot()

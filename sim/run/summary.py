@@ -7,9 +7,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from trailblaze.contracts import RunSummary
 from trailblaze.policy.explorers.episode import Episode
 from trailblaze.policy.explorers.registry import LEARNED
+from trailblaze.policy.mapping.grid import FREE
 from trailblaze.sim.run.provenance import checkpoint_identity, versions
 from trailblaze.sim.run.scenario import Scenario
 from trailblaze.sim.run.setup import resolve_checkpoint
@@ -71,6 +74,10 @@ class RunState:
     stuck_cell: tuple[int, int] | None = None
     """Where the run stopped making progress (status stuck, or nothing left to explore)."""
     episode: Episode | None = None
+    pose_errors: list[float] = field(default_factory=list)
+    """Planar error of the pose estimate each scan was mapped with, metres."""
+    scan_ages_s: list[float] = field(default_factory=list)
+    """How old the sensing each scan's mapping used was, seconds (``robot.latency_s``)."""
 
     @property
     def decisions(self) -> int:
@@ -135,6 +142,8 @@ def build_summary(s: Scenario, file: str, sha: str, explorer: Any, base: Path | 
         "stuck_cell": None if st.stuck_cell is None else list(st.stuck_cell),
         "min_clearance_m": (None if st.min_clearance_m is None
                             else round(st.min_clearance_m, 6)),
+        "pose_error_m": _pose_error(st),
+        "false_free_cells": _false_free(st),
         "target_coverage": s.limits.target_coverage,
         "max_decisions": s.limits.max_decisions,
         "versions": versions(),
@@ -142,6 +151,19 @@ def build_summary(s: Scenario, file: str, sha: str, explorer: Any, base: Path | 
         # trailblaze.sim.run.scenario.parse_scenario to re-run the exact configuration.
         "scenario_effective": effective_scenario(s),
     }
+
+
+def _pose_error(st: RunState) -> dict[str, float]:
+    """{median, max} of the mapped pose estimates' planar error, metres (0 on ground truth)."""
+    e = st.pose_errors or [0.0]
+    return {"median": round(float(np.median(e)), 6), "max": round(float(np.max(e)), 6)}
+
+
+def _false_free(st: RunState) -> int:
+    """Cells the final map calls free that are occupied in the ground truth."""
+    if st.episode is None or st.episode.map is None:
+        return 0
+    return int(np.count_nonzero((st.episode.map.state == FREE) & st.arena.world.occupied))
 
 
 def _checkpoint(s: Scenario, explorer: Any, base: Path | None) -> dict[str, str] | None:

@@ -24,6 +24,15 @@ the 2-core dev machine vs ~45 us without them). The ring is therefore *parked*: 
 ``scan`` un-parks them for one ``mj_sensorPos`` call. The IMU sensors keep working. This edits
 the shared ``MjModel`` in place (ids looked up by name); it is not thread-safe.
 
+Sensor realism (multiray only, all off by default; ``robot.lidar`` in docs/SCENARIOS.md):
+Gaussian range noise and quantization on every return, beam dropout (range NaN: no return,
+read as unknown by ``OccupancyMap.integrate``), and ``tilt_with_body``: the beams keep the
+site's roll and pitch and also test the floor's group, like a real trunk-mounted LiDAR. The
+robot-side floor filter then drops every return whose hit point lies below ``floor_filter_m``
+above the ground (z = 0; on the robot: from the IMU attitude and the leg kinematics' body
+height, both known on board; the hit geom is not). A dropped floor return keeps its range
+as free space but is no hit (``Scan.returned``). Noise comes from the ``rng`` passed in.
+
 Both methods use the kinematics currently in ``data`` (``site_xpos``/``geom_xpos``): after
 ``mj_step`` these are from the start of the step (one timestep behind ``qpos``); call
 ``mujoco.mj_kinematics`` first if that matters.
@@ -135,6 +144,12 @@ class MujocoLidar:
         method: LidarMethod = "multiray",
         geomgroups: tuple[int, ...] = (C.WORLD_GEOM_GROUP,),
         floor_clearance: float = 0.05,
+        *,
+        noise_std_m: float = 0.0,
+        dropout: float = 0.0,
+        quantization_m: float = 0.0,
+        tilt_with_body: bool = False,
+        rng: np.random.Generator | None = None,
     ) -> None:
         if beams < 1:
             raise ValueError(f"lidar beams must be >= 1, got {beams}")
@@ -157,6 +172,9 @@ class MujocoLidar:
         self._dist = np.zeros(self.beams)
         self.geomid = np.full(self.beams, -1, dtype=np.int32)
         """Geom hit by each multiray beam in the last scan (-1: none)."""
+        self.noise_std_m, self.dropout = float(noise_std_m), float(dropout)
+        self.quantization_m, self.tilt_with_body = float(quantization_m), bool(tilt_with_body)
+        self.rng = rng if rng is not None else np.random.default_rng(0)
         self._groups = np.zeros(6, dtype=np.uint8)
         self._groups[list(geomgroups)] = 1
         if method == "rangefinder":
@@ -182,8 +200,12 @@ class MujocoLidar:
             return self._scan_rangefinder(data)
         origin = np.array(data.site_xpos[self.site_id], dtype=float)
         angles = self.heading(data) + self.offsets
-        self._vec[:, 0] = np.cos(angles)
-        self._vec[:, 1] = np.sin(angles)
+        if self.tilt_with_body:  # beams in the site's own xy plane
+            m = np.asarray(data.site_xmat[self.site_id]).reshape(3, 3)
+            self._vec[:] = (m[:, :2] @ np.stack([np.cos(self.offsets), np.sin(self.offsets)])).T
+        else:
+            self._vec[:, 0] = np.cos(angles)
+            self._vec[:, 1] = np.sin(angles)
         mujoco.mj_multiRay(
             self.model,
             data,
@@ -200,7 +222,33 @@ class MujocoLidar:
         )
         ranges = self._dist.copy()
         ranges[(ranges < 0) | (ranges >= self.max_range)] = self.max_range
-        return Scan(origin[:2], angles, ranges, self.max_range)
+        if not (self.noise_std_m or self.dropout or self.quantization_m or self.tilt_with_body):
+            return Scan(origin[:2], angles, ranges, self.max_range)
+        return self._realistic(origin, ranges, float(angles[0]))
+
+    def _realistic(self, origin: np.ndarray, ranges: np.ndarray, heading: float) -> Scan:
+        """Noise, quantization, dropout and (tilted) projection + floor filter of one scan."""
+        hit = ranges < self.max_range
+        if self.noise_std_m:
+            ranges = ranges + np.where(hit, self.rng.normal(0.0, self.noise_std_m, self.beams), 0)
+        if self.quantization_m:
+            ranges = np.where(hit, np.round(ranges / self.quantization_m) * self.quantization_m,
+                              ranges)
+        ranges = np.clip(ranges, 0.0, None)
+        ranges[ranges >= self.max_range] = self.max_range
+        hit = ranges < self.max_range
+        vec = self._vec
+        horiz = np.hypot(vec[:, 0], vec[:, 1])
+        angles = np.unwrap(np.arctan2(vec[:, 1], vec[:, 0]))
+        angles += 2 * np.pi * np.round((heading - angles[0]) / (2 * np.pi))
+        returned = np.ones(self.beams, dtype=bool)
+        if self.tilt_with_body:
+            end_z = origin[2] + np.where(hit, ranges, 0.0) * vec[:, 2]
+            returned = ~(hit & (end_z < self.floor_clearance))
+            ranges = np.where(hit, ranges * horiz, ranges)
+        if self.dropout:
+            ranges[self.rng.random(self.beams) < self.dropout] = np.nan
+        return Scan(origin[:2], angles, ranges, self.max_range, returned)
 
     def _scan_rangefinder(self, data: mujoco.MjData) -> Scan:
         m = self.model

@@ -1,0 +1,141 @@
+"""The robot's own pose estimate (ground truth, noisy, odometry) and the sensing delay line.
+
+``PoseEstimator.update`` runs once per control step (``RobotPlatform.on_step``):
+
+* ``ground_truth``: the trunk's simulated pose.
+* ``noisy``: the true pose plus a bias that random-walks with the distance walked
+  (``drift_m_per_m`` std per metre, per axis) plus white Gaussian noise on every read.
+* ``odometry``: dead reckoning from simulated sensors only. Yaw integrates the IMU gyro
+  (``imu_gyro``, trunk frame, levelled with the trunk attitude the IMU's framequat gives) plus a
+  constant bias and white noise; x, y integrate the trunk velocimeter (``imu_vel``: the body
+  velocity a Go1 estimates from leg kinematics and the IMU) with a per-axis scale error and
+  white noise, rotated by the ESTIMATED yaw. So it drifts, unboundedly, as a real estimator.
+
+``reframe`` turns a scan taken at the true pose into the scan the robot believes it took: the
+beam origin and headings moved to the estimated pose (the sensor measures in its own frame).
+``DelayLine`` keeps the last ``latency_s`` of (time, scan, estimate, truth) so that a
+decision can use the sensing from ``latency_s`` earlier.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from dataclasses import dataclass, replace
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from trailblaze.policy.mapping.occupancy import Scan
+from trailblaze.sim.go1 import constants as C
+
+Pose = tuple[float, float, float]
+"""(x [m], y [m], yaw [rad]) in the world frame."""
+
+
+def _wrap(a: float) -> float:
+    return (a + math.pi) % (2 * math.pi) - math.pi
+
+
+class PoseEstimator:
+    """The trunk pose the robot believes (``pose()``) next to the simulator's (``truth()``)."""
+
+    def __init__(self, cfg: Any, model: mujoco.MjModel, data: mujoco.MjData, trunk: int,
+                 prefix: str, rng: np.random.Generator) -> None:
+        self.cfg, self.mode, self.data, self.trunk, self.rng = cfg, cfg.mode, data, trunk, rng
+        self.t = float(data.time)
+        self.est = np.array(self.truth(), dtype=float)
+        self.bias = np.zeros(2)
+        self._last_xy = self.est[:2].copy()
+        self.gyro_bias = float(rng.normal(0.0, cfg.gyro_bias_std_rad_s))
+        self.scale = 1.0 + rng.normal(0.0, cfg.velocity_scale_std, 2)
+        ids = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SENSOR, prefix + n)
+               for n in (C.SENSOR_GYRO, C.SENSOR_VEL)]
+        if self.mode == "odometry" and min(ids) < 0:
+            raise ValueError("localization odometry needs the imu_gyro and imu_vel sensors")
+        self._gyro, self._vel = (int(model.sensor_adr[i]) if i >= 0 else -1 for i in ids)
+
+    def truth(self) -> Pose:
+        """The trunk's simulated pose."""
+        d, t = self.data, self.trunk
+        m = d.xmat[t]
+        return float(d.xpos[t, 0]), float(d.xpos[t, 1]), math.atan2(float(m[3]), float(m[0]))
+
+    def update(self) -> None:
+        """Advance the estimate to the current sim time (call once per control step)."""
+        dt = float(self.data.time) - self.t
+        self.t = float(self.data.time)
+        if dt <= 0 or self.mode == "ground_truth":
+            return
+        cfg, rng, sd = self.cfg, self.rng, self.data.sensordata
+        if self.mode == "noisy":
+            x, y, _ = self.truth()
+            walked = math.hypot(x - self._last_xy[0], y - self._last_xy[1])
+            self._last_xy[:] = (x, y)
+            if walked > 0 and cfg.drift_m_per_m > 0:
+                self.bias += rng.normal(0.0, cfg.drift_m_per_m * math.sqrt(walked), 2)
+            return
+        rot = np.asarray(self.data.xmat[self.trunk]).reshape(3, 3)  # attitude (IMU framequat)
+        wz = float((rot @ sd[self._gyro : self._gyro + 3])[2])
+        wz += self.gyro_bias + rng.normal(0.0, cfg.gyro_noise_std_rad_s)
+        v_body = np.asarray(sd[self._vel : self._vel + 3], dtype=float)
+        v_world = rot @ v_body
+        c, s = math.cos(self.truth()[2]), math.sin(self.truth()[2])
+        v_head = np.array([c * v_world[0] + s * v_world[1], -s * v_world[0] + c * v_world[1]])
+        v_head = v_head * self.scale + rng.normal(0.0, cfg.velocity_noise_std_mps, 2)
+        yaw = self.est[2] + 0.5 * wz * dt  # midpoint heading of the step
+        ce, se = math.cos(yaw), math.sin(yaw)
+        self.est[0] += (ce * v_head[0] - se * v_head[1]) * dt
+        self.est[1] += (se * v_head[0] + ce * v_head[1]) * dt
+        self.est[2] = _wrap(self.est[2] + wz * dt)
+
+    def pose(self) -> Pose:
+        """The estimate now (``noisy``: a fresh noise draw on every read)."""
+        if self.mode == "ground_truth":
+            return self.truth()
+        if self.mode == "noisy":
+            x, y, yaw = self.truth()
+            n = self.rng.normal(0.0, 1.0, 3) * (self.cfg.noise_std_m, self.cfg.noise_std_m,
+                                                self.cfg.yaw_noise_std_rad)
+            return (x + self.bias[0] + n[0], y + self.bias[1] + n[1], _wrap(yaw + n[2]))
+        return float(self.est[0]), float(self.est[1]), float(self.est[2])
+
+
+def reframe(scan: Scan, truth: Pose, est: Pose) -> Scan:
+    """``scan`` (taken at trunk pose ``truth``) as seen from the estimated trunk pose ``est``."""
+    if truth == est:
+        return scan
+    dyaw = est[2] - truth[2]
+    c, s = math.cos(dyaw), math.sin(dyaw)
+    ox, oy = float(scan.origin[0]) - truth[0], float(scan.origin[1]) - truth[1]
+    origin = np.array([est[0] + c * ox - s * oy, est[1] + s * ox + c * oy])
+    return replace(scan, origin=origin, angles=np.asarray(scan.angles) + dyaw)
+
+
+@dataclass(frozen=True)
+class Sensed:
+    """One sensing instant: sim time, the scan in the estimated frame, estimate and truth."""
+
+    time: float
+    scan: Scan
+    est: Pose
+    truth: Pose
+
+
+class DelayLine:
+    """The sensing of the last ``latency_s`` seconds; ``at(t)`` is the newest one taken at or
+    before ``t - latency_s`` (the oldest kept when the run is younger than the delay)."""
+
+    def __init__(self, latency_s: float) -> None:
+        self.latency_s = float(latency_s)
+        self._q: deque[Sensed] = deque()
+
+    def push(self, s: Sensed) -> None:
+        self._q.append(s)
+        while len(self._q) > 1 and self._q[1].time <= s.time - self.latency_s - 1e-9:
+            self._q.popleft()
+
+    def at(self, t: float) -> Sensed:
+        due = [s for s in self._q if s.time <= t - self.latency_s + 1e-9]
+        return due[-1] if due else self._q[0]
