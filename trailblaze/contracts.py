@@ -64,6 +64,13 @@ class _RunSummaryRequired(TypedDict):
     real_time_factor: float
 
 
+class PoseError(TypedDict):
+    """Planar error of the pose estimate over a run's scans, metres."""
+
+    median: float
+    max: float
+
+
 class RunSummary(_RunSummaryRequired, total=False):
     """One physics run (``trailblaze.sim.run.runner.run_scenario``)."""
 
@@ -86,6 +93,10 @@ class RunSummary(_RunSummaryRequired, total=False):
     scenario_effective: dict[str, Any]
     traceback: str
     """Only with status ``error``: the Python traceback of the failure."""
+    pose_error_m: PoseError
+    """Error of the pose estimates the scans were mapped with (``robot.localization``)."""
+    false_free_cells: int
+    """Cells the final map calls free that are occupied in the ground truth."""
 
 
 # ---- grid-world evaluation: ``trailblaze eval --out DIR`` -> ``DIR/metrics.json``
