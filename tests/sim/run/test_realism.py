@@ -88,3 +88,15 @@ def test_negative_noise_std_is_exit_2_naming_the_field(tmp_path, capsys) -> None
     assert code == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "robot.lidar.noise_std_m" in err[0] and ">= 0" in err[0], err
+
+
+def test_noisy_estimate_has_the_configured_noise() -> None:
+    arena = build_arena(ArenaSpec(size_m=(8.0, 8.0)), np.random.default_rng(0))
+    model, data, info = build_world(arena, "planar", (3.5, 3.5), 0.0)
+    trunk = model.body(info.prefix + "trunk").id
+    est = PoseEstimator(Localization(mode="noisy", noise_std_m=0.05, yaw_noise_std_rad=0.01),
+                        model, data, trunk, info.prefix, np.random.default_rng(3))
+    truth = np.array(est.truth())
+    err = np.array([est.pose() for _ in range(4000)]) - truth
+    np.testing.assert_allclose(err.std(axis=0), [0.05, 0.05, 0.01], rtol=0.05)
+    np.testing.assert_allclose(err.mean(axis=0), 0.0, atol=0.003)  # no drift without walking
