@@ -33,6 +33,8 @@ examples:
   trailblaze run quick --explorer my_policy.py:MyPolicy    your own explorer (docs/PLUGINS.md)
   trailblaze run quick --set arena.obstacles.cylinders.count=5 --set robot.lidar.range_m=4
   trailblaze run quick --json > summary.json             the summary JSON on stdout
+  trailblaze run quick --spawn                           watch it live in a new Rerun viewer
+  trailblaze run quick --connect rerun+http://127.0.0.1:9876/proxy   live, to a running viewer
   trailblaze run --schema                                every scenario field (JSON schema)
 """
 
@@ -49,6 +51,10 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument("--summary", metavar="P.json",
                    help="summary path (default: next to the recording, summary.json)")
     add_scenario_options(p)
+    p.add_argument("--spawn", action="store_true", help="also stream the run live to a new "
+                   "native Rerun viewer (needs a display)")
+    p.add_argument("--connect", metavar="URL", help="also stream the run live to the Rerun "
+                   "viewer or gRPC server at URL (rerun+http://HOST:PORT/proxy)")
     p.add_argument("--json", action="store_true",
                    help="also print the summary JSON to stdout (nothing else goes there)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -75,7 +81,10 @@ def run(args: argparse.Namespace) -> int:
     summary_path = Path(args.summary) if args.summary else rrd.with_name(
         "summary.json" if rrd.name == "run.rrd" else rrd.stem + ".summary.json")
 
+    from trailblaze.sim.commands.live import live_url
     from trailblaze.sim.run.runner import run_scenario
+
+    live = live_url(args.spawn, args.connect)
 
     bar = None
     if not args.no_progress and console.interactive():
@@ -83,7 +92,7 @@ def run(args: argparse.Namespace) -> int:
     try:
         result = run_scenario(
             scenario, scenario_path=path, rrd_path=rrd, summary_path=summary_path,
-            on_progress=(lambda p: _update(bar, p)) if bar is not None else None,
+            on_progress=(lambda p: _update(bar, p)) if bar is not None else None, live=live,
         )
     finally:
         if bar is not None:
@@ -96,7 +105,7 @@ def run(args: argparse.Namespace) -> int:
         f"{s['interventions']} interventions, {s['collisions']} collisions, "
         f"{s['sim_time_s']:.1f} s sim in {s['wall_time_s']:.1f} s "
         f"(x{s['real_time_factor']:.1f}) ({s['reason']})\n"
-        f"summary: {summary_path}\nrecording: {rrd}  (open: rerun {rrd})"
+        f"summary: {summary_path}\nrecording: {rrd}  (open: trailblaze view {rrd})"
     )
     if result.traceback:
         log.error(result.traceback.rstrip())

@@ -49,3 +49,17 @@ def send_trunk(stream: rr.RecordingStream, indexes: list[rr.TimeColumn], pos: np
     """The trunk's buffered poses ((T, 3) world metres, (T, 4) quaternions) as columns."""
     stream.send_columns(TRUNK_ENTITY, indexes=indexes, columns=rr.Transform3D.columns(
         translation=pos, quaternion=quat_xyzw))
+
+
+MAX_STRIP_POINTS = 1000
+"""Points kept in the path / trajectory strips (thinned evenly beyond this)."""
+
+
+def thin(points: np.ndarray, most: int = MAX_STRIP_POINTS) -> np.ndarray:
+    """At most ``most`` points of a polyline (even stride, last point kept): the strips are
+    re-logged every decision, so their size must stay bounded."""
+    if len(points) <= most:
+        return points
+    keep = np.unique(np.append(np.linspace(0, len(points) - 1, most).astype(np.int64),
+                               len(points) - 1))
+    return points[keep]

@@ -33,21 +33,21 @@ import mujoco
 import numpy as np
 import rerun as rr
 
+from trailblaze import console
 from trailblaze.policy.mapping.actions import ACTIONS
 from trailblaze.policy.mapping.grid import FREE, OCCUPIED, GridSpec
 from trailblaze.sim.run.blueprint import APPLICATION_ID, SCENARIO_ENTITY, SUMMARY_ENTITY, blueprint
 from trailblaze.sim.run.readback import read_summary
-from trailblaze.sim.run.record_data import log_decision_record, log_event, send_trunk
+from trailblaze.sim.run.record_data import log_decision_record, log_event, send_trunk, thin
 
-__all__ = ["APPLICATION_ID", "MAX_STRIP_POINTS", "SCENARIO_ENTITY", "SUMMARY_ENTITY", "Recorder",
+__all__ = ["APPLICATION_ID", "SCENARIO_ENTITY", "SUMMARY_ENTITY", "Recorder",
            "RobotGeoms", "blueprint", "read_summary"]
 
+log = console.logger(__name__)
 _FLOOR_RGB = (200, 200, 190)
 _OBSTACLE_RGB = (140, 115, 90)
 _WALL_RGB = (150, 150, 165)
 _ROBOT_RGB = (60, 90, 160)
-MAX_STRIP_POINTS = 1000
-"""Points kept in the path / trajectory strips (thinned evenly beyond this)."""
 _GRAPH_Z = 0.15  # m: height at which the map overlays are drawn
 # Segmentation classes of the map image.
 _CLS_UNKNOWN, _CLS_FREE, _CLS_OCCUPIED, _CLS_FRONTIER, _CLS_AGENT = range(5)
@@ -81,11 +81,18 @@ class RobotGeoms:
 class Recorder:
     """Writes one run to an .rrd file; ``close`` flushes it so the file verifies."""
 
-    def __init__(self, path: str | Path, recording_id: str | None = None) -> None:
+    def __init__(self, path: str | Path, recording_id: str | None = None,
+                 live: str | None = None) -> None:
+        """``live``: also stream to the Rerun gRPC server at this URL, the file still whole."""
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self.rec = rr.RecordingStream(APPLICATION_ID, recording_id=recording_id)
-        self.rec.save(str(self.path), default_blueprint=blueprint())
+        self.live = live
+        if live is None:
+            self.rec.save(str(self.path), default_blueprint=blueprint())
+        else:
+            self.rec.set_sinks(rr.FileSink(str(self.path)), rr.GrpcSink(live),
+                               default_blueprint=blueprint())
         self._decision = 0
         self._sim_time = 0.0
         self._occ_key: bytes | None = None
@@ -350,14 +357,14 @@ class Recorder:
                                                             radii=0.12 * res))
         self.flush_robot()
         if path_cells:
-            p = _thin(np.asarray(path_cells))
+            p = thin(np.asarray(path_cells))
             pxy = grid.cell_center(p[:, 0], p[:, 1]).reshape(-1, 2)
             self.rec.log("world/path", rr.LineStrips3D(
                 [np.column_stack([pxy, np.full(len(pxy), _GRAPH_Z)])], colors=[(250, 160, 30)],
                 radii=0.03))
         if len(self._trail) > 1:
             self.rec.log("world/robot/trajectory", rr.LineStrips3D(
-                [_thin(np.asarray(self._trail))], colors=[(60, 90, 160)], radii=0.015))
+                [thin(np.asarray(self._trail))], colors=[(60, 90, 160)], radii=0.015))
         if probs is not None:
             self.rec.log("policy/probs", rr.BarChart(np.asarray(probs, dtype=np.float64)))
 
@@ -381,15 +388,12 @@ class Recorder:
             return
         self._closed = True
         self.flush_robot()
-        self.rec.flush()
+        try:
+            self.rec.flush()
+        except RuntimeError as err:  # only the live sink can fail: the file sink has it all
+            if self.live is None:
+                raise
+            log.warning(f"live stream to {self.live} lost ({str(err).splitlines()[0]}); the "
+                        f"recording {self.path} is complete")
         self.rec.disconnect()
 
-
-def _thin(points: np.ndarray, most: int = MAX_STRIP_POINTS) -> np.ndarray:
-    """At most ``most`` points of a polyline (even stride, last point kept): the strips are
-    re-logged every decision, so their size must stay bounded."""
-    if len(points) <= most:
-        return points
-    keep = np.unique(np.append(np.linspace(0, len(points) - 1, most).astype(np.int64),
-                               len(points) - 1))
-    return points[keep]

@@ -75,14 +75,16 @@ def run_scenario(
     summary_path: str | Path | None = None,
     on_progress: Callable[[Progress], None] | None = None,
     handle_signals: bool = True,
+    live: str | None = None,
 ) -> RunResult:
     """Run one scenario headless; returns the summary (docs/DESIGN.md keys and more).
 
     scenario_path: the YAML file (for its text, sha256 and relative checkpoint paths).
     rrd_path: recording file (None: no recording); summary_path: summary JSON file (None:
-    not written). Both are written while SIGINT/SIGTERM are still held, so a signal cannot
-    cut them short. Bad input raises InputError before anything is written; every other
-    failure is reported as status "error" in the summary.
+    not written); live: also stream the recording to this Rerun gRPC URL. Both files are
+    written while SIGINT/SIGTERM are still held, so a signal cannot cut them short. Bad input raises
+    InputError before anything is written; every other failure is reported as status "error"
+    in the summary.
     """
     file = str(scenario_path) if scenario_path is not None else "<scenario>"
     base = Path(scenario_path).resolve().parent if scenario_path is not None else None
@@ -94,7 +96,7 @@ def run_scenario(
     explorer = load_explorer(scenario, file, base)
 
     t_wall0 = time.perf_counter()
-    rec = Recorder(rrd_path) if rrd_path is not None else None
+    rec = Recorder(rrd_path, live=live) if rrd_path is not None else None
     stop = SignalGuard(active=handle_signals)
     state = RunState(scenario, arena, start)
     error: str | None = None
