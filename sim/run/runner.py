@@ -76,13 +76,15 @@ def run_scenario(
     on_progress: Callable[[Progress], None] | None = None,
     handle_signals: bool = True,
     live: str | None = None,
+    recorder: Recorder | None = None,
 ) -> RunResult:
     """Run one scenario headless; returns the summary (docs/DESIGN.md keys and more).
 
     scenario_path: the YAML file (for its text, sha256 and relative checkpoint paths).
     rrd_path: recording file (None: no recording); summary_path: summary JSON file (None:
-    not written); live: also stream the recording to this Rerun gRPC URL. Both files are
-    written while SIGINT/SIGTERM are still held, so a signal cannot cut them short. Bad input raises
+    not written); live: also stream the recording to this Rerun gRPC URL; recorder: one to
+    use instead (``render`` draws frames in its own). Both files are written while
+    SIGINT/SIGTERM are still held, so a signal cannot cut them short. Bad input raises
     InputError before anything is written; every other failure is reported as status "error"
     in the summary.
     """
@@ -96,7 +98,7 @@ def run_scenario(
     explorer = load_explorer(scenario, file, base)
 
     t_wall0 = time.perf_counter()
-    rec = Recorder(rrd_path, live=live) if rrd_path is not None else None
+    rec = recorder or (Recorder(rrd_path, live=live) if rrd_path is not None else None)
     stop = SignalGuard(active=handle_signals)
     state = RunState(scenario, arena, start)
     error: str | None = None
