@@ -4,6 +4,7 @@ blueprint (also for recordings written before a layout change), natively or in a
 from __future__ import annotations
 
 import argparse
+import signal
 import socket
 import subprocess
 import tempfile
@@ -125,11 +126,12 @@ def run(args: argparse.Namespace) -> int:
         err_log = Path(tmp) / "rerun.log"
         with err_log.open("wb") as err:
             proc = subprocess.Popen(cmd, stdout=err, stderr=subprocess.STDOUT)
+            previous = signal.signal(signal.SIGTERM, _terminated)
             try:
                 return _web(proc, port, err_log) if args.web else _native(proc, err_log)
-            except KeyboardInterrupt:
+            finally:  # Ctrl-C, SIGTERM or an error: the viewer we started goes with us
+                signal.signal(signal.SIGTERM, previous)
                 _stop(proc)
-                raise
 
 
 def _native(proc: subprocess.Popen[bytes], err_log: Path) -> int:
@@ -165,6 +167,10 @@ def _web(proc: subprocess.Popen[bytes], port: int, err_log: Path) -> int:
         log.error(f"trailblaze view: the Rerun web viewer stopped ({_last_line(err_log)})")
         return 1
     return 0
+
+
+def _terminated(signum: int, frame: Any) -> None:
+    raise SystemExit(128 + signum)
 
 
 def _stop(proc: subprocess.Popen[bytes]) -> None:
