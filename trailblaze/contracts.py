@@ -73,6 +73,8 @@ class RunSummary(_RunSummaryRequired, total=False):
     checkpoint: CheckpointIdentity | None
     start_cell: list[int]
     final_cell: list[int]
+    ground_contacts: int
+    terrain: str
     move_timeouts: int
     collision_events: list[CollisionEvent]
     min_clearance_m: float | None

@@ -132,8 +132,12 @@ def place_robot(
     y: float,
     yaw: float,
     prefix: str = "",
+    ground_z: float = 0.0,
 ) -> None:
     """Put the robot at world (x, y) [m] with heading yaw [rad], legs in the home pose, at rest.
+
+    ``ground_z`` [m]: the ground's height under the feet (legged: the trunk goes that much
+    higher; uneven ground: its highest point under the body, so the feet start above it).
 
     legged: trunk at HOME_TRUNK_HEIGHT, leg joints and their actuator targets at home.
     planar: planar joint positions relative to the trunk's compiled position (the attach
@@ -143,7 +147,7 @@ def place_robot(
     if mode == "legged":
         jnt = model.joint(prefix + C.ROOT_JOINT)
         qa, va = int(jnt.qposadr[0]), int(jnt.dofadr[0])
-        data.qpos[qa : qa + 7] = [x, y, C.HOME_TRUNK_HEIGHT, *_yaw_quat(yaw)]
+        data.qpos[qa : qa + 7] = [x, y, C.HOME_TRUNK_HEIGHT + ground_z, *_yaw_quat(yaw)]
         data.qvel[va : va + 6] = 0.0
         for i, name in enumerate(C.JOINT_NAMES):
             j = model.joint(prefix + name)

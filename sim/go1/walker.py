@@ -76,6 +76,10 @@ class Walker:
         self.physics_hooks: list[PhysicsHook] = []
         """Observers called after physics steps (``CollisionMonitor``: contacts at the physics
         rate); each says per control step whether it wants every step."""
+        self.ground_height: Callable[[np.ndarray], float | None] | None = None
+        """Ground height [m] below a world point (uneven terrain); None: the plane z = 0."""
+        self.fall_checks: list[Callable[[], str | None]] = []
+        """Extra fall causes (a body-ground contact), checked after the built-in ones."""
         self.cmd = np.zeros(3)
         self.yaw_ref: float | None = None
         self._warn0 = self._bad_warnings()
@@ -239,13 +243,15 @@ class Walker:
             return "physics diverged"
         if self.mode == "planar":
             return None
-        z = float(d.xpos[self.trunk_id, 2])
+        z = float(d.xpos[self.trunk_id, 2])  # above the local ground
+        g = self.ground_height(d.xpos[self.trunk_id]) if self.ground_height else None
+        z = z - g if g is not None else z
         if z < FALL_MIN_TRUNK_HEIGHT_M:
             return f"trunk height {z:.3f} m below {FALL_MIN_TRUNK_HEIGHT_M} m"
         tilt = math.acos(max(-1.0, min(1.0, float(d.xmat[self.trunk_id, 8]))))
         if tilt > FALL_MAX_TILT_RAD:
             return f"trunk tilt {tilt:.2f} rad above {FALL_MAX_TILT_RAD} rad"
-        return None
+        return next((r for r in (c() for c in self.fall_checks) if r is not None), None)
 
     def control_step(self, cmd: np.ndarray) -> None:
         """Apply body-velocity command (vx, vy [m/s], yaw rate [rad/s], trunk frame) for one

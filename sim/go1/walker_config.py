@@ -12,7 +12,8 @@ import numpy as np
 from trailblaze.sim.go1.gait import GaitParams
 
 # Fall detection limits (checked every control step).
-FALL_MIN_TRUNK_HEIGHT_M: float = 0.14  # trunk origin below this height above z=0 -> fell
+FALL_MIN_TRUNK_HEIGHT_M: float = 0.14  # trunk origin below this height above the ground -> fell
+# (the ground under the trunk: z = 0 on flat ground, Walker.ground_height's ray cast elsewhere)
 FALL_MAX_TILT_RAD: float = 0.8  # angle between trunk z axis and world z above this -> fell
 GRAVITY: float = 9.81  # m/s^2
 

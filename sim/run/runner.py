@@ -57,6 +57,7 @@ from trailblaze.sim.run.summary import (
 from trailblaze.sim.world.arena import ArenaSpec, build_arena, build_world, wall_boxes
 from trailblaze.sim.world.collisions import CollisionMonitor
 from trailblaze.sim.world.lidar import MujocoLidar
+from trailblaze.sim.world.terrain import GroundContactMonitor, ground_below
 
 __all__ = ["EXIT_CODES", "MAX_EVENTS", "STATUSES", "Progress", "RunResult", "effective_scenario",
            "run_scenario"]
@@ -141,7 +142,7 @@ def build_setting(scenario: Scenario, file: str = "<scenario>",
         np.random.default_rng(s) for s in np.random.SeedSequence(scenario.seed).spawn(3)
     )
     try:
-        arena = build_arena(scenario.arena, rng_arena)
+        arena = build_arena(scenario.arena, rng_arena, ground_rng=realism_rngs(scenario.seed)[0])
         if scenario.start == "random":
             # A start where the body fits: otherwise it spawns touching an obstacle and its
             # LiDAR, or the body-aware filter, can leave it no way out.
@@ -152,6 +153,21 @@ def build_setting(scenario: Scenario, file: str = "<scenario>",
     except WorldError as err:
         raise input_error(err, file) from None
     return arena, start, rng_explorer
+
+
+REALISM_STREAM = 5
+"""Index of the hardware-realism stream among ``SeedSequence(seed).spawn(...)``'s children
+(children 0-2: arena, start, explorer; 3-4 left to other draws). A child's index fixes it:
+``spawn(6)[k]`` equals ``spawn(3)[k]`` for k < 3, so adding a stream never moves the others."""
+
+
+def realism_rngs(seed: int) -> tuple[np.random.Generator, np.random.Generator,
+                                      np.random.Generator]:
+    """(terrain noise, domain randomization, pushes) generators of ``seed``: children of the
+    seed's stream ``REALISM_STREAM``, independent of the arena / start / explorer streams."""
+    child = np.random.SeedSequence(seed).spawn(REALISM_STREAM + 1)[REALISM_STREAM]
+    a, b, c = (np.random.default_rng(s) for s in child.spawn(3))
+    return a, b, c
 
 
 def make_robot(st: RunState, explorer: Any, rec: Recorder | None) -> RobotPlatform:
@@ -170,6 +186,12 @@ def make_robot(st: RunState, explorer: Any, rec: Recorder | None) -> RobotPlatfo
     monitor = CollisionMonitor(model, info.obstacles.keys(), trunk_body=trunk)
     walker = Walker(model, data, s.locomotion, prefix=info.prefix)
     walker.physics_hooks.append(monitor)  # contacts at the physics rate near obstacles
+    if arena.ground is not None and s.locomotion == "legged":  # falls relative to the ground
+        walker.ground_height = lambda p: ground_below(model, data, p)
+    if arena.spec.terrain.bodies_touch_ground and s.locomotion == "legged":
+        st.ground = GroundContactMonitor(model, info.prefix)
+        walker.physics_hooks.append(st.ground)
+        walker.fall_checks.append(st.ground.fall_reason)
     walker.reset_controller()
     return RobotPlatform(arena=arena, model=model, data=data, site=site, lidar=lidar,
                          monitor=monitor, walker=walker,

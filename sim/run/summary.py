@@ -68,6 +68,8 @@ class RunState:
     _live: list[Any] = field(default_factory=list)
     """The listed collision events (``CollisionEvent``s, still growing while open)."""
     min_clearance_m: float | None = None
+    ground: Any = None
+    """The ``GroundContactMonitor`` (terrain with body-ground contact), else None."""
     stuck_cell: tuple[int, int] | None = None
     """Where the run stopped making progress (status stuck, or nothing left to explore)."""
     episode: Episode | None = None
@@ -135,6 +137,8 @@ def build_summary(s: Scenario, file: str, sha: str, explorer: Any, base: Path | 
         "stuck_cell": None if st.stuck_cell is None else list(st.stuck_cell),
         "min_clearance_m": (None if st.min_clearance_m is None
                             else round(st.min_clearance_m, 6)),
+        "ground_contacts": 0 if st.ground is None else st.ground.count,
+        "terrain": s.arena.terrain.kind,
         "target_coverage": s.limits.target_coverage,
         "max_decisions": s.limits.max_decisions,
         "versions": versions(),

@@ -37,9 +37,9 @@ from trailblaze.sim.go1 import constants as C
 from trailblaze.sim.go1.model import RobotMode, attach_robot, place_robot
 from trailblaze.sim.world.lidar import add_rangefinder_ring, park_rangefinders, ring_sensor_ids
 from trailblaze.sim.world.spec import ArenaSpec
+from trailblaze.sim.world.terrain import FLOOR_GEOM_GROUP, Ground, draw_ground
 
-FLOOR_GEOM_GROUP: int = 1
-"""Geom group of the floor: outside the LiDAR's ray group so scans never see it."""
+__all__ = ["FLOOR_GEOM_GROUP", "Arena", "WorldInfo", "build_arena", "build_world", "wall_boxes"]
 FLOOR_FRICTION: tuple[float, float, float] = (1.0, 0.02, 0.01)
 """Sliding, torsional, rolling friction of the floor (the feet use their own by priority)."""
 OBSTACLE_RGBA: tuple[float, float, float, float] = (0.55, 0.45, 0.35, 1.0)
@@ -63,6 +63,8 @@ class Arena:
 
     spec: ArenaSpec
     world: World
+    ground: Ground | None = None
+    """The drawn ground (None: flat, the plane z = 0)."""
 
     @property
     def grid(self) -> GridSpec:
@@ -104,27 +106,28 @@ class Arena:
         spec.worldbody.add_light(
             name="sun", pos=[w / 2, h / 2, 10.0], dir=[0.0, 0.0, -1.0], castshadow=False
         )
-        # A finite plane (half-sizes) covering the arena and the walls.
-        spec.worldbody.add_geom(
-            name="floor",
-            type=mujoco.mjtGeom.mjGEOM_PLANE,
-            pos=[w / 2, h / 2, 0.0],
-            size=[w / 2 + 1.0, h / 2 + 1.0, 0.05],
-            contype=C.FLOOR_CONTYPE,
-            conaffinity=C.FLOOR_CONAFFINITY,
-            group=FLOOR_GEOM_GROUP,
-            friction=list(FLOOR_FRICTION),
-            condim=3,
-            rgba=list(FLOOR_RGBA),
-        )
+        if self.ground is not None and self.ground.kind != "flat":
+            self.ground.add_to(spec, FLOOR_FRICTION, FLOOR_RGBA)
+        else:  # a finite plane (half-sizes) covering the arena and the walls
+            spec.worldbody.add_geom(
+                name="floor",
+                type=mujoco.mjtGeom.mjGEOM_PLANE,
+                pos=[w / 2, h / 2, 0.0],
+                size=[w / 2 + 1.0, h / 2 + 1.0, 0.05],
+                contype=C.FLOOR_CONTYPE,
+                conaffinity=C.FLOOR_CONAFFINITY,
+                group=FLOOR_GEOM_GROUP,
+                friction=list(FLOOR_FRICTION),
+                condim=3,
+                rgba=list(FLOOR_RGBA),
+            )
         hc = s.obstacles.cylinders.height_m
         for k, (cx, cy, r) in enumerate(self.world.circles):
             _obstacle(
                 spec,
                 f"cylinder_{k}",
                 mujoco.mjtGeom.mjGEOM_CYLINDER,
-                [cx, cy, hc / 2],
-                [r, hc / 2, 0.0],
+                *self._on_ground(cx, cy, hc, [r]),
                 OBSTACLE_RGBA,
             )
         hb = s.obstacles.boxes.height_m
@@ -133,15 +136,31 @@ class Arena:
                 spec,
                 f"box_{k}",
                 mujoco.mjtGeom.mjGEOM_BOX,
-                [cx, cy, hb / 2],
-                [hx, hy, hb / 2],
+                *self._on_ground(cx, cy, hb, [hx, hy]),
                 OBSTACLE_RGBA,
             )
         walls = wall_boxes(s)
         if walls is not None:
+            lo, top = self.ground.z_range() if self.ground is not None else (0.0, 0.0)
             for name, box in zip(WALL_NAMES, walls, strict=True):
+                if lo or top:  # the wall stands from the lowest ground to its height above the top
+                    box = box.copy()
+                    box[2], box[5] = (lo + top + box[5] * 2) / 2, (top - lo + box[5] * 2) / 2
                 _obstacle(spec, name, mujoco.mjtGeom.mjGEOM_BOX, box[:3], box[3:], WALL_RGBA)
         return spec
+
+    def _on_ground(self, cx: float, cy: float, height: float, half: list[float],
+                   ) -> tuple[list[float], list[float]]:
+        """(pos, size) of an obstacle of ``height`` standing on the ground at (cx, cy): its
+        base reaches down to the lowest ground, its top is ``height`` above the ground there."""
+        if self.ground is None or self.ground.kind == "flat":
+            pos, hz = [cx, cy, height / 2], height / 2
+        else:
+            lo = self.ground.z_range()[0]
+            top = self.ground.height_at(cx, cy) + height
+            pos, hz = [cx, cy, (lo + top) / 2], (top - lo) / 2
+        size = [half[0], hz, 0.0] if len(half) == 1 else [half[0], half[1], hz]
+        return pos, size
 
 
 def _obstacle(
@@ -167,12 +186,14 @@ def _obstacle(
     )
 
 
-def build_arena(spec: ArenaSpec, rng: np.random.Generator, *, max_tries: int = 50) -> Arena:
+def build_arena(spec: ArenaSpec, rng: np.random.Generator, *, max_tries: int = 50,
+                ground_rng: np.random.Generator | None = None) -> Arena:
     """Draw the arena's random obstacles from ``rng`` and rasterize the ground truth.
 
     A pure function of (spec, rng state). Cell-snapped obstacles are drawn first (distinct
     cells, jointly, then their sizes; cylinders first), then the free-standing random ones
-    by ``policy.mapping.worlds.generate_world`` (up to ``max_tries`` redraws); explicit ones
+    by ``policy.mapping.worlds.generate_world`` (up to ``max_tries`` redraws; the ground's
+    noise comes from ``ground_rng``, a stream of its own); explicit ones
     come first in each list and the union is rasterized with the centre rule. Raises
     ``WorldError`` with a scenario field path (``arena.obstacles``) when they leave no room.
     """
@@ -218,7 +239,9 @@ def build_arena(spec: ArenaSpec, rng: np.random.Generator, *, max_tries: int = 5
             f"the obstacles leave no connected free region of {spec.min_free_fraction:.0%} "
             f"of the {grid.rows} x {grid.cols} arena; use fewer or smaller obstacles",
         )
-    return Arena(spec, world)
+    ground = None if spec.terrain.kind == "flat" else draw_ground(spec.terrain, spec.size_m,
+                                                                  ground_rng)
+    return Arena(spec, world, ground)
 
 
 def wall_boxes(spec: ArenaSpec) -> np.ndarray | None:
@@ -297,7 +320,11 @@ def build_world(
     if rangefinder_beams > 0:  # parked until a scan asks for them (sim/world/lidar.py)
         park_rangefinders(model, ring_sensor_ids(model, prefix + C.LIDAR_SITE))
     data = mujoco.MjData(model)
-    place_robot(model, data, x, y, start_yaw, prefix)
+    if arena.spec.terrain.bodies_touch_ground:  # knees, thighs, hips, trunk meet the ground
+        body = (model.geom_group == C.ROBOT_GEOM_GROUP) & (model.geom_conaffinity == C.BIT_OBSTACLE)
+        model.geom_conaffinity[body] |= C.BIT_FLOOR
+    ground_z = 0.0 if arena.ground is None else arena.ground.max_under(x, y, (0.3, 0.2))
+    place_robot(model, data, x, y, start_yaw, prefix, ground_z=ground_z)
     lookup = {}
     for ref in arena.obstacle_refs():
         lookup[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, ref.name)] = ref

@@ -119,6 +119,40 @@ class Walls(StrictModel):
     """Wall thickness, metres."""
 
 
+class Terrain(StrictModel):
+    """The ground under the arena (``trailblaze.sim.world.terrain``); flat is the plane z = 0."""
+
+    kind: Literal["flat", "rough", "slope", "steps"] = "flat"
+    """flat (the plane z = 0), rough (a heightfield of seeded noise), slope (an inclined
+    plane rising along +x), steps (a raised slab across the arena)."""
+    amplitude_m: Annotated[float, Field(ge=0, le=0.2)] = 0.03
+    """rough: the ground height spans [0, amplitude_m], metres."""
+    feature_m: Annotated[float, Field(ge=0.05, le=5)] = 0.3
+    """rough: spacing of the random height samples (bilinear in between), metres."""
+    angle_deg: Annotated[float, Field(ge=-20, le=20)] = 5.0
+    """slope: inclination of the plane (positive: rising along +x), degrees; it passes
+    through z = 0 at the arena's centre."""
+    step_height_m: Annotated[float, Field(ge=0, le=0.3)] = 0.05
+    """steps: height of the raised slab, metres."""
+    step_x_m: tuple[float, float] | None = None
+    """steps: [from, to] x of the slab across the whole arena width, metres (default: the
+    arena's third quarter)."""
+    body_contact: bool | None = None
+    """Knees, thighs, hips and trunk collide with the ground (a ground contact ends the run
+    as a fall); None: on for every kind but flat (flat keeps the feet-only floor)."""
+
+    @model_validator(mode="after")
+    def _check(self) -> Terrain:
+        if self.step_x_m is not None:
+            _range(*self.step_x_m, "step_x_m")
+        return self
+
+    @property
+    def bodies_touch_ground(self) -> bool:
+        """Whether the non-foot robot geoms collide with the ground."""
+        return self.kind != "flat" if self.body_contact is None else self.body_contact
+
+
 class ArenaSpec(StrictModel):
     """The arena: a w x h metre rectangle with its corner at the world origin, cut into cells."""
 
@@ -132,6 +166,8 @@ class ArenaSpec(StrictModel):
     """Boundary walls."""
     min_free_fraction: Annotated[float, Field(gt=0, le=1)] = 0.2
     """Random draws whose largest connected free region is below this share are redrawn."""
+    terrain: Terrain = Terrain()
+    """The ground (flat by default)."""
 
     @model_validator(mode="after")
     def _check(self) -> ArenaSpec:
@@ -162,6 +198,9 @@ class ArenaSpec(StrictModel):
                 f"obstacles: snap_to_cells puts at most one obstacle per cell "
                 f"({rows * cols} cells), got {snapped}"
             )
+        sx = self.terrain.step_x_m
+        if sx is not None and not (0 <= sx[0] and sx[1] <= w):
+            raise ValueError(f"terrain.step_x_m: {list(sx)} must lie in [0, {w}]")
         for k, ob in enumerate(self.obstacles.explicit):
             if not ob.inside(self.size_m):
                 raise ValueError(
