@@ -75,6 +75,7 @@ class RunSummary(_RunSummaryRequired, total=False):
     final_cell: list[int]
     ground_contacts: int
     terrain: str
+    randomized: dict[str, Any]
     move_timeouts: int
     collision_events: list[CollisionEvent]
     min_clearance_m: float | None

@@ -40,6 +40,7 @@ from trailblaze.policy.mapping.worlds import WorldError, check_start, random_sta
 from trailblaze.sim.go1 import constants as C
 from trailblaze.sim.go1.walker import Walker
 from trailblaze.sim.run.provenance import sha256_file
+from trailblaze.sim.run.randomize import Pusher, apply_randomization
 from trailblaze.sim.run.recording import Recorder, RobotGeoms
 from trailblaze.sim.run.robot import RobotPlatform
 from trailblaze.sim.run.scenario import Scenario
@@ -192,6 +193,13 @@ def make_robot(st: RunState, explorer: Any, rec: Recorder | None) -> RobotPlatfo
         st.ground = GroundContactMonitor(model, info.prefix)
         walker.physics_hooks.append(st.ground)
         walker.fall_checks.append(st.ground.fall_reason)
+    if s.randomize.active:  # after the walker: the controller keeps its nominal figures
+        _, rng_body, rng_push = realism_rngs(s.seed)
+        st.randomized = apply_randomization(s.randomize, model, rng_body, info.prefix, site)
+        if s.randomize.push is not None and s.locomotion == "legged":
+            st.pusher = Pusher(s.randomize.push, model, rng_push, info.prefix)
+            walker.physics_hooks.append(st.pusher)
+        mujoco.mj_forward(model, data)
     walker.reset_controller()
     return RobotPlatform(arena=arena, model=model, data=data, site=site, lidar=lidar,
                          monitor=monitor, walker=walker,

@@ -15,6 +15,7 @@ from pydantic import Field, field_validator, model_validator
 from trailblaze.policy.explorers.plugin import FORMS, is_plugin_spec
 from trailblaze.policy.explorers.registry import EXPLORER_NAMES, LEARNED
 from trailblaze.sim.go1.model import RobotMode
+from trailblaze.sim.run.randomize import Randomize
 from trailblaze.sim.world.spec import ArenaSpec, PosFloat, StrictModel
 
 LOCOMOTION_MODES: tuple[str, ...] = get_args(RobotMode)
@@ -127,6 +128,8 @@ class Scenario(StrictModel):
     physics; fast)."""
     limits: Limits = Limits()
     """Stop conditions."""
+    randomize: Randomize = Randomize()
+    """Domain randomization per seed (every field off unless set)."""
     recording: Recording = Recording()
     """Recording."""
 

@@ -69,6 +69,10 @@ class RunState:
     """The listed collision events (``CollisionEvent``s, still growing while open)."""
     min_clearance_m: float | None = None
     ground: Any = None
+    randomized: dict[str, Any] = field(default_factory=dict)
+    """The domain-randomization draws (``randomize.apply_randomization``)."""
+    pusher: Any = None
+    """The ``randomize.Pusher`` (randomize.push set, legged), else None."""
     """The ``GroundContactMonitor`` (terrain with body-ground contact), else None."""
     stuck_cell: tuple[int, int] | None = None
     """Where the run stopped making progress (status stuck, or nothing left to explore)."""
@@ -139,6 +143,8 @@ def build_summary(s: Scenario, file: str, sha: str, explorer: Any, base: Path | 
                             else round(st.min_clearance_m, 6)),
         "ground_contacts": 0 if st.ground is None else st.ground.count,
         "terrain": s.arena.terrain.kind,
+        "randomized": ({**st.randomized, "pushes": st.pusher.count} if st.pusher is not None
+                       else dict(st.randomized)),
         "target_coverage": s.limits.target_coverage,
         "max_decisions": s.limits.max_decisions,
         "versions": versions(),
