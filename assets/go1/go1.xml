@@ -11,9 +11,11 @@
     * Unitree Go1 datasheet: ~12 kg total mass, standing height ~0.28 m.
     * mujoco_menagerie unitree_go1 used only as a cross-check of the values (home pose
       thigh 0.9 rad / knee -1.8 rad, armature magnitudes).
-  Simplifications: products of inertia dropped (diagonal inertia in the link frame, each < 5 %
-  of the principal terms); the foot (0.06 kg) is merged into the calf body; per-side COM
-  y offsets mirrored.
+  Simplifications: products of inertia dropped (diagonal inertia in the link frame; they are
+  NOT small: the thigh's |iyz| is 75 % of its izz in Menagerie's figures); the foot (0.06 kg)
+  is merged into the calf body; per-side COM y offsets mirrored (the hip's the wrong way:
+  outboard). The scenario field robot.model_revision: menagerie_2024 corrects these
+  (sim/go1/revision.py); this file stays as it is, the legacy revision.
 
   Conventions (see sim/go1_constants.py, which is the reference for all names and bits):
     * root body `trunk`; its freejoint is replaced by planar joints in sim/robot.py planar mode.

@@ -9,6 +9,7 @@ import numpy as np
 
 from trailblaze.contracts import Locomotion
 from trailblaze.sim.go1 import constants as C
+from trailblaze.sim.go1.revision import ModelRevision, apply_revision
 
 RobotMode = Locomotion
 """How the robot moves: ``legged`` (real leg physics) or ``planar`` (velocity servos)."""
@@ -34,8 +35,8 @@ def _pitch_quat(angle: float) -> list[float]:
     return [math.cos(angle / 2.0), 0.0, math.sin(angle / 2.0), 0.0]
 
 
-def robot_spec(mode: RobotMode = "legged") -> mujoco.MjSpec:
-    """Load go1.xml as an MjSpec.
+def robot_spec(mode: RobotMode = "legged", revision: ModelRevision = "legacy") -> mujoco.MjSpec:
+    """Load go1.xml as an MjSpec, with ``revision``'s inertials (``sim.go1.revision``).
 
     legged: the trunk has a freejoint and 12 torque-limited PD actuators (real legged physics).
     planar: NOT LEGGED PHYSICS. The freejoint and leg joints are removed, the legs are frozen
@@ -45,6 +46,7 @@ def robot_spec(mode: RobotMode = "legged") -> mujoco.MjSpec:
     every robot geom still collides with obstacles.
     """
     spec = mujoco.MjSpec.from_file(str(C.GO1_XML))
+    apply_revision(spec, revision)
     if mode == "legged":
         return spec
     if mode != "planar":
@@ -105,15 +107,17 @@ def attach_robot(
     y: float = 0.0,
     yaw: float = 0.0,
     prefix: str = "",
+    revision: ModelRevision = "legacy",
 ) -> None:
-    """Attach a fresh robot of `mode` to `world_spec.worldbody`, element names `prefix` + name.
+    """Attach a fresh robot of `mode` (model `revision`) to `world_spec.worldbody`, element
+    names `prefix` + name.
 
     Also calls apply_sim_options(world_spec). The spec pose is (x, y) [world, m] and, in legged
     mode, heading `yaw` [rad]; planar joints are world-aligned, so in planar mode the heading
     is set by place_robot. Call place_robot after every mj_resetData to get the home pose.
     """
     apply_sim_options(world_spec)
-    child = robot_spec(mode)
+    child = robot_spec(mode, revision)
     quat = _yaw_quat(yaw) if mode == "legged" else [1.0, 0.0, 0.0, 0.0]
     frame = world_spec.worldbody.add_frame(pos=[x, y, 0.0], quat=quat)
     frame.attach_body(child.body(C.TRUNK_BODY), prefix, "")

@@ -178,7 +178,8 @@ def make_robot(st: RunState, explorer: Any, rec: Recorder | None) -> RobotPlatfo
     s, arena = st.scenario, st.arena
     lid = s.robot.lidar
     start_xy = arena.grid.cell_center(*st.start)
-    model, data, info = build_world(arena, s.locomotion, start_xy, 0.0, prefix=ROBOT_PREFIX)
+    model, data, info = build_world(arena, s.locomotion, start_xy, 0.0, prefix=ROBOT_PREFIX,
+                                    revision=s.robot.model_revision)
     site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, info.lidar_site)
     model.site_pos[site, 2] = lid.mount_height_m  # scan plane above the trunk origin
     mujoco.mj_forward(model, data)

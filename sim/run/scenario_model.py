@@ -15,6 +15,7 @@ from pydantic import Field, field_validator, model_validator
 from trailblaze.policy.explorers.plugin import FORMS, is_plugin_spec
 from trailblaze.policy.explorers.registry import EXPLORER_NAMES, LEARNED
 from trailblaze.sim.go1.model import RobotMode
+from trailblaze.sim.go1.revision import ModelRevision
 from trailblaze.sim.run.randomize import Randomize
 from trailblaze.sim.world.spec import ArenaSpec, PosFloat, StrictModel
 
@@ -50,6 +51,9 @@ class Robot(StrictModel):
     plus the same margin. A move is feasible only if this box swept along its path between
     cell centres holds no LiDAR hit. [0, 0] gives the paper's grid-only safety filter, under
     which the real body touches obstacles (docs/RESULTS.md)."""
+    model_revision: ModelRevision = "legacy"
+    """legacy (go1.xml as shipped: every earlier result) or menagerie_2024 (inertials, COMs
+    and rotor inertia corrected to MuJoCo Menagerie's Go1: 12.74 kg; sim/go1/revision.py)."""
 
 
 class Explorer(StrictModel):

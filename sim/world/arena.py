@@ -35,6 +35,7 @@ from trailblaze.policy.mapping.worlds import (
 )
 from trailblaze.sim.go1 import constants as C
 from trailblaze.sim.go1.model import RobotMode, attach_robot, place_robot
+from trailblaze.sim.go1.revision import ModelRevision
 from trailblaze.sim.world.lidar import add_rangefinder_ring, park_rangefinders, ring_sensor_ids
 from trailblaze.sim.world.spec import ArenaSpec
 from trailblaze.sim.world.terrain import FLOOR_GEOM_GROUP, Ground, draw_ground
@@ -294,6 +295,7 @@ def build_world(
     rangefinder_beams: int = 0,
     lidar_range: float = 5.0,
     prefix: str = "",
+    revision: ModelRevision = "legacy",
 ) -> tuple[mujoco.MjModel, mujoco.MjData, WorldInfo]:
     """Compile the arena with the robot at ``start_xy`` [world m] heading ``start_yaw`` [rad].
 
@@ -301,7 +303,7 @@ def build_world(
     ``policy.mapping.worlds.check_start`` (WorldError field 'start'). ``rangefinder_beams`` > 0 adds
     the (parked) rangefinder ring of ``trailblaze.sim.world.lidar.add_rangefinder_ring`` with cutoff
     ``lidar_range`` [m], needed by ``MujocoLidar(method="rangefinder")``. The robot is
-    placed with ``place_robot``.
+    placed with ``place_robot``; ``revision``: the robot model's (``sim.go1.revision``).
     """
     if start_xy is None:
         start_xy = arena.central_start()
@@ -311,7 +313,7 @@ def build_world(
     cell = arena.world_to_cell((x, y))
     check_start(arena.world, cell)
     spec = arena.world_spec()
-    attach_robot(spec, mode, x, y, start_yaw, prefix)
+    attach_robot(spec, mode, x, y, start_yaw, prefix, revision)
     if rangefinder_beams > 0:
         add_rangefinder_ring(spec, rangefinder_beams, lidar_range, prefix + C.LIDAR_SITE)
     with warnings.catch_warnings():
