@@ -41,6 +41,7 @@ from trailblaze.sim.go1 import constants as C
 from trailblaze.sim.go1.walker import Walker
 from trailblaze.sim.run.estimator import PoseEstimator
 from trailblaze.sim.run.provenance import sha256_file
+from trailblaze.sim.run.randomize import Pusher, apply_randomization
 from trailblaze.sim.run.recording import Recorder, RobotGeoms
 from trailblaze.sim.run.robot import RobotPlatform
 from trailblaze.sim.run.scenario import Scenario
@@ -64,6 +65,7 @@ from trailblaze.sim.world.arena import (
 )
 from trailblaze.sim.world.collisions import CollisionMonitor
 from trailblaze.sim.world.lidar import MujocoLidar
+from trailblaze.sim.world.terrain import GroundContactMonitor, ground_below
 
 __all__ = ["EXIT_CODES", "MAX_EVENTS", "STATUSES", "Progress", "RunResult", "effective_scenario",
            "run_scenario"]
@@ -154,7 +156,7 @@ def build_setting(scenario: Scenario, file: str = "<scenario>", sensing: bool = 
         np.random.default_rng(s) for s in np.random.SeedSequence(scenario.seed).spawn(4)
     )
     try:
-        arena = build_arena(scenario.arena, rng_arena)
+        arena = build_arena(scenario.arena, rng_arena, ground_rng=realism_rngs(scenario.seed)[0])
         if scenario.start == "random":
             # A start where the body fits: otherwise it spawns touching an obstacle and its
             # LiDAR, or the body-aware filter, can leave it no way out.
@@ -169,6 +171,21 @@ def build_setting(scenario: Scenario, file: str = "<scenario>", sensing: bool = 
     return arena, start, rng_explorer
 
 
+REALISM_STREAM = 5
+"""Index of the hardware-realism stream among ``SeedSequence(seed).spawn(...)``'s children
+(children 0-2: arena, start, explorer; 3-4 left to other draws). A child's index fixes it:
+``spawn(6)[k]`` equals ``spawn(3)[k]`` for k < 3, so adding a stream never moves the others."""
+
+
+def realism_rngs(seed: int) -> tuple[np.random.Generator, np.random.Generator,
+                                      np.random.Generator]:
+    """(terrain noise, domain randomization, pushes) generators of ``seed``: children of the
+    seed's stream ``REALISM_STREAM``, independent of the arena / start / explorer streams."""
+    child = np.random.SeedSequence(seed).spawn(REALISM_STREAM + 1)[REALISM_STREAM]
+    a, b, c = (np.random.default_rng(s) for s in child.spawn(3))
+    return a, b, c
+
+
 def make_robot(st: RunState, explorer: Any, rec: Recorder | None,
                rng_sensing: np.random.Generator | None = None) -> RobotPlatform:
     """The world model with the robot at the start cell's centre, its LiDAR, collision
@@ -178,7 +195,8 @@ def make_robot(st: RunState, explorer: Any, rec: Recorder | None,
     s, arena = st.scenario, st.arena
     lid = s.robot.lidar
     start_xy = arena.grid.cell_center(*st.start)
-    model, data, info = build_world(arena, s.locomotion, start_xy, 0.0, prefix=ROBOT_PREFIX)
+    model, data, info = build_world(arena, s.locomotion, start_xy, 0.0, prefix=ROBOT_PREFIX,
+                                    revision=s.robot.model_revision)
     site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, info.lidar_site)
     model.site_pos[site, 2] = lid.mount_height_m  # scan plane above the trunk origin
     mujoco.mj_forward(model, data)
@@ -194,6 +212,19 @@ def make_robot(st: RunState, explorer: Any, rec: Recorder | None,
     monitor = CollisionMonitor(model, info.obstacles.keys(), trunk_body=trunk)
     walker = Walker(model, data, s.locomotion, prefix=info.prefix)
     walker.physics_hooks.append(monitor)  # contacts at the physics rate near obstacles
+    if arena.ground is not None and s.locomotion == "legged":  # falls relative to the ground
+        walker.ground_height = lambda p: ground_below(model, data, p)
+    if arena.spec.terrain.bodies_touch_ground and s.locomotion == "legged":
+        st.ground = GroundContactMonitor(model, info.prefix)
+        walker.physics_hooks.append(st.ground)
+        walker.fall_checks.append(st.ground.fall_reason)
+    if s.randomize.active:  # after the walker: the controller keeps its nominal figures
+        _, rng_body, rng_push = realism_rngs(s.seed)
+        st.randomized = apply_randomization(s.randomize, model, rng_body, info.prefix, site)
+        if s.randomize.push is not None and s.locomotion == "legged":
+            st.pusher = Pusher(s.randomize.push, model, rng_push, info.prefix)
+            walker.physics_hooks.append(st.pusher)
+        mujoco.mj_forward(model, data)
     walker.reset_controller()
     loc = s.robot.localization
     estimator = None

@@ -71,6 +71,12 @@ class RunState:
     _live: list[Any] = field(default_factory=list)
     """The listed collision events (``CollisionEvent``s, still growing while open)."""
     min_clearance_m: float | None = None
+    ground: Any = None
+    randomized: dict[str, Any] = field(default_factory=dict)
+    """The domain-randomization draws (``randomize.apply_randomization``)."""
+    pusher: Any = None
+    """The ``randomize.Pusher`` (randomize.push set, legged), else None."""
+    """The ``GroundContactMonitor`` (terrain with body-ground contact), else None."""
     stuck_cell: tuple[int, int] | None = None
     """Where the run stopped making progress (status stuck, or nothing left to explore)."""
     episode: Episode | None = None
@@ -144,6 +150,10 @@ def build_summary(s: Scenario, file: str, sha: str, explorer: Any, base: Path | 
                             else round(st.min_clearance_m, 6)),
         "pose_error_m": _pose_error(st),
         "false_free_cells": _false_free(st),
+        "ground_contacts": 0 if st.ground is None else st.ground.count,
+        "terrain": s.arena.terrain.kind,
+        "randomized": ({**st.randomized, "pushes": st.pusher.count} if st.pusher is not None
+                       else dict(st.randomized)),
         "target_coverage": s.limits.target_coverage,
         "max_decisions": s.limits.max_decisions,
         "versions": versions(),
