@@ -40,6 +40,8 @@ def test_wheel_claims_one_import_name_and_carries_its_data(wheel: Path) -> None:
                     + ".dist-info"}
     for data in ("trailblaze/assets/go1/go1.xml", "trailblaze/scenarios/quick.yaml",
                  "trailblaze/scenarios/suites/default.yaml",
+                 "trailblaze/scenarios/realism/quick_noisy.yaml",
+                 "trailblaze/scenarios/realism/rough.yaml",
                  "trailblaze/policy/checkpoints/sga.pt", "trailblaze/policy/checkpoints/sga.json",
                  "trailblaze/sim/cli.py", "trailblaze/policy/mapping/grid.py"):
         assert data in names
