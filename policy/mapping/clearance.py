@@ -8,7 +8,9 @@ the walker keeps the body facing +x) swept along its path holds none of them (hi
 inside the footprint where the robot stands are ignored, so it can always leave). Paths are
 the ones the robot walks: straight to an axial neighbour's centre; a diagonal via one of
 its two orthogonal neighbours (as in the paper's lab: "the robot sequentially traverses two
-adjacent cells"), whichever is clear, the (i + di, j) one first.
+adjacent cells"), whichever is clear, the (i + di, j) one first. A diagonal's second leg was
+judged from the start cell, whose LiDAR cannot see the far side of an obstacle beside the
+corner; ``leg_clear`` re-judges it from the corner cell after a fresh scan there.
 """
 
 from __future__ import annotations
@@ -105,3 +107,16 @@ def route(amap: OccupancyMap, cell: tuple[int, int], a: int) -> list[tuple[int, 
             if _route_clear(amap, pts, cell, r):
                 return r
     return routes[0]
+
+
+def leg_clear(amap: OccupancyMap, cell: tuple[int, int], nxt: tuple[int, int]) -> bool:
+    """Whether the straight leg from ``cell`` to the neighbouring ``nxt`` is clear on the map
+    as it is now: ``nxt`` free for navigation and the swept footprint holding no hit (hits
+    inside the footprint at ``cell`` ignored, as in ``clear_moves``)."""
+    state = amap.nav_state()
+    rows, cols = state.shape
+    if not (0 <= nxt[0] < rows and 0 <= nxt[1] < cols) or state[nxt] != FREE:
+        return False
+    if amap.clearance <= 0:
+        return True
+    return _route_clear(amap, _nearby_hits(amap, cell), cell, [nxt])

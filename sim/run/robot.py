@@ -3,7 +3,10 @@ scans with its rangefinder LiDAR, walks each move with its walker, watches for c
 and logs everything to the recording.
 
 A diagonal move goes through the centre of one of its two orthogonal neighbours (the two-cell
-route of the paper's lab; ``policy.mapping.clearance.route``). The agent's cell after a move
+route of the paper's lab; ``policy.mapping.clearance.route``): the robot stops there, scans
+into the map and walks the second leg only if it is still clear (``clearance.leg_clear``: the
+start cell's LiDAR could not see behind an obstacle beside the corner); otherwise the move
+ends in the corner cell. The agent's cell after a move
 is the waypoint cell when the walker arrived; after a walker timeout it is the cell the trunk
 actually ended in (clamped into the grid), so the map and the explorer keep describing where
 the robot really is. A fall ends the episode during the move.
@@ -19,6 +22,7 @@ import numpy as np
 from trailblaze.policy.explorers.episode import Episode
 from trailblaze.policy.graph.paper import GraphBuilder, MapContext
 from trailblaze.policy.mapping.actions import ACTIONS
+from trailblaze.policy.mapping.clearance import leg_clear
 from trailblaze.policy.mapping.clearance import route as move_route
 from trailblaze.policy.mapping.frontiers import coverage, frontier_mask
 from trailblaze.sim.run.recording import Recorder, RobotGeoms
@@ -102,9 +106,15 @@ class RobotPlatform:
         """Walk the move's route; the cell the robot is in after it, None after a fall."""
         st, grid = self.st, self.grid
         cells = move_route(ep.map, ep.cell, action)  # diagonals via a clear orthogonal cell
-        route = [grid.cell_center(*c) for c in cells]
-        res = self.walker.walk_to(route, self.move_timeout_s, self.on_step)
-        st.distance_m += res.distance_m
+        for k, c in enumerate(cells):
+            res = self.walker.walk_to([grid.cell_center(*c)], self.move_timeout_s, self.on_step)
+            st.distance_m += res.distance_m
+            if res.status != "arrived" or k == len(cells) - 1:
+                break
+            mujoco.mj_kinematics(self.model, self.data)
+            ep.map.integrate(self.lidar.scan(self.data))  # look again from the corner
+            if not leg_clear(ep.map, c, cells[k + 1]):
+                return c
         if res.status == "fell":
             st.sim_time_s = float(self.data.time)
             st.status, st.reason = "fell", res.reason

@@ -16,9 +16,10 @@ from trailblaze.policy.mapping.grid import FREE, GridSpec
 from trailblaze.policy.mapping.occupancy import OccupancyMap, Scan, uniform_angles
 
 
-def _scan_circle(grid: GridSpec, origin: np.ndarray, c: np.ndarray, r: float) -> Scan:
-    """A 360-beam scan of one cylinder (exact ray-circle intersection), range 5 m."""
-    ang = uniform_angles(720)
+def _scan_circle(grid: GridSpec, origin: np.ndarray, c: np.ndarray, r: float,
+                 beams: int = 720) -> Scan:
+    """A 360-degree scan of one cylinder (exact ray-circle intersection), range 5 m."""
+    ang = uniform_angles(beams)
     d = np.stack([np.cos(ang), np.sin(ang)], 1)
     oc = origin - c
     b = d @ oc
@@ -102,3 +103,27 @@ def test_blocked_paths_steer_the_planner_round_an_obstacle() -> None:
     first = int(np.argmax([careful[2 + di, 1 + dj] == 3 if (di, dj) != (0, 0) else False
                            for di in (-1, 0, 1) for dj in (-1, 0, 1)]))
     assert first in (action_index(1, 1), action_index(-1, 1))  # round, not through
+
+
+def test_diagonal_second_leg_is_judged_again_from_the_corner() -> None:
+    """The start cell's LiDAR cannot see the back of a cylinder beside the corner: the
+    diagonal looks clear from there; after a scan from the corner cell its second leg is not
+    (the footprint at the target cell would overlap the cylinder)."""
+    from trailblaze.policy.mapping.clearance import leg_clear
+
+    grid = GridSpec(6, 6)
+    c, r = np.array([1.6, 1.5]), 1.0  # (like nominal seed 1, decision 263)
+    start, corner, target = (1, 3), (2, 3), (2, 2)
+    m = OccupancyMap(grid, 6.0, clearance=(0.40, 0.22))
+    m.integrate(_scan_circle(grid, grid.cell_center(*start), c, r, beams=360))
+    m.mark_free(np.array([corner, target]))
+    nw = action_index(1, -1)
+    assert clear_moves(m, start)[nw] and route(m, start, nw) == [corner, target]
+    assert leg_clear(m, corner, target)  # on what the start cell saw
+    # The body at the target's centre does overlap the cylinder.
+    x, y = grid.cell_center(*target)
+    nearest = np.clip(c, [x - 0.40, y - 0.22], [x + 0.40, y + 0.22])
+    assert np.hypot(*(nearest - c)) < r
+    m.integrate(_scan_circle(grid, grid.cell_center(*corner), c, r, beams=360))
+    assert not leg_clear(m, corner, target)
+    assert leg_clear(m, corner, start)  # the way back stays open
