@@ -42,3 +42,19 @@ def quick_scenario() -> Callable[..., object]:
         return override(load_scenario(QUICK), fields)
 
     return make
+
+
+@pytest.fixture
+def one_line(capsys: pytest.CaptureFixture[str]) -> Callable[..., str]:
+    """``one_line(*needles)``: what the command wrote to stderr is exactly one non-blank line,
+    no traceback, holding every needle; returns that line (the house rule for bad input)."""
+
+    def check(*needles: str) -> str:
+        err = capsys.readouterr().err
+        lines = [ln for ln in err.splitlines() if ln.strip()]
+        assert len(lines) == 1 and "Traceback" not in err, err
+        for n in needles:
+            assert n in lines[0], lines[0]
+        return lines[0]
+
+    return check

@@ -25,15 +25,6 @@ FAST = ["--explorer", "frontier", "--locomotion", "planar", "--max-decisions", "
         "--no-progress"]
 
 
-def _one_line(capsys: pytest.CaptureFixture[str], *needles: str) -> str:
-    err = capsys.readouterr().err
-    lines = [ln for ln in err.splitlines() if ln.strip()]
-    assert len(lines) == 1 and "Traceback" not in err, err
-    for n in needles:
-        assert n in lines[0], lines[0]
-    return lines[0]
-
-
 def test_version(capsys: pytest.CaptureFixture[str]) -> None:
     with pytest.raises(SystemExit) as e:
         main(["--version"])
@@ -125,12 +116,12 @@ def test_progress_bar_only_on_a_terminal(tmp_path: Path, capsys: pytest.CaptureF
      ["quick: --set limits.max_decisions: must be >= 1"]),
     (["eval", "--explorer", "oracle"], ["--explorer: unknown explorer 'oracle'; allowed: sga"]),
 ])
-def test_bad_option_names_the_option(args: list[str], needles: list[str], tmp_path: Path,
+def test_bad_option_names_the_option(one_line, args: list[str], needles: list[str], tmp_path: Path,
                                      capsys: pytest.CaptureFixture[str],
                                      monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.chdir(tmp_path)
     assert main(args) == 2
-    _one_line(capsys, *needles)
+    one_line(*needles)
     assert not (tmp_path / "runs").exists()
 
 
@@ -142,12 +133,12 @@ def test_bad_option_names_the_option(args: list[str], needles: list[str], tmp_pa
     ("name: x\nbase: &b 3\nseed: *b\n", "YAML anchors and aliases"),
     ("- 1\n", "must be a mapping of keys (name, seed, arena, ...), got a list"),
 ])
-def test_file_problems_are_said_plainly(text: str, needle: str, tmp_path: Path,
+def test_file_problems_are_said_plainly(one_line, text: str, needle: str, tmp_path: Path,
                                         capsys: pytest.CaptureFixture[str]) -> None:
     p = tmp_path / "s.yaml"
     p.write_text(text)
     assert main(["run", str(p), "--no-progress"]) == 2
-    line = _one_line(capsys, f"{p}: {needle}")
+    line = one_line(f"{p}: {needle}")
     assert "malformed" not in line and "NoneType" not in line
 
 

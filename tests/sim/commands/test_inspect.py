@@ -32,15 +32,6 @@ def rrds(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
     return out
 
 
-def _one_line(capsys: pytest.CaptureFixture[str], *needles: str) -> str:
-    err = capsys.readouterr().err
-    lines = [ln for ln in err.splitlines() if ln.strip()]
-    assert len(lines) == 1 and "Traceback" not in err, err
-    for n in needles:
-        assert n in lines[0], lines[0]
-    return lines[0]
-
-
 def test_export_events_and_plot(rrds: dict[str, Path], tmp_path: Path,
                                 capsys: pytest.CaptureFixture[str]) -> None:
     png = tmp_path / "run.png"
@@ -71,16 +62,16 @@ def test_compare_two_runs(rrds: dict[str, Path], tmp_path: Path,
     assert [s["explorer"] for s in json.loads(capsys.readouterr().out)] == ["frontier", "random"]
 
 
-def test_not_a_recording(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+def test_not_a_recording(one_line, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     bad = tmp_path / "notes.rrd"
     bad.write_text("not a recording at all\n" * 10)
     assert main(["inspect", str(bad)]) == 2
-    _one_line(capsys, "notes.rrd", "not a Rerun recording")
+    one_line("notes.rrd", "not a Rerun recording")
     assert main(["inspect", str(tmp_path / "missing.rrd")]) == 2
-    _one_line(capsys, "missing.rrd", "no such file")
+    one_line("missing.rrd", "no such file")
 
 
-def test_another_applications_recording(tmp_path: Path,
+def test_another_applications_recording(one_line, tmp_path: Path,
                                         capsys: pytest.CaptureFixture[str]) -> None:
     other = tmp_path / "other.rrd"
     rec = rr.RecordingStream("someone_else")
@@ -89,7 +80,7 @@ def test_another_applications_recording(tmp_path: Path,
     rec.flush()
     rec.disconnect()
     assert main(["inspect", str(other), "--export", str(tmp_path / "x")]) == 2
-    _one_line(capsys, "other.rrd", "'someone_else'", "not 'trailblaze'")
+    one_line("other.rrd", "'someone_else'", "not 'trailblaze'")
     assert not (tmp_path / "x").exists()
 
 
@@ -105,7 +96,7 @@ def _message_starts(data: bytes) -> list[int]:
     return starts
 
 
-def test_truncated_recording_reads_what_it_holds(rrds: dict[str, Path], tmp_path: Path,
+def test_truncated_recording_reads_what_it_holds(one_line, rrds: dict[str, Path], tmp_path: Path,
                                                  capsys: pytest.CaptureFixture[str]) -> None:
     """An interrupted write (the file cut inside a message): one line naming what was
     recovered, exit 2; what the whole messages hold is still exported."""
@@ -116,7 +107,7 @@ def test_truncated_recording_reads_what_it_holds(rrds: dict[str, Path], tmp_path
     half = tmp_path / "half.rrd"
     half.write_bytes(data[: len(data) // 2])
     assert main(["inspect", str(half)]) == 2
-    line = _one_line(capsys, "half.rrd", "truncated file", "recovered")
+    line = one_line("half.rrd", "truncated file", "recovered")
     assert "no summary" in line
     # The recorder flushes its chunks late in a short run: cut inside later and later
     # messages until the decisions are among the whole ones but the summary is not.

@@ -38,15 +38,6 @@ def rrd(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return out
 
 
-def _one_line(capsys: pytest.CaptureFixture[str], *needles: str) -> str:
-    err = capsys.readouterr().err
-    lines = [ln for ln in err.splitlines() if ln.strip()]
-    assert len(lines) == 1 and "Traceback" not in err, err
-    for n in needles:
-        assert n in lines[0], lines[0]
-    return lines[0]
-
-
 def _listening(port: int) -> list[str]:
     """Local addresses (hex, as /proc/net/tcp writes them) listening on ``port``."""
     out = []
@@ -61,13 +52,13 @@ def _listening(port: int) -> list[str]:
     return out
 
 
-def test_bad_files_are_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+def test_bad_files_are_one_line(one_line, tmp_path: Path) -> None:
     assert main(["view", str(tmp_path / "missing.rrd")]) == 2
-    _one_line(capsys, "missing.rrd", "no such file")
+    one_line("missing.rrd", "no such file")
     other = tmp_path / "summary.json"
     other.write_text("{}")
     assert main(["view", str(other), "--web"]) == 2
-    _one_line(capsys, "summary.json", "not a Rerun recording")
+    one_line("summary.json", "not a Rerun recording")
 
 
 def test_invocation_binds_loopback_and_loads_the_current_blueprint_last(
@@ -117,12 +108,12 @@ def test_web_viewer_serves_on_loopback_until_ctrl_c(rrd: Path) -> None:
 
 
 @pytest.mark.skipif(has_display(), reason="a display is set: the native viewer would open")
-def test_native_viewer_without_display_says_use_web(
+def test_native_viewer_without_display_says_use_web(one_line,
         rrd: Path, capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["view", str(rrd)]) == 1
-    _one_line(capsys, "no display", "--web")
+    one_line("no display", "--web")
     assert main(["run", "quick", "--spawn", "--rrd", str(rrd.with_name("x.rrd"))]) == 2
-    _one_line(capsys, "--spawn", "no display", "--connect")
+    one_line("--spawn", "no display", "--connect")
 
 
 def test_connect_streams_live_and_the_file_stays_whole(
@@ -153,12 +144,12 @@ def test_connect_streams_live_and_the_file_stays_whole(
     assert live.summary == summary
 
 
-def test_connect_bad_urls_are_one_line(capsys: pytest.CaptureFixture[str],
+def test_connect_bad_urls_are_one_line(one_line, capsys: pytest.CaptureFixture[str],
                                        tmp_path: Path) -> None:
     out = str(tmp_path / "r.rrd")
     assert main(["run", "quick", "--rrd", out, "--connect", "http://127.0.0.1:1/proxy"]) == 2
-    _one_line(capsys, "--connect", "rerun+http")
+    one_line("--connect", "rerun+http")
     assert main(["run", "quick", "--rrd", out, "--connect",
                  f"rerun+http://127.0.0.1:{free_port()}/proxy"]) == 2
-    _one_line(capsys, "--connect", "nothing answers")
+    one_line("--connect", "nothing answers")
     assert not Path(out).exists()

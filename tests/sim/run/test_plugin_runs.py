@@ -69,15 +69,6 @@ def user(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
     return tmp_path
 
 
-def _one_line(capsys: pytest.CaptureFixture[str], *needles: str) -> str:
-    err = capsys.readouterr().err
-    lines = [ln for ln in err.splitlines() if ln.strip()]
-    assert len(lines) == 1 and "Traceback" not in err, err
-    for n in needles:
-        assert n in lines[0], lines[0]
-    return lines[0]
-
-
 def test_eval_runs_the_example_and_the_users_plugin(user: Path) -> None:
     names = f"{EXAMPLE},my_policy.py:MyPolicy"
     assert main(["eval", "--explorer", names, *EVAL, "--out", "ev"]) == 0
@@ -151,16 +142,16 @@ def test_a_scenario_names_a_plugin_relative_to_its_file(user: Path, tmp_path_fac
      ["eval: error: --explorer: plugin '{d}/my_policy.py:Broken': calling Broken() raised"]),
     (["eval", "--explorer", "nosuch:X"], ["eval: error: --explorer: plugin 'nosuch:X': no module"]),
 ])
-def test_a_plugin_that_cannot_load_is_one_line_and_exit_2(
+def test_a_plugin_that_cannot_load_is_one_line_and_exit_2(one_line,
         args: list[str], needles: list[str], user: Path,
         capsys: pytest.CaptureFixture[str]) -> None:
     (user / "bad.py").write_text(BAD)
     assert main(args) == 2
-    _one_line(capsys, *(n.format(d=user) for n in needles))
+    one_line(*(n.format(d=user) for n in needles))
     assert not (user / "runs").exists()
 
 
-def test_a_scenario_field_names_the_file_and_field(user: Path,
+def test_a_scenario_field_names_the_file_and_field(one_line, user: Path,
                                                    capsys: pytest.CaptureFixture[str]) -> None:
     scen = user / "s.yaml"
     for name, needle in [("my_policy.py:NoSuch", "'my_policy.py' has no attribute 'NoSuch'"),
@@ -170,7 +161,7 @@ def test_a_scenario_field_names_the_file_and_field(user: Path,
         scen.write_text(f"name: plug\nexplorer: {{name: '{name}'}}\n")
         for cmd in (["run", str(scen)], ["sweep", str(scen), "--seeds", "0:1"]):
             assert main(cmd) == 2
-            _one_line(capsys, f"{scen}: explorer.name: ", needle)
+            one_line(f"{scen}: explorer.name: ", needle)
     assert not (user / "runs").exists()
 
 
@@ -208,10 +199,11 @@ def test_a_failing_plugin_in_a_sweep_is_an_error_row(user: Path) -> None:
     ("Raises", "act raised KeyError: 'no such key' at decision 2"),
 ])
 @pytest.mark.parametrize("workers", ["1", "2"])
-def test_a_failing_plugin_in_eval_is_one_line_naming_it(attr: str, needle: str, workers: str,
-                                                        user: Path, capsys) -> None:
+def test_a_failing_plugin_in_eval_is_one_line_naming_it(one_line, attr: str, needle: str,
+                                                        workers: str, user: Path,
+                                                        capsys) -> None:
     args = [*EVAL[:-1], workers] if workers == "1" else [  # two chunks: the worker pool
         "--episodes", "5", *EVAL[2:-1], workers]
     assert main(["eval", "--explorer", f"my_policy.py:{attr}", *args, "--out", "ev"]) == 1
-    _one_line(capsys, f"trailblaze eval: error: explorer '{user}/my_policy.py:{attr}': {needle}")
+    one_line(f"trailblaze eval: error: explorer '{user}/my_policy.py:{attr}': {needle}")
     assert not (user / "ev" / "metrics.json").exists()

@@ -33,15 +33,6 @@ def _suite(tmp_path: Path, text: str, name: str = "suite.yaml") -> Path:
     return p
 
 
-def _one_line(capsys: pytest.CaptureFixture[str], *needles: str) -> str:
-    err = capsys.readouterr().err
-    lines = [ln for ln in err.splitlines() if ln.strip()]
-    assert len(lines) == 1 and "Traceback" not in err, err
-    for n in needles:
-        assert n in lines[0], lines[0]
-    return lines[0]
-
-
 def test_default_suite_is_shipped_and_no_scenario() -> None:
     assert shipped_suites()["default"] == SUITES_DIR / "default.yaml"
     assert not any(name.startswith("suites") for name in shipped_scenarios())
@@ -76,12 +67,12 @@ def test_default_suite_is_shipped_and_no_scenario() -> None:
     ("name: s\ncriteria: {max_falls: 0}\n", ["runs", "required field is missing"]),
     ("- just\n- a list\n", ["must be a mapping"]),
 ])
-def test_bad_suite_is_one_line_exit_2(text: str, needles: list[str], tmp_path: Path,
+def test_bad_suite_is_one_line_exit_2(one_line, text: str, needles: list[str], tmp_path: Path,
                                       capsys: pytest.CaptureFixture[str]) -> None:
     p = _suite(tmp_path, text)
     assert main(["validate", "frontier", "--suite", str(p), "--out",
                  str(tmp_path / "out"), "--no-progress"]) == 2
-    _one_line(capsys, str(p), *needles)
+    one_line(str(p), *needles)
     assert not (tmp_path / "out").exists(), "nothing runs on bad input"
 
 
@@ -90,10 +81,11 @@ def test_bad_suite_is_one_line_exit_2(text: str, needles: list[str], tmp_path: P
     (["frontier", "--suite", "no_such_suite"], ["--suite", "shipped: default"]),
     (["frontier", "--workers", "0"], ["--workers", ">= 1"]),
 ])
-def test_bad_option_is_one_line_exit_2(args: list[str], needles: list[str], tmp_path: Path,
+def test_bad_option_is_one_line_exit_2(one_line, args: list[str], needles: list[str],
+                                       tmp_path: Path,
                                        capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["validate", *args, "--out", str(tmp_path / "out")]) == 2
-    _one_line(capsys, *needles)
+    one_line(*needles)
 
 
 def test_a_relative_scenario_path_and_run_criteria(tmp_path: Path) -> None:
