@@ -17,9 +17,9 @@ from trailblaze.sim.run.status import FINISHED, STATUSES
 
 RESULT_COLUMNS = (
     "scenario", "seed", "status", "coverage", "decisions", "interventions", "collisions",
-    "sim_time_s", "wall_time_s", "real_time_factor", "error",
+    "sim_time_s", "wall_time_s", "real_time_factor", "min_clearance_m", "error",
 )
-METRICS = RESULT_COLUMNS[3:10]
+METRICS = RESULT_COLUMNS[3:11]
 """Numeric columns summarised per scenario (median and IQR)."""
 
 
@@ -97,7 +97,7 @@ def summarize(rows: Sequence[dict[str, Any]]) -> dict[str, Any]:
             "runs": len(mine),
             "seeds": sorted(int(r["seed"]) for r in mine),
             "status": {s: sum(r["status"] == s for r in mine) for s in STATUSES},
-            **{m: _quartiles([r[m] for r in done]) for m in METRICS},
+            **{m: _quartiles([r[m] for r in done if r.get(m) is not None]) for m in METRICS},
         }
     return out
 
