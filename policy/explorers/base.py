@@ -14,8 +14,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from trailblaze.policy.graph.paper import MapContext
-from trailblaze.policy.mapping.actions import ACTIONS
+from trailblaze.policy.graph.paper import ExplorationGraph, GraphBuilder, MapContext
+from trailblaze.policy.mapping.actions import ACTIONS, N_ACTIONS
 from trailblaze.policy.mapping.clearance import clear_moves
 from trailblaze.policy.mapping.occupancy import OccupancyMap
 
@@ -102,3 +102,31 @@ class Explorer(ABC):
     @abstractmethod
     def act(self, view: AgentView) -> int:
         """The proposed move index in ``policy.mapping.actions`` (before the safety filter)."""
+
+
+class GraphPolicyExplorer(Explorer):
+    """What every graph-network explorer shares (the shipped GNN, an exported ONNX policy):
+    the graph of the view for its builder, and a move drawn from the move probabilities.
+    Subclasses set ``builder``, ``greedy`` and ``rng``."""
+
+    builder: GraphBuilder
+    greedy: bool = False
+    rng: np.random.Generator
+
+    def reset(self, rng: np.random.Generator) -> None:
+        self.rng = rng
+
+    def _graph(self, view: AgentView) -> ExplorationGraph:
+        ctx = view.context
+        if ctx.counts.k != self.builder.k:
+            ctx = MapContext.build(view.map.state, view.cell, self.builder.k)
+        return self.builder.graph(ctx, view.visits)
+
+    def _choose(self, p: np.ndarray) -> int:
+        """The most probable move when greedy, else one draw from ``rng`` (inverse CDF), so
+        two explorers with the same probabilities and generator take the same moves."""
+        if self.greedy:
+            return int(np.argmax(p))
+        c = np.cumsum(p)
+        return int(min(np.searchsorted(c, self.rng.random() * c[-1], side="right"),
+                       N_ACTIONS - 1))

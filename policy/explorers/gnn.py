@@ -7,13 +7,12 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from trailblaze.policy.explorers.base import AgentView, Explorer
+from trailblaze.policy.explorers.base import AgentView, GraphPolicyExplorer
 from trailblaze.policy.graph.builders import builder_for
-from trailblaze.policy.graph.paper import ExplorationGraph, MapContext
+from trailblaze.policy.graph.paper import ExplorationGraph
 from trailblaze.policy.learn.checkpoints import load_checkpoint
 from trailblaze.policy.learn.infer import CompactGraph, NumpyPolicy, softmax
 from trailblaze.policy.learn.networks import ActorCritic, to_batch
-from trailblaze.policy.mapping.actions import N_ACTIONS
 from trailblaze.resources import CHECKPOINT_DIR
 
 
@@ -29,7 +28,7 @@ def shipped_checkpoint(name: str) -> Path | None:
     return path if path.is_file() or not Path(name).exists() else None
 
 
-class GNNExplorer(Explorer):
+class GNNExplorer(GraphPolicyExplorer):
     """Samples a_pi from the policy's Categorical (seeded by ``reset``), or takes its mode.
 
     After each ``act``: ``last_probs`` (9,) action probabilities and ``last_attention``, a
@@ -51,15 +50,6 @@ class GNNExplorer(Explorer):
         # Decisions on the CPU run the same network in numpy (policy.learn.infer): a forward pass
         # over one small graph is mostly operator overhead in eager torch.
         self.fast = NumpyPolicy(self.ac.policy) if self.device.type == "cpu" else None
-
-    def reset(self, rng: np.random.Generator) -> None:
-        self.rng = rng
-
-    def _graph(self, view: AgentView) -> ExplorationGraph:
-        ctx = view.context
-        if ctx.counts.k != self.builder.k:
-            ctx = MapContext.build(view.map.state, view.cell, self.builder.k)
-        return self.builder.graph(ctx, view.visits)
 
     def _obs(self, view: AgentView) -> dict[str, np.ndarray]:
         """The padded observation the network was trained on."""
@@ -83,13 +73,6 @@ class GNNExplorer(Explorer):
         if attention:
             self.last_attention = [(ei.cpu().numpy(), a.cpu().numpy()) for ei, a in att]
         return torch.softmax(logits.double(), dim=1).cpu().numpy()
-
-    def _choose(self, p: np.ndarray) -> int:
-        if self.greedy:
-            return int(np.argmax(p))
-        c = np.cumsum(p)
-        return int(min(np.searchsorted(c, self.rng.random() * c[-1], side="right"),
-                       N_ACTIONS - 1))
 
     def act(self, view: AgentView) -> int:
         p = self._probs([self._graph(view)], attention=True)[0]

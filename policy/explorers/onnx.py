@@ -11,11 +11,10 @@ from pathlib import Path
 
 import numpy as np
 
-from trailblaze.policy.explorers.base import AgentView, Explorer
+from trailblaze.policy.explorers.base import AgentView, GraphPolicyExplorer
 from trailblaze.policy.graph import OBSERVATIONS
 from trailblaze.policy.graph.builders import graph_builder
-from trailblaze.policy.graph.paper import ExplorationGraph, MapContext
-from trailblaze.policy.mapping.actions import N_ACTIONS
+from trailblaze.policy.graph.paper import ExplorationGraph
 
 REQUIRED = ("trailblaze.format", "observation", "k", "max_frontiers")
 """``metadata_props`` every exported Trailblaze policy carries (``policy.learn.export``)."""
@@ -65,7 +64,7 @@ def read_policy(path: str | Path):
     return sess, meta
 
 
-class OnnxExplorer(Explorer):
+class OnnxExplorer(GraphPolicyExplorer):
     """Samples a move from an exported policy's softmax (seeded by ``reset``), or its mode.
 
     After each ``act``: ``last_probs`` (9,) action probabilities, ``last_value`` the critic's
@@ -84,15 +83,6 @@ class OnnxExplorer(Explorer):
         self.last_probs: np.ndarray | None = None
         self.last_value: float | None = None
 
-    def reset(self, rng: np.random.Generator) -> None:
-        self.rng = rng
-
-    def _graph(self, view: AgentView) -> ExplorationGraph:
-        ctx = view.context
-        if ctx.counts.k != self.builder.k:
-            ctx = MapContext.build(view.map.state, view.cell, self.builder.k)
-        return self.builder.graph(ctx, view.visits)
-
     def evaluate(self, g: ExplorationGraph) -> tuple[np.ndarray, float]:
         """(logits (9,) float32, value) of one unpadded graph."""
         logits, value = self.session.run(None, {
@@ -108,14 +98,6 @@ class OnnxExplorer(Explorer):
         z = logits.astype(np.float64)
         e = np.exp(z - z.max())
         return e / e.sum()
-
-    def _choose(self, p: np.ndarray) -> int:
-        """As ``GNNExplorer._choose``: the same draw from the same generator."""
-        if self.greedy:
-            return int(np.argmax(p))
-        c = np.cumsum(p)
-        return int(min(np.searchsorted(c, self.rng.random() * c[-1], side="right"),
-                       N_ACTIONS - 1))
 
     def act(self, view: AgentView) -> int:
         self.last_probs = self._probs(self._graph(view))

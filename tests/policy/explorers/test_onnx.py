@@ -12,23 +12,9 @@ import torch
 from trailblaze.policy.explorers.gnn import load_gnn_explorer
 from trailblaze.policy.explorers.onnx import OnnxExplorer, OnnxModelError
 from trailblaze.policy.explorers.registry import make_explorer
-from trailblaze.policy.learn.checkpoints import load_checkpoint
 from trailblaze.policy.learn.env import GridExploreEnv
-from trailblaze.policy.learn.export import export_onnx
-from trailblaze.resources import CHECKPOINT_DIR
 
 torch.set_num_threads(1)
-
-
-@pytest.fixture(scope="module")
-def exported(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
-    out = tmp_path_factory.mktemp("onnx")
-    paths = {}
-    for name in ("sga", "sga-paper"):
-        ac, meta = load_checkpoint(CHECKPOINT_DIR / f"{name}.pt")
-        paths[name] = export_onnx(ac, meta, CHECKPOINT_DIR / f"{name}.pt", out / f"{name}.onnx",
-                                  "test")
-    return paths
 
 
 def _episode(explorer, seed: int, steps: int) -> tuple[list[int], list[np.ndarray]]:

@@ -13,24 +13,13 @@ import torch
 from trailblaze.policy.explorers.gnn import load_gnn_explorer
 from trailblaze.policy.learn.checkpoints import load_checkpoint
 from trailblaze.policy.learn.env import GridExploreEnv
-from trailblaze.policy.learn.export import export_onnx, feature_names
+from trailblaze.policy.learn.export import feature_names
 from trailblaze.policy.learn.infer import CompactGraph
 from trailblaze.policy.learn.networks import to_batch
 from trailblaze.policy.mapping.actions import N_ACTIONS
 from trailblaze.resources import CHECKPOINT_DIR
 
 torch.set_num_threads(1)
-
-
-@pytest.fixture(scope="module")
-def exported(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
-    out = tmp_path_factory.mktemp("onnx")
-    paths = {}
-    for name in ("sga", "sga-paper"):
-        ac, meta = load_checkpoint(CHECKPOINT_DIR / f"{name}.pt")
-        paths[name] = export_onnx(ac, meta, CHECKPOINT_DIR / f"{name}.pt", out / f"{name}.onnx",
-                                  "test")
-    return paths
 
 
 def _graphs(explorer, seeds=(11, 12), steps: int = 200, every: int = 4) -> list:
