@@ -51,7 +51,7 @@ class TrainConfig:
     reward: str = field(default="sga", metadata={"choices": REWARDS})
     """Reward formulation (the paper's eight; sga is the paper's own)."""
     observation: str = field(default="paper", metadata={"choices": OBSERVATIONS})
-    """Graph observation and network: paper (the paper's, faithfully) or trailblaze (ours)."""
+    """Graph observation and network: paper (the paper's, see TRAINING.md) or trailblaze (ours)."""
     timesteps: int = 400_000
     """Environment steps of PPO (Table: 4e5)."""
     seed: int = 0
