@@ -83,6 +83,7 @@ class RunSummary(_RunSummaryRequired, total=False):
     ground_contacts: int
     terrain: str
     randomized: dict[str, Any]
+    control: dict[str, Any]
     move_timeouts: int
     collision_events: list[CollisionEvent]
     min_clearance_m: float | None

@@ -51,6 +51,8 @@ THIGH_LENGTH: Final[float] = 0.213  # m
 CALF_LENGTH: Final[float] = 0.213  # m (knee to foot-sphere centre)
 FOOT_RADIUS: Final[float] = 0.02  # m
 TORQUE_LIMITS: Final[dict[str, float]] = {"hip": 23.7, "thigh": 23.7, "calf": 35.55}  # N m
+# No-load joint speeds, rad/s: the URDF's joint velocity limits (go1_description, <limit velocity>).
+JOINT_SPEED_LIMITS: Final[dict[str, float]] = {"hip": 30.1, "thigh": 30.1, "calf": 20.06}
 HOME_JOINT_ANGLES: Final[tuple[float, float, float]] = (0.0, 0.9, -1.8)  # hip, thigh, calf, rad
 HOME_TRUNK_HEIGHT: Final[float] = 0.285  # m, trunk origin above the floor in the home pose
 

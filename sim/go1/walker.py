@@ -81,6 +81,8 @@ class Walker:
         self.ground_height: Callable[[np.ndarray], float | None] | None = None
         """Ground height [m] below a world point (uneven terrain); None: the plane z = 0."""
         self.fall_checks: list[Callable[[], str | None]] = []
+        self.sensor_noise: Callable[[mujoco.MjData], tuple[np.ndarray, np.ndarray]] | None = None
+        """(sensordata, qpos) the legged controller reads (IMU / encoder noise); None: true."""
         """Extra fall causes (a body-ground contact), checked after the built-in ones."""
         self.cmd = np.zeros(3)
         self.yaw_ref: float | None = None
@@ -137,7 +139,7 @@ class Walker:
 
     def _legged_control(self, cmd: np.ndarray) -> None:
         d, cfg = self.data, self.cfg
-        sd = d.sensordata
+        sd, qpos = (d.sensordata, d.qpos) if self.sensor_noise is None else self.sensor_noise(d)
         qw, qx, qy, qz = sd[self.s_quat : self.s_quat + 4].tolist()
         vbx, vby, _ = sd[self.s_vel : self.s_vel + 3].tolist()
         wz_meas = float(sd[self.s_gyro + 2])
@@ -171,7 +173,7 @@ class Walker:
         stance = self.gait.stance
         n_st = sum(stance)
         fmag = self.mass * GRAVITY / n_st if n_st else 0.0
-        q_now = d.qpos[self.qadr].tolist()
+        q_now = qpos[self.qadr].tolist()
         bias = d.qfrc_bias[self.dadr].tolist()
         q_prev = self.q_prev
         dt, kp, kd = self.dt, cfg.kp, cfg.kd

@@ -39,6 +39,7 @@ from trailblaze.policy.mapping.occupancy import OccupancyMap
 from trailblaze.policy.mapping.worlds import WorldError, check_start, random_start
 from trailblaze.sim.go1 import constants as C
 from trailblaze.sim.go1.walker import Walker
+from trailblaze.sim.run.control import ControlRealism
 from trailblaze.sim.run.estimator import PoseEstimator
 from trailblaze.sim.run.provenance import sha256_file
 from trailblaze.sim.run.randomize import Pusher, apply_randomization
@@ -186,6 +187,13 @@ def realism_rngs(seed: int) -> tuple[np.random.Generator, np.random.Generator,
     return a, b, c
 
 
+def control_rng(seed: int) -> np.random.Generator:
+    """The control-noise generator of ``seed`` (``robot.control``): the realism stream's fourth
+    child, so it never moves the terrain, randomization or push draws."""
+    child = np.random.SeedSequence(seed).spawn(REALISM_STREAM + 1)[REALISM_STREAM]
+    return np.random.default_rng(child.spawn(4)[3])
+
+
 def make_robot(st: RunState, explorer: Any, rec: Recorder | None,
                rng_sensing: np.random.Generator | None = None) -> RobotPlatform:
     """The world model with the robot at the start cell's centre, its LiDAR, collision
@@ -225,6 +233,10 @@ def make_robot(st: RunState, explorer: Any, rec: Recorder | None,
             st.pusher = Pusher(s.randomize.push, model, rng_push, info.prefix)
             walker.physics_hooks.append(st.pusher)
         mujoco.mj_forward(model, data)
+    if s.robot.control.active and s.locomotion == "legged":  # after randomize: its motors
+        st.control = ControlRealism(s.robot.control, model, data, control_rng(s.seed), info.prefix)
+        walker.sensor_noise = st.control
+        walker.physics_hooks.append(st.control)
     walker.reset_controller()
     loc = s.robot.localization
     estimator = None

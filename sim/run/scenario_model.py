@@ -16,6 +16,7 @@ from trailblaze.policy.explorers.plugin import FORMS, is_plugin_spec
 from trailblaze.policy.explorers.registry import EXPLORER_NAMES, LEARNED
 from trailblaze.sim.go1.model import RobotMode
 from trailblaze.sim.go1.revision import ModelRevision
+from trailblaze.sim.run.control import Control
 from trailblaze.sim.run.randomize import Randomize
 from trailblaze.sim.world.spec import ArenaSpec, PosFloat, StrictModel
 
@@ -92,6 +93,9 @@ class Robot(StrictModel):
     latency_s: Annotated[float, Field(ge=0, le=1)] = 0.0
     """Sensing delay, seconds: each decision maps the scan and pose estimate taken this long
     before it (0: the current ones)."""
+    control: Control = Control()
+    """What the legged controller reads (IMU, encoder noise) and its motor model (legged only;
+    every field off by default)."""
     model_revision: ModelRevision = "legacy"
     """legacy (go1.xml as shipped: every earlier result) or menagerie_2024 (inertials, COMs
     and rotor inertia corrected to MuJoCo Menagerie's Go1: 12.74 kg; sim/go1/revision.py)."""

@@ -76,6 +76,8 @@ class RunState:
     """The domain-randomization draws (``randomize.apply_randomization``)."""
     pusher: Any = None
     """The ``randomize.Pusher`` (randomize.push set, legged), else None."""
+    control: Any = None
+    """The ``control.ControlRealism`` (robot.control set, legged), else None."""
     """The ``GroundContactMonitor`` (terrain with body-ground contact), else None."""
     stuck_cell: tuple[int, int] | None = None
     """Where the run stopped making progress (status stuck, or nothing left to explore)."""
@@ -154,6 +156,7 @@ def build_summary(s: Scenario, file: str, sha: str, explorer: Any, base: Path | 
         "terrain": s.arena.terrain.kind,
         "randomized": ({**st.randomized, "pushes": st.pusher.count} if st.pusher is not None
                        else dict(st.randomized)),
+        "control": {} if st.control is None else st.control.report(),
         "target_coverage": s.limits.target_coverage,
         "max_decisions": s.limits.max_decisions,
         "versions": versions(),
