@@ -67,3 +67,18 @@ def test_legacy_is_go1_xml_as_shipped() -> None:
     assert m.body_subtreemass[m.body(C.TRUNK_BODY).id] == pytest.approx(12.0316, abs=1e-4)
     assert m.body("FR_hip").ipos[1] < 0  # the outboard sign menagerie_2024 corrects
     np.testing.assert_allclose(m.dof_armature[6:9], [0.005, 0.005, 0.01])
+
+
+@pytest.mark.parametrize("revision", ["legacy", "menagerie_2024"])
+def test_foot_contacts_are_the_argued_ones(revision: str) -> None:
+    """Both revisions keep the feet revision.py argues for against Menagerie's (condim 6,
+    friction 0.8, timestep 0.002): condim 3, solref 0.008 = two 0.004 s steps, friction 1.0,
+    elliptic cones, impratio 10, the 0.02 m sphere the IK's stance height assumes."""
+    m = _model(revision)
+    for leg in C.LEG_NAMES:
+        g = m.geom(f"{leg}_foot")
+        assert int(g.condim[0]) == 3
+        assert g.solref[0] == pytest.approx(2 * m.opt.timestep) and m.opt.timestep == 0.004
+        assert g.friction[0] == pytest.approx(1.0) and int(g.priority[0]) == 1
+        assert g.size[0] == pytest.approx(C.FOOT_RADIUS)
+    assert m.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC and m.opt.impratio == 10.0

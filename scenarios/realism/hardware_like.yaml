@@ -1,0 +1,76 @@
+# hardware_like: the paper's large lab arena (lab_6x5.yaml) with every realism knob set to
+# what a Go1 with a typical 2-D LiDAR shows. Sources of each figure (numbers only):
+#
+# LiDAR (RPLIDAR A2M8 datasheet, Slamtec; cross-checked with RPLIDAR A3 and Hokuyo UST-10LX):
+#   beams 400: A2M8 angular resolution 0.9 deg at its typical 10 Hz scan rate (A3: 0.225-0.3375
+#     deg; UST-10LX: 0.25 deg over 270 deg).
+#   noise_std_m 0.02: A2M8 accuracy 1 % of range up to 3 m (2 cm at the 2.12 m lab range);
+#     UST-10LX +-40 mm accuracy; A3 1 % class.
+#   quantization_m 0.001: A2M8 resolution < 0.5 mm up to 1.5 m, < 1 % beyond; its protocol
+#     reports millimetres (q2 fixed point); 1 mm kept as the reported step.
+#   dropout 0.01: no datasheet gives a figure (dark, glossy or glancing surfaces): judgement.
+#   tilt_with_body: the LiDAR is bolted to the trunk; floor_filter_m 0.05 (robot-side filter).
+#   latency_s 0.06: half of a 10 Hz scan (a beam's mean age, 0.05 s) plus ~10 ms driver and
+#     transport: judgement from the scan rate.
+#   randomize.lidar_offset_m 0.01: a 1 cm mounting tolerance: judgement.
+# IMU (typical MEMS IMU such as Bosch BMI088: gyro noise density 0.014 deg/s/sqrt(Hz); a
+#   VectorNav VN-100 class attitude filter: 0.5 deg RMS roll / pitch):
+#   control.imu_noise_std_rad_s 0.004: 0.014 deg/s/sqrt(Hz) = 2.4e-4 rad/s/sqrt(Hz) over a
+#     ~230 Hz bandwidth gives 3.7e-3 rad/s per sample.
+#   control.imu_tilt_noise_std_rad 0.008: 0.5 deg RMS.
+#   localization.gyro_* and velocity_*: the odometry defaults (docs/SCENARIOS.md argues them).
+#   control.velocity_noise_std_mps 0.05: the leg-kinematics velocity estimate, as odometry's.
+# Joints and motors (Unitree Go1 URDF, go1_description in unitreerobotics/unitree_ros):
+#   control.motor_model torque_speed: stall torque = the URDF's effort limits 23.7 N m hip /
+#     thigh, 35.55 N m knee; no-load speed = its velocity limits 30.1 / 30.1 / 20.06 rad/s.
+#   control.encoder_noise_std_rad 0.001: the motor's rotor encoder behind its 6.33:1 gearbox
+#     resolves ~3e-5 rad at the joint; gearbox backlash and compliance (order 0.05 deg) dominate:
+#     judgement. control.encoder_velocity_noise_std_rad_s 0.03: that resolution differenced at
+#     1 kHz: judgement.
+#   randomize.motor_strength [0.9, 1.0], pd_gain_spread 0.05: motor-to-motor spread and a
+#     warm motor's torque loss of up to 10 %: judgement.
+#   robot.model_revision menagerie_2024: the inertials corrected to MuJoCo Menagerie's Go1.
+# Body and floor: payload [0, 1] kg (the LiDAR, ~0.2 kg for an A2, its mount, a compute box
+#   and cables); friction [0.6, 1.0] (rubber feet on a lab floor); rough floor of 1 cm
+#   (a lab floor's unevenness and mats); pushes of 10-30 N every 4-8 s (cable tug, bumps):
+#   judgement.
+name: hardware_like
+seed: 0
+arena:
+  size_m: [6.0, 5.0]
+  cell_size_m: 1.0
+  obstacles:
+    boxes: {count: 4, half_extent_m: [0.35, 0.45], height_m: 0.5, snap_to_cells: true}
+  walls: {enabled: false}
+  terrain: {kind: rough, amplitude_m: 0.01}
+robot:
+  model: go1
+  model_revision: menagerie_2024
+  lidar: {beams: 400, range_m: 2.12, mount_height_m: 0.1, noise_std_m: 0.02, dropout: 0.01,
+          quantization_m: 0.001, tilt_with_body: true, floor_filter_m: 0.05}
+  localization: {mode: odometry}
+  latency_s: 0.06
+  control:
+    imu_noise_std_rad_s: 0.004
+    imu_tilt_noise_std_rad: 0.008
+    velocity_noise_std_mps: 0.05
+    encoder_noise_std_rad: 0.001
+    encoder_velocity_noise_std_rad_s: 0.03
+    motor_model: torque_speed
+randomize:
+  payload_kg: [0.0, 1.0]
+  friction: [0.6, 1.0]
+  motor_strength: [0.9, 1.0]
+  pd_gain_spread: 0.05
+  lidar_offset_m: 0.01
+  push: {interval_s: [4.0, 8.0], force_n: [10.0, 30.0], duration_s: 0.1}
+start: random
+explorer: {name: sga, greedy: false}
+locomotion: legged
+limits:
+  target_coverage: 0.98
+  max_decisions: 150
+  max_sim_time_s: 1800.0
+  move_timeout_s: 20.0
+recording:
+  body_pose_rate_hz: 25.0
