@@ -3,14 +3,21 @@ sensing, hardware_like sets every realism knob and runs legged to its end on sev
 
 from __future__ import annotations
 
+import math
+
+import numpy as np
 import pytest
 
 from trailblaze.resources import shipped_scenarios
-from trailblaze.sim.run.control import Control
+from trailblaze.sim.go1.walker import Walker
+from trailblaze.sim.run.control import Control, ControlRealism
+from trailblaze.sim.run.estimator import PoseEstimator
 from trailblaze.sim.run.randomize import Randomize
 from trailblaze.sim.run.runner import run_scenario
 from trailblaze.sim.run.scenario import load_scenario, override
 from trailblaze.sim.run.scenario_model import Lidar, Localization, Robot
+from trailblaze.sim.world.arena import build_arena, build_world
+from trailblaze.sim.world.spec import ArenaSpec
 
 NOISY = {"realism/lab_4x5_noisy": "lab_4x5", "realism/lab_6x5_noisy": "lab_6x5",
          "realism/nominal_noisy": "nominal"}
@@ -65,3 +72,36 @@ def test_hardware_like_runs_legged_to_its_end(seed: int) -> None:
                                    "torque_limited_share"}
     assert {"payload_kg", "friction", "motor_strength", "pd_gain_scale", "lidar_offset_m",
             "pushes"} <= set(got["randomized"])
+
+
+def test_hardware_like_odometry_error_grows_with_distance_walked_legged() -> None:
+    """hardware_like's odometry and control noise on the legged walker walking a 1 m square
+    three times (seeds 0-1): the error is above zero, larger after ~12 m than after ~1 m
+    (measured: 0.007 / 0.051 m after the first metre, 0.037 / 0.091 m at the end)."""
+    hw = load_scenario(shipped_scenarios()["realism/hardware_like"]).robot
+    near, far = [], []
+    for seed in (0, 1):
+        arena = build_arena(ArenaSpec(size_m=(8.0, 8.0)), np.random.default_rng(0))
+        model, data, info = build_world(arena, "legged", (3.5, 3.5), 0.0)
+        walker = Walker(model, data, "legged", prefix=info.prefix)
+        ctl = ControlRealism(hw.control, model, data, np.random.default_rng(seed), info.prefix)
+        walker.sensor_noise = ctl
+        walker.physics_hooks.append(ctl)
+        walker.reset_controller()
+        trunk = model.body(info.prefix + "trunk").id
+        est = PoseEstimator(hw.localization, model, data, trunk, info.prefix,
+                            np.random.default_rng(seed))
+        walker.pose_source = est.pose
+        assert walker.stand(0.5, est.update) == "ok"
+        errors, walked = [], 0.0
+        for xy in [(4.5, 3.5), (4.5, 4.5), (3.5, 4.5), (3.5, 3.5)] * 3:
+            res = walker.walk_to([xy], 15.0, est.update)
+            assert res.status != "fell", res
+            walked += res.distance_m
+            e, t = est.pose(), est.truth()
+            errors.append(math.hypot(e[0] - t[0], e[1] - t[1]))
+        assert walked > 9
+        near.append(errors[0])
+        far.append(errors[-1])
+    assert min(near) > 0
+    assert np.mean(far) > 1.5 * np.mean(near), (near, far)
