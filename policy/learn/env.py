@@ -24,6 +24,7 @@ from trailblaze.policy.learn.rewards import RewardConfig, StepOutcome, reward_te
 from trailblaze.policy.mapping.actions import ACTIONS, N_ACTIONS, NULL_ACTION
 from trailblaze.policy.mapping.frontiers import coverage
 from trailblaze.policy.mapping.grid_lidar import GridLidar
+from trailblaze.policy.mapping.grid_scan import GridScanner
 from trailblaze.policy.mapping.occupancy import OccupancyMap
 from trailblaze.policy.mapping.worlds import World, WorldConfig, generate_world, random_start
 
@@ -86,6 +87,7 @@ class GridExploreEnv(gym.Env):
         self.reward_cfg = RewardConfig(cfg.reward, literal_potential=cfg.literal_potential)
         self.builder = make_graph_builder(cfg)
         self.lidar = GridLidar(cfg.lidar_range, cfg.lidar_beams)
+        self._scanner = GridScanner(self.lidar)
         self.action_space = spaces.Discrete(N_ACTIONS)
         self.observation_space = observation_space(self.builder)
         self.world: World | None = None
@@ -119,7 +121,7 @@ class GridExploreEnv(gym.Env):
         g = self.world.grid
         origin = np.array([g.origin[0] + (cell[1] + 0.5) * g.resolution,
                            g.origin[1] + (cell[0] + 0.5) * g.resolution])
-        return ep.map.integrate(self.lidar.scan(self.world.occupied, self.world.grid, origin))
+        return self._scanner.scan_into(ep.map, self.world.occupied, g, origin)
 
     def move(self, ep: Episode, action: int) -> tuple[int, int]:
         """One cell along the move (``Platform.move``): the grid agent always arrives."""
