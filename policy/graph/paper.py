@@ -80,8 +80,8 @@ class MapContext:
             frontier_cells, cache = reuse.frontier_cells, reuse.cache
         else:
             flat = np.flatnonzero(counts.frontier)
-            cols = state.shape[1]
-            frontier_cells = np.stack([flat // cols, flat % cols], axis=1)
+            frontier_cells = np.empty((len(flat), 2), dtype=np.int64)
+            np.divmod(flat, state.shape[1], out=(frontier_cells[:, 0], frontier_cells[:, 1]))
             cache = {}
         return cls(
             state=state,
@@ -177,7 +177,38 @@ class GraphBuilder:
 
     def build(self, ctx: MapContext, visits: np.ndarray | None = None) -> dict[str, np.ndarray]:
         """The padded observation dict (see ``observation_space`` in ``policy.learn.env``)."""
-        return self.pad(self.graph(ctx, visits))
+        if type(self).graph is not GraphBuilder.graph:
+            return self.pad(self.graph(ctx, visits))
+        # The paper's graph laid out straight into the padded arrays (same values as
+        # ``pad(graph(ctx))``, without the unpadded copies).
+        keep = self.select_frontiers(ctx)
+        nf = len(keep)
+        n, m = N_ACTIONS + nf, N_WAYPOINT_EDGES + nf
+        x = np.zeros((self.max_nodes, self.n_features), dtype=np.float32)
+        x[:n] = self.node_features(ctx, keep)
+        node_mask = np.zeros(self.max_nodes, dtype=np.float32)
+        node_mask[:n] = 1.0
+        edge_index = self._padded_edge_index().copy()
+        edge_index[0, m:] = 0
+        edge_attr = np.zeros((self.max_edges, 1), dtype=np.float32)
+        edge_attr[:N_WAYPOINT_EDGES, 0] = _WP_DIST
+        if nf:
+            target, dist = self.frontier_edges(ctx, ctx.frontier_cells[keep])
+            edge_index[1, N_WAYPOINT_EDGES:m] = target
+            edge_attr[N_WAYPOINT_EDGES:m, 0] = dist
+        edge_mask = np.zeros(self.max_edges, dtype=np.float32)
+        edge_mask[:m] = 1.0
+        return padded_observation(x, node_mask, edge_index, edge_attr, edge_mask, ctx.feasible)
+
+    def _padded_edge_index(self) -> np.ndarray:
+        """Every edge slot filled as if all frontier nodes were present (targets 0)."""
+        tpl = getattr(self, "_edge_tpl", None)
+        if tpl is None:
+            tpl = self._edge_tpl = np.zeros((2, self.max_edges), dtype=np.int64)
+            tpl[0, :N_WAYPOINT_EDGES] = _WP_SRC
+            tpl[1, :N_WAYPOINT_EDGES] = _WP_DST
+            tpl[0, N_WAYPOINT_EDGES:] = N_ACTIONS + np.arange(self.max_frontiers)
+        return tpl
 
     def pad(self, g: ExplorationGraph) -> dict[str, np.ndarray]:
         """``g`` in the fixed-shape observation of this builder (zeros and masks after it)."""

@@ -90,14 +90,14 @@ class WindowCounts:
         c0, c1 = max(i0 - k, -1), min(i1 + k, rows + 1)
         d0, d1 = max(j0 - k, -1), min(j1 + k, cols + 1)
         src = self._code[p + c0 - k : p + c1 + k, p + d0 - k : p + d1 + k]
+        # Window sums from an integral image (exact: integer sums in any order).
         w = 2 * k + 1
-        acc = src[:, 0 : d1 - d0].copy()
-        for t in range(1, w):
-            acc += src[:, t : t + d1 - d0]
-        out = acc[0 : c1 - c0].copy()
-        for t in range(1, w):
-            out += acc[t : t + c1 - c0]
-        self._sums[c0 + 1 : c1 + 1, d0 + 1 : d1 + 1] = out
+        ii = np.zeros((src.shape[0] + 1, src.shape[1] + 1), dtype=np.int32)
+        np.cumsum(src, axis=0, out=ii[1:, 1:])
+        np.cumsum(ii[1:, 1:], axis=1, out=ii[1:, 1:])
+        self._sums[c0 + 1 : c1 + 1, d0 + 1 : d1 + 1] = (
+            ii[w:, w:] - ii[:-w, w:] - ii[w:, :-w] + ii[:-w, :-w]
+        )
         self.version += 1
 
     def _unpack(self, s: np.ndarray) -> np.ndarray:
