@@ -69,7 +69,7 @@ class GridScanner:
         free_idx = base + flat_off[free_base & (sums[n_beams:] == 0)]
         amap._free.ravel()[free_idx] = True
         amap._state.ravel()[free_idx] = FREE
-        hit = np.flatnonzero(sums[:n_beams])
+        hit = np.flatnonzero(sums[:n_beams] > 0)
         if len(hit):
             first = n_seg - np.frexp(sums[hit])[1]
             rh = t_enter[hit, first] + _NUDGE_M
