@@ -144,5 +144,5 @@ def test_design_md_names_every_contract_key() -> None:
     named = {w.strip('"') for code in re.findall(r"`([^`]+)`", text)
              for w in re.split(r"[\s{},:|/\[\]]+", code) if w}
     want = (_keys(C.RunSummary) | _keys(C.EvalMetrics) | set(C.BenchFigures.__annotations__)
-            | set(C.STATUSES) | set(C.COVERAGE_LEVELS) | set(C.REPORT_STEPS))
+            | set(C.STATUSES) | set(C.COVERAGE_LEVELS) | set(C.REPORT_STEPS) | _keys(C.StudyFile))
     assert sorted(want - named) == []

@@ -1,4 +1,4 @@
-"""The file contracts, defined once: the run summary, eval ``metrics.json``, ``bench --json``.
+"""The file contracts, defined once: run summary, eval ``metrics.json``, ``bench --json``, study.
 
 ``docs/DESIGN.md`` ("File contracts") describes every key named here; ``tests/test_contracts.py``
 checks that real outputs of the runner, the evaluation and the benchmarks conform, and that
@@ -204,6 +204,63 @@ BENCH_REQUIRED_KEYS: tuple[str, ...] = (
 """Always in ``trailblaze bench --json`` with the default parts (grid, world, locomotion)."""
 
 
+# ---- the robustness study: ``trailblaze study robustness --out DIR`` -> ``DIR/study.json``
+
+
+class SeedQuartiles(TypedDict):
+    """Median and quartiles over a condition's seeds (``numpy.percentile(method="lower")``:
+    each one a real run's figure); null when no run has the figure."""
+
+    median: float | None
+    q1: float | None
+    q3: float | None
+
+
+class StudyLevel(TypedDict):
+    """One level of an axis: the condition it runs and its scenario overrides."""
+
+    condition: str
+    level: str
+    overrides: dict[str, Any]
+
+
+class StudyCell(TypedDict):
+    """One condition x explorer over the seeds."""
+
+    runs: int
+    seeds: list[int]
+    status: dict[str, int]
+    falls: int
+    collision_events: int
+    coverage: SeedQuartiles
+    decisions: SeedQuartiles
+    collisions: SeedQuartiles
+    pose_error_m: SeedQuartiles
+    """Over each run's median pose error."""
+    min_clearance_m: SeedQuartiles
+    false_free_cells: SeedQuartiles
+    interventions: SeedQuartiles
+
+
+class StudyFile(TypedDict):
+    """``trailblaze.sim.run.study.collect``."""
+
+    study: str
+    command: str
+    scenario: str
+    changes: dict[str, Any]
+    seeds: list[int]
+    explorers: list[str]
+    dropout_per_noise_m: float
+    axes: dict[str, list[StudyLevel]]
+    conditions: dict[str, dict[str, StudyCell]]
+    runs: int
+    runs_with_results: int
+    complete: bool
+    wall_time_s: float
+    machine: dict[str, Any]
+
+
 # ---- checking a value against a contract
 
 
@@ -255,5 +312,6 @@ def problems(value: Any, tp: Any = RunSummary, path: str = "$") -> list[str]:
 __all__ = [
     "BENCH_REQUIRED_KEYS", "COVERAGE_LEVELS", "EXIT_CODES", "REPORT_STEPS", "STATUSES",
     "BenchFigures", "CheckpointIdentity", "CollisionEvent", "EvalMetrics", "Locomotion",
-    "Quartiles", "RunSummary", "Status", "StepQuartiles", "problems",
+    "Quartiles", "RunSummary", "SeedQuartiles", "Status", "StepQuartiles", "StudyCell",
+    "StudyFile", "StudyLevel", "problems",
 ]

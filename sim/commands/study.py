@@ -40,7 +40,7 @@ exit codes: 0 every run ended, 1 a run failed (status error), 2 bad input, 130 i
 EXAMPLES = """\
 examples:
   trailblaze study robustness                           the full study -> runs/study-robustness
-  trailblaze study robustness --seeds 0:3 --max-decisions 300 --out runs/study-small
+  trailblaze study robustness --seeds 0:2 --max-decisions 80 --figures docs    docs/RESULTS.md's
   trailblaze study robustness --axes localization --explorers sga,frontier --seeds 0:5
   trailblaze study robustness --scenario quick --lidar-levels 0,0.1 --localization-levels 0.1
   trailblaze study robustness --locomotion legged --scenario lab_6x5 --seeds 0:10
@@ -83,6 +83,8 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
                    help="parallel runs (default: the CPUs this process may use)")
     p.add_argument("--out", metavar="DIR", default="runs/study-robustness",
                    help="output folder (default runs/study-robustness)")
+    p.add_argument("--figures", metavar="DIR",
+                   help="also write the figures (robustness_<axis>.png) to DIR, e.g. docs")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     return p
 
@@ -114,7 +116,7 @@ def run(args: argparse.Namespace) -> int:
         parse_explorers,
         write_study,
     )
-    from trailblaze.sim.run.study_report import write_report
+    from trailblaze.sim.run.study_report import plot_axis, write_report
     from trailblaze.sim.run.sweep import run_sweep
 
     seeds = list(parse_seeds(args.seeds))
@@ -141,6 +143,9 @@ def run(args: argparse.Namespace) -> int:
                    wall_time_s=time.perf_counter() - t0, interrupted=outcome.interrupted,
                    load=os.getloadavg())
     files = [write_study(data, args.out), *write_report(data, Path(args.out))]
+    if args.figures:
+        files += [plot_axis(data, a, Path(args.figures) / f"robustness_{a}.png")
+                  for a in data["axes"]]
     log.info(f"study: {data['runs_with_results']}/{len(specs)} runs with results "
              f"({outcome.skipped} reused) in {outcome.wall_time_s:.1f} s"
              + ("; interrupted: run the same command again to resume"

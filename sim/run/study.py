@@ -142,18 +142,19 @@ class Study:
         return f"{self.scenario}.{cond.key}.{explorer}"
 
     def specs(self, out_dir: str | Path) -> list[RunSpec]:
-        """Every condition x explorer x seed as a sweep spec (validated here: InputError)."""
+        """Every condition x explorer x seed as a sweep spec (validated here: InputError),
+        seed by seed: a study stopped early holds every condition at its first seeds."""
         from trailblaze.sim.run.plan import plan  # MuJoCo and torch: not for the CLI's parser
 
-        specs: list[RunSpec] = []
+        per_cell: list[list[RunSpec]] = []
         for cond in self.conditions():
             for e in self.explorers:
                 label = self.label(cond, e)
                 ov = {**self.changes, **dict(cond.overrides), "explorer.name": e,
                       "explorer.checkpoint": None, "name": label}
-                specs += [replace(sp, name=label)
-                          for sp in plan([self.scenario_path], self.seeds, ov, out_dir)]
-        return specs
+                per_cell.append([replace(sp, name=label)
+                                 for sp in plan([self.scenario_path], self.seeds, ov, out_dir)])
+        return [cell[i] for i in range(len(self.seeds)) for cell in per_cell]
 
 
 def _stored(out: Path, spec: RunSpec) -> dict[str, Any] | None:

@@ -38,10 +38,10 @@ def markdown(data: dict[str, Any]) -> str:
         "falls and collision events are totals over the seeds; pose error is each run's median.",
     ]
     header = ("| level | explorer | runs | coverage | decisions | collision events (total) "
-              "| falls | pose error m | min clearance m |")
+              "| falls | pose error m | min clearance m | false free cells |")
     for axis, levels in data["axes"].items():
         lines += ["", f"## {AXIS_TITLES.get(axis, axis)}", "", header,
-                  "|---|---|---|---|---|---|---|---|---|"]
+                  "|---|---|---|---|---|---|---|---|---|---|"]
         for lv in levels:
             for e in data["explorers"]:
                 c = data["conditions"][lv["condition"]][e]
@@ -49,7 +49,7 @@ def markdown(data: dict[str, Any]) -> str:
                     f"| {lv['level']} | {e} | {c['runs']} | {_q(c, 'coverage', 3)} "
                     f"| {_q(c, 'decisions', 0)} | {_q(c, 'collisions', 0)} "
                     f"({c['collision_events']}) | {c['falls']} | {_q(c, 'pose_error_m', 3)} "
-                    f"| {_q(c, 'min_clearance_m', 3)} |")
+                    f"| {_q(c, 'min_clearance_m', 3)} | {_q(c, 'false_free_cells', 0)} |")
     return "\n".join(lines) + "\n"
 
 

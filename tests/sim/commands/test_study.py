@@ -9,6 +9,7 @@ from pathlib import Path
 
 import pytest
 
+from trailblaze import contracts as C
 from trailblaze.sim.cli import main
 from trailblaze.sim.run.study import METRICS
 
@@ -20,7 +21,7 @@ def tiny(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, list[str]]:
     args = ["-q", "study", "robustness", "--scenario", "quick", "--seeds", "0:2",
             "--explorers", "frontier,utility", "--lidar-levels", "0,0.1",
             "--localization-levels", "0,0.1", "--max-decisions", "6", "--workers", "2",
-            "--no-progress", "--out", str(out)]
+            "--no-progress", "--out", str(out), "--figures", str(out / "figs")]
     assert main(args) == 0
     return out, args
 
@@ -32,6 +33,7 @@ def _runs(out: Path, label: str) -> dict[int, dict]:
 def test_writes_the_files_with_the_keys(tiny: tuple[Path, list[str]]) -> None:
     out, _ = tiny
     data = json.loads((out / "study.json").read_text())
+    assert C.problems(data, C.StudyFile) == []
     assert data["complete"] and data["runs"] == data["runs_with_results"] == 16
     assert [lv["condition"] for lv in data["axes"]["lidar"]] == ["ideal", "lidar-0.1"]
     assert [lv["level"] for lv in data["axes"]["localization"]] == ["ground truth", "0", "0.1"]
@@ -48,7 +50,8 @@ def test_writes_the_files_with_the_keys(tiny: tuple[Path, list[str]]) -> None:
     md = (out / "study.md").read_text()
     assert "| 0.1 | utility | 2 |" in md and "ground truth" in md
     for axis in ("lidar", "localization"):
-        assert (out / f"robustness_{axis}.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+        for d in (out, out / "figs"):
+            assert (d / f"robustness_{axis}.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     # every run is filed under its own label, and the summary's scenario name says it
     run = _runs(out, "quick.drift-0.1.utility")[1]
     assert run["scenario"] == "quick.drift-0.1.utility" and run["explorer"] == "utility"
