@@ -258,6 +258,7 @@ class StudyFile(TypedDict):
     runs_with_results: int
     complete: bool
     wall_time_s: float
+    reused: int
     machine: dict[str, Any]
 
 

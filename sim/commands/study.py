@@ -141,7 +141,7 @@ def run(args: argparse.Namespace) -> int:
                         progress=not args.no_progress and console.interactive())
     data = collect(study, specs, args.out, command=command,
                    wall_time_s=time.perf_counter() - t0, interrupted=outcome.interrupted,
-                   load=os.getloadavg())
+                   load=os.getloadavg(), reused=outcome.skipped)
     files = [write_study(data, args.out), *write_report(data, Path(args.out))]
     if args.figures:
         files += [plot_axis(data, a, Path(args.figures) / f"robustness_{a}.png")

@@ -192,7 +192,8 @@ def cell(runs: Sequence[dict[str, Any]]) -> dict[str, Any]:
 
 
 def collect(study: Study, specs: Sequence[RunSpec], out_dir: str | Path, *, command: str,
-            wall_time_s: float, interrupted: bool, load: Sequence[float]) -> dict[str, Any]:
+            wall_time_s: float, interrupted: bool, load: Sequence[float],
+            reused: int = 0) -> dict[str, Any]:
     """``study.json``: the plan, the machine, and per condition x explorer the figures."""
     out = Path(out_dir)
     runs: dict[str, list[dict[str, Any]]] = {}
@@ -218,6 +219,7 @@ def collect(study: Study, specs: Sequence[RunSpec], out_dir: str | Path, *, comm
         "runs_with_results": found,
         "complete": found == len(specs) and not interrupted,
         "wall_time_s": round(wall_time_s, 1),
+        "reused": reused,
         "machine": {"cpus": os.cpu_count(), "load_avg_1_5_15": [round(x, 2) for x in load]},
     }
 

@@ -7,8 +7,10 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-PANELS = (("coverage", "final coverage"), ("collisions", "collision events per run"),
+PANELS = (("coverage", "final coverage"), ("collision_events", "collision events, all seeds"),
           ("pose_error_m", "pose error, run median (m)"))
+"""Metric and title of each panel; ``collision_events`` is a total (no band): with a few
+seeds the quartiles of a rare event are all 0."""
 AXIS_TITLES = {"lidar": "LiDAR range noise std (m), dropout = std / 2 per m",
                "localization": "localization: noisy drift (m per m walked) / odometry"}
 
@@ -32,8 +34,10 @@ def markdown(data: dict[str, Any]) -> str:
         f"{len(seeds)} seeds ({seeds[0]}-{seeds[-1]}) per condition and explorer; "
         f"{data['runs_with_results']}/{data['runs']} runs with results"
         + ("" if data["complete"] else " (INCOMPLETE: run the same command again to resume)")
-        + f"; {data['wall_time_s']} s wall on {data['machine']['cpus']} CPUs, load average "
-        f"(1, 5, 15 min) at the end {data['machine']['load_avg_1_5_15']}.",
+        + f"; this invocation ran {data['runs_with_results'] - data['reused']} of them "
+        f"({data['reused']} reused from DIR) in {data['wall_time_s']} s wall on "
+        f"{data['machine']['cpus']} CPUs, load average (1, 5, 15 min) at the end "
+        f"{data['machine']['load_avg_1_5_15']}.",
         "Figures are median [q1, q3] over seeds (numpy's lower method: each one a real run's); "
         "falls and collision events are totals over the seeds; pose error is each run's median.",
     ]
@@ -66,6 +70,8 @@ def plot_axis(data: dict[str, Any], axis: str, path: Path) -> Path:
     for ax, (metric, title) in zip(panels, PANELS, strict=True):
         for e in data["explorers"]:
             qs = [data["conditions"][lv["condition"]][e][metric] for lv in levels]
+            if isinstance(qs[0], int):  # a total: a line without a band
+                qs = [{"median": q, "q1": q, "q3": q} for q in qs]
             pts = [(x, q) for x, q in zip(xs, qs, strict=True) if q["median"] is not None]
             if not pts:
                 continue
