@@ -6,7 +6,6 @@ from __future__ import annotations
 import argparse
 import os
 import shlex
-import sys
 from pathlib import Path
 from typing import Any
 
@@ -102,6 +101,19 @@ def _changes(args: argparse.Namespace) -> dict[str, Any]:
     return changes
 
 
+def _command(args: argparse.Namespace) -> str:
+    """The study's command line with every option spelled out (what study.json records)."""
+    words = ["trailblaze", "study", args.kind, "--scenario", args.scenario, "--seeds", args.seeds,
+             "--explorers", args.explorers, "--axes", args.axes, "--lidar-levels",
+             args.lidar_levels, "--localization-levels", args.localization_levels,
+             "--locomotion", args.locomotion]
+    if args.max_decisions is not None:
+        words += ["--max-decisions", str(args.max_decisions)]
+    for kv in args.set_fields:
+        words += ["--set", kv]
+    return shlex.join(words + ["--out", args.out])
+
+
 def run(args: argparse.Namespace) -> int:
     import time
 
@@ -132,8 +144,7 @@ def run(args: argparse.Namespace) -> int:
     path = resolve_scenario(args.scenario)
     study = Study(str(path), load_scenario(path).name, built, explorers, seeds, _changes(args))
     specs = study.specs(args.out)
-    command = shlex.join(["trailblaze", *sys.argv[1:]]) if sys.argv[1:2] == ["study"] else \
-        shlex.join(["trailblaze", "study", "robustness"])
+    command = _command(args)
     log.info(f"study: {len(study.conditions())} conditions x {len(explorers)} explorers x "
              f"{len(seeds)} seeds = {len(specs)} runs on {study.scenario} -> {args.out}")
     t0 = time.perf_counter()

@@ -34,6 +34,8 @@ def test_writes_the_files_with_the_keys(tiny: tuple[Path, list[str]]) -> None:
     out, _ = tiny
     data = json.loads((out / "study.json").read_text())
     assert C.problems(data, C.StudyFile) == []
+    assert data["command"].startswith("trailblaze study robustness --scenario quick --seeds 0:2 ")
+    assert "--max-decisions 6" in data["command"] and data["command"].endswith(str(out))
     assert data["complete"] and data["runs"] == data["runs_with_results"] == 16
     assert [lv["condition"] for lv in data["axes"]["lidar"]] == ["ideal", "lidar-0.1"]
     assert [lv["level"] for lv in data["axes"]["localization"]] == ["ground truth", "0", "0.1"]
