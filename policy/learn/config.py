@@ -17,6 +17,7 @@ from trailblaze.policy.graph import OBSERVATIONS
 from trailblaze.policy.learn.rewards import REWARDS
 
 VEC_ENVS = ("dummy", "subproc")
+DEVICES = ("auto", "cpu", "cuda")
 
 
 class ConfigError(ValueError):
@@ -99,6 +100,31 @@ class TrainConfig:
     """Stop PPO after this wall time and save what was learned (0: no limit)."""
     save_every: int = 0
     """Also save out/snapshots/step_N.pt every this many steps (0: only at the end)."""
+    resume: bool = False
+    """Continue a stopped training in out (interrupted, stopped by max_minutes, or killed)
+    from its resume state (out/resume.pt, written after every PPO update: parameters,
+    optimizer, step counter, reward normaliser) up to timesteps in all; the other settings
+    must match the stopped run's."""
+    literal_potential: bool = False
+    """The SGA / SGPE potential term with the sign as printed in the paper (previous minus
+    current potential); off: the reading that rewards moving toward frontiers
+    (docs/EXPLORER.md, "reward sign")."""
+    device: str = field(default="auto", metadata={"choices": DEVICES})
+    """torch device of the networks: auto (cuda when there is one, else cpu), cpu or cuda."""
+    tensorboard: bool = False
+    """Also write SB3's log as TensorBoard events into out/tb/ (needs the tensorboard
+    package: pip install 'trailblaze[tensorboard]')."""
+    eval_every: int = 0
+    """Evaluate on worlds apart from the training ones every this many steps, log it and keep
+    out/best.pt (0: never)."""
+    eval_episodes: int = 5
+    """Evaluation worlds (episodes) per evaluation: seeds eval_seed, eval_seed + 1, ..."""
+    eval_seed: int = 1_000_000
+    """First seed of the evaluation worlds; must not overlap the training worlds' seeds."""
+    eval_steps: int = 1000
+    """Decisions per evaluation episode (it stops earlier at rho* = 0.98)."""
+    eval_greedy: bool = True
+    """Evaluate the most likely move (off: moves sampled from a seeded numpy Generator)."""
     progress: bool = True
     """Show a progress bar (only ever on a terminal)."""
     extra: dict = field(default_factory=dict)
@@ -115,7 +141,8 @@ class TrainConfig:
             (("timesteps", "n_envs", "n_steps", "mini_batches", "n_epochs", "threads",
               "max_frontiers"), lambda v: v >= 1, ">= 1"),
             (("imitation_steps", "critic_warmup", "save_every", "max_minutes", "ent_coef",
-              "vf_coef"), lambda v: v >= 0, ">= 0"),
+              "vf_coef", "eval_every", "eval_seed"), lambda v: v >= 0, ">= 0"),
+            (("eval_episodes", "eval_steps"), lambda v: v >= 1, ">= 1"),
             (("learning_rate", "clip_range", "max_grad_norm"), lambda v: v > 0, "> 0"),
             (("gamma", "gae_lambda"), lambda v: 0.0 <= v <= 1.0, "in [0, 1]"),
         ]
@@ -127,12 +154,26 @@ class TrainConfig:
         if self.imitation_steps and self.imitation_epochs < 1:
             raise ConfigError("{imitation_epochs} must be >= 1 when {imitation_steps} > 0",
                               "imitation_epochs", "imitation_steps")
+        last_train = self.seed + self.n_envs * (self.timesteps // (self.n_steps * self.n_envs) + 2)
+        if self.eval_every and (self.eval_seed < last_train
+                                and self.seed < self.eval_seed + self.eval_episodes):
+            raise ConfigError(
+                "{eval_seed}: held-out seeds {lo}..{hi} overlap the training worlds' seeds "
+                "{s0}..{last} (from {seed}); use {eval_seed} >= {last}", "eval_seed", "seed",
+                lo=self.eval_seed, hi=self.eval_seed + self.eval_episodes - 1, s0=self.seed,
+                last=last_train)
         total = self.n_steps * self.n_envs
         if total % self.mini_batches:
             raise ConfigError(
                 "{n_steps} x {n_envs} = {total} steps per rollout is not divisible by "
                 "{mini_batches} = {mb}",
                 "n_steps", "n_envs", "mini_batches", total=total, mb=self.mini_batches)
+
+    def train_seeds(self, updates_done: int) -> int:
+        """Seed of the training worlds of a run (re)started after ``updates_done`` updates:
+        env i gets this + i, so a resumed run explores new worlds, all below
+        ``seed + n_envs * (updates + 2)``, which the held-out seeds must not reach."""
+        return self.seed + self.n_envs * updates_done
 
     @property
     def batch_size(self) -> int:

@@ -1,6 +1,7 @@
 """What a training run shows and leaves behind while PPO runs: ``progress.csv`` (one row per
-finished episode), a progress bar (on a terminal only), snapshots every ``save_every`` steps,
-the wall-time stop, and ``training_curve.png`` at the end."""
+finished episode), SB3's log (``ppo.csv``, one row per update, and TensorBoard events in
+``tb/``), a progress bar (on a terminal only), snapshots every ``save_every`` steps, the
+wall-time stop, and ``training_curve.png`` at the end."""
 
 from __future__ import annotations
 
@@ -11,6 +12,7 @@ from pathlib import Path
 import numpy as np
 import torch
 from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.logger import CSVOutputFormat, KVWriter, Logger
 
 from trailblaze.console import progress
 from trailblaze.policy.learn.checkpoints import save_checkpoint
@@ -19,14 +21,57 @@ COLUMNS = ("timestep", "episode_reward", "length", "coverage", "interventions", 
 """Columns of ``progress.csv`` (rewards raw, not normalized)."""
 
 
+class TensorBoardMissing(RuntimeError):
+    """``tensorboard=True`` without the tensorboard package; ``str`` is one line."""
+
+
+class _AppendingCSV(CSVOutputFormat):
+    """SB3's CSV writer, continuing an existing file (a resumed run) instead of truncating it."""
+
+    def __init__(self, filename: Path) -> None:
+        if not filename.is_file() or filename.stat().st_size == 0:
+            super().__init__(str(filename))
+            return
+        self.file = open(filename, "r+")  # noqa: SIM115 - SB3 closes it (Logger.close)
+        self.keys = [k for k in self.file.readline().rstrip("\n").split(",") if k]
+        self.file.seek(0, 2)
+        self.separator = ","
+        self.quotechar = '"'
+
+
+def check_tensorboard() -> None:
+    """``TensorBoardMissing`` unless the tensorboard package can be imported."""
+    try:
+        import tensorboard  # noqa: F401 - only its presence is checked here
+    except ImportError:
+        raise TensorBoardMissing(
+            "--tensorboard needs the tensorboard package: pip install "
+            "'trailblaze[tensorboard]' (or pip install tensorboard), or leave it off"
+        ) from None
+
+
+def sb3_logger(out: Path, tensorboard: bool) -> Logger:
+    """SB3's logger: ``out/ppo.csv`` (losses, KL, clip fraction, episode means, eval/*, per
+    update; continued on resume) and with ``tensorboard`` the same into ``out/tb/``."""
+    formats: list[KVWriter] = [_AppendingCSV(out / "ppo.csv")]
+    if tensorboard:
+        check_tensorboard()
+        from stable_baselines3.common.logger import TensorBoardOutputFormat
+
+        formats.append(TensorBoardOutputFormat(str(out / "tb")))
+    return Logger(folder=str(out), output_formats=formats)
+
+
 class TrainingLog(BaseCallback):
     """CSV row per finished episode, live bar, snapshots, optional wall-time stop.
 
     Rollouts run on one torch thread, updates on the caller's count (switched here)."""
 
     def __init__(self, path: Path, total: int, show: bool, max_seconds: float,
-                 snapshot: tuple[int, dict] | None = None) -> None:
+                 snapshot: tuple[int, dict] | None = None, append: bool = False) -> None:
         super().__init__()
+        self.append = append and path.is_file()
+        self.wall_offset = _last_wall(path) if self.append else 0.0
         self.snapshot = snapshot
         self.next_snapshot = snapshot[0] if snapshot else 0
         self.path = path
@@ -49,11 +94,17 @@ class TrainingLog(BaseCallback):
         torch.set_num_threads(self.update_threads)
 
     def _on_training_start(self) -> None:
-        self.file = open(self.path, "w", newline="")  # noqa: SIM115 - closed at training end
+        mode = "a" if self.append else "w"
+        self.file = open(self.path, mode, newline="")  # noqa: SIM115 - closed at training end
         self.writer = csv.DictWriter(self.file, list(COLUMNS))
-        self.writer.writeheader()
+        if not self.append:
+            self.writer.writeheader()
+        if self.snapshot:
+            every = self.snapshot[0]
+            self.next_snapshot = (self.model.num_timesteps // every + 1) * every
         if self.show:
-            self.bar = progress(total=self.total, unit="step", desc="train")
+            self.bar = progress(total=self.total, initial=self.model.num_timesteps, unit="step",
+                                desc="train")
 
     def _on_step(self) -> bool:
         n = self.training_env.num_envs
@@ -67,7 +118,7 @@ class TrainingLog(BaseCallback):
                 "length": int(ep["l"]),
                 "coverage": round(float(ep.get("coverage", info.get("coverage", 0.0))), 4),
                 "interventions": int(ep.get("interventions", 0)),
-                "wall_s": round(time.perf_counter() - self.start, 1),
+                "wall_s": round(self.wall_offset + time.perf_counter() - self.start, 1),
             }
             self.rows.append(row)
             self.writer.writerow(row)
@@ -92,6 +143,13 @@ class TrainingLog(BaseCallback):
         self.file.close()
         if self.bar is not None:
             self.bar.close()
+
+
+def _last_wall(path: Path) -> float:
+    """The last ``wall_s`` of an existing ``progress.csv`` (0 without rows)."""
+    with open(path, newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    return float(rows[-1]["wall_s"]) if rows else 0.0
 
 
 def plot_curve(csv_path: Path, png_path: Path, window: int = 20) -> None:

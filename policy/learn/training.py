@@ -1,9 +1,11 @@
 """PPO training of the GATv2 explorer in the grid world: ``train(TrainConfig(...))``.
 
 Writes into ``out``: ``policy.pt`` (plain state-dict tensors) and ``policy.json`` (metadata,
-``policy.learn.checkpoints``), ``progress.csv`` and ``training_curve.png``
-(``policy.learn.logs``), ``snapshots/`` with ``save_every`` or imitation. The command line
-is ``trailblaze train`` (``trailblaze.sim.commands.train``, generated from ``TrainConfig``).
+``policy.learn.checkpoints``), ``progress.csv``, ``ppo.csv``, ``tb/`` and
+``training_curve.png`` (``policy.learn.logs``), ``resume.pt`` (``policy.learn.resume``),
+``eval.csv`` and ``best.pt`` with ``eval_every`` (``policy.learn.held_out``), ``snapshots/``
+with ``save_every`` or imitation. The command line is ``trailblaze train``
+(``trailblaze.sim.commands.train``, generated from ``TrainConfig``).
 """
 
 from __future__ import annotations
@@ -15,15 +17,18 @@ from pathlib import Path
 
 import numpy as np
 import torch
+from stable_baselines3.common.callbacks import CallbackList
 
 from trailblaze.console import logger
 from trailblaze.policy.graph.builders import make_graph_builder
 from trailblaze.policy.learn.checkpoints import CHECKPOINT_FORMAT, save_checkpoint
-from trailblaze.policy.learn.config import TrainConfig
+from trailblaze.policy.learn.config import ConfigError, TrainConfig
+from trailblaze.policy.learn.held_out import HeldOutEval
 from trailblaze.policy.learn.imitation import collect_demonstrations, imitate
-from trailblaze.policy.learn.logs import TrainingLog, plot_curve
+from trailblaze.policy.learn.logs import TrainingLog, check_tensorboard, plot_curve, sb3_logger
 from trailblaze.policy.learn.networks import PAPER_NET, NetConfig, trailblaze_net
 from trailblaze.policy.learn.ppo import GraphActorCriticPolicy, GraphPPO
+from trailblaze.policy.learn.resume import ResumeState, load_state, restore
 from trailblaze.policy.learn.vec_env import env_config, make_vec_env
 
 log = logger(__name__)
@@ -44,7 +49,18 @@ def _git_commit() -> str:
         return "unknown"
 
 
-def _model(config: TrainConfig, venv, net: NetConfig) -> GraphPPO:
+def resolve_device(config: TrainConfig) -> str:
+    """``auto`` -> cuda when torch sees one, else cpu; ``ConfigError`` for cuda without one."""
+    if config.device == "auto":
+        return "cuda" if torch.cuda.is_available() else "cpu"
+    if config.device == "cuda" and not torch.cuda.is_available():
+        raise ConfigError("{device} cuda: torch sees no CUDA device here (torch "
+                          f"{torch.__version__}); use --device cpu or auto", "device")
+    return config.device
+
+
+def _model(config: TrainConfig, venv, net: NetConfig, device: str = "cpu",
+           seed: int | None = None) -> GraphPPO:
     return GraphPPO(
         GraphActorCriticPolicy, venv,
         learning_rate=config.learning_rate, n_steps=config.n_steps,
@@ -52,39 +68,73 @@ def _model(config: TrainConfig, venv, net: NetConfig) -> GraphPPO:
         gae_lambda=config.gae_lambda, clip_range=config.clip_range, ent_coef=config.ent_coef,
         vf_coef=config.vf_coef, max_grad_norm=config.max_grad_norm,
         critic_warmup=config.critic_warmup, policy_kwargs={"net_config": net.to_dict()},
-        seed=config.seed, device="cpu", verbose=0,
+        seed=config.seed if seed is None else seed, device=device, verbose=0,
     )
 
 
 def train(config: TrainConfig) -> Path:
-    """Train, then write checkpoint, metadata, CSV log and curve into ``config.out``."""
+    """Train (or with ``resume`` continue), then write checkpoint, metadata, logs and curve
+    into ``config.out``."""
     config.validate()
     out = Path(config.out)
+    state = load_state(config) if config.resume else None
+    device = resolve_device(config)
+    if config.tensorboard:
+        check_tensorboard()  # before anything is written
     out.mkdir(parents=True, exist_ok=True)
+    logger_ = sb3_logger(out, config.tensorboard)
     torch.set_num_threads(config.threads)
     t0 = time.perf_counter()
-    venv = make_vec_env(config)
+    updates = state["updates_done"] if state else 0
+    venv = make_vec_env(config, config.train_seeds(updates))
     net = net_config_for(config)
-    model = _model(config, venv, net)
-    bc_losses: list[float] = []
-    if config.imitation_steps:
+    model = _model(config, venv, net, device, config.seed + updates)
+    model.set_logger(logger_)
+    bc_losses: list[float] = list(state.get("imitation_losses", [])) if state else []
+    if state:
+        restore(model, state)
+        log.info("resuming at step %d of %d (%d updates done)", model.num_timesteps,
+                 config.timesteps, updates)
+    elif config.imitation_steps:
         obs, acts = collect_demonstrations(config, config.imitation_steps)
         rng = np.random.default_rng(config.seed)
         bc_losses = imitate(model.policy, obs, acts, config.imitation_epochs, 256, 1e-3, rng)
         log.info("imitation: %d demonstrations cloned, loss %s", len(acts),
                  " -> ".join(f"{x:.3f}" for x in bc_losses))
     t_ppo = time.perf_counter()
+    start_steps = model.num_timesteps
     k = env_config(config).k
     snap_meta = {"format": CHECKPOINT_FORMAT, "reward": config.reward,
                  "observation": config.observation, "seed": config.seed, "net": net.to_dict(),
                  "max_frontiers": config.max_frontiers, "k": k}
-    if config.imitation_steps:
+    if config.imitation_steps and not state:
         save_checkpoint(model.policy.ac, dict(snap_meta, timesteps=0),
                         out / "snapshots" / "step_0.pt")
     training_log = TrainingLog(out / "progress.csv", config.timesteps, config.progress,
                                config.max_minutes * 60.0,
-                               (config.save_every, snap_meta) if config.save_every else None)
-    model.learn(total_timesteps=config.timesteps, callback=training_log)
+                               (config.save_every, snap_meta) if config.save_every else None,
+                               append=state is not None)
+    resume_state = ResumeState(config, {"imitation_losses": bc_losses})
+    callbacks = [training_log, resume_state]
+    if config.eval_every:
+        best = tuple(state["best"]) if state and state.get("best") else None
+        held_out = HeldOutEval(config, snap_meta, best, shared=resume_state.extra)
+        callbacks.append(held_out)
+    interrupted = False
+    if model.num_timesteps < config.timesteps:
+        try:
+            with torch.device(device):  # the networks' own tensors follow the parameters
+                model.learn(total_timesteps=config.timesteps - model.num_timesteps,
+                            callback=CallbackList(callbacks), reset_num_timesteps=False,
+                            progress_bar=False)
+        except KeyboardInterrupt:
+            interrupted = True
+            training_log._on_training_end()
+            log.info("interrupted at step %d: continue with --resume (from the last update, "
+                     "step %d)", model.num_timesteps, resume_state.saved_at)
+    if not interrupted and model.num_timesteps >= config.timesteps:
+        resume_state.save()  # a finished run can still be extended: --resume --timesteps more
+    logger_.close()
     venv.close()
     wall = time.perf_counter() - t0
     ppo_wall = time.perf_counter() - t_ppo
@@ -97,10 +147,14 @@ def train(config: TrainConfig) -> Path:
         "seed": config.seed,
         "git_commit": _git_commit(),
         "wall_time_s": round(wall, 1),
-        "ppo_steps_per_s": round(model.num_timesteps / max(ppo_wall, 1e-9), 1),
+        "ppo_steps_per_s": round((model.num_timesteps - start_steps) / max(ppo_wall, 1e-9), 1),
         "rollout_s": round(training_log.rollout_s, 3),
         "update_s": round(max(ppo_wall - training_log.rollout_s, 0.0), 3),
         "threads": config.threads,
+        "device": device,
+        "literal_potential": config.literal_potential,
+        "resumed_from": start_steps if state else None,
+        "interrupted": interrupted,
         "net": net.to_dict(),
         "max_frontiers": config.max_frontiers,
         "k": k,

@@ -14,7 +14,8 @@ from trailblaze.policy.learn.env import GridEnvConfig, GridExploreEnv
 def env_config(cfg: TrainConfig) -> GridEnvConfig:
     """The grid world a training run explores (paper defaults besides reward / observation)."""
     return GridEnvConfig(reward=cfg.reward, observation=cfg.observation,
-                         max_frontiers=cfg.max_frontiers)
+                         max_frontiers=cfg.max_frontiers,
+                         literal_potential=cfg.literal_potential)
 
 
 def env_factory(cfg: TrainConfig) -> Callable[[], Monitor]:
@@ -27,11 +28,12 @@ def env_factory(cfg: TrainConfig) -> Callable[[], Monitor]:
     return make
 
 
-def make_vec_env(cfg: TrainConfig) -> VecEnv:
-    """``n_envs`` worlds seeded ``seed + i``, rewards scaled when ``normalize_reward``."""
+def make_vec_env(cfg: TrainConfig, seed: int | None = None) -> VecEnv:
+    """``n_envs`` worlds seeded ``seed + i`` (default ``cfg.seed``), rewards scaled when
+    ``normalize_reward``."""
     fns = [env_factory(cfg) for _ in range(cfg.n_envs)]
     venv: VecEnv = SubprocVecEnv(fns) if cfg.vec_env == "subproc" else DummyVecEnv(fns)
-    venv.seed(cfg.seed)
+    venv.seed(cfg.seed if seed is None else seed)
     if cfg.normalize_reward:
         venv = VecNormalize(venv, norm_obs=False, norm_reward=True, gamma=cfg.gamma)
     return venv

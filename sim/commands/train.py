@@ -26,7 +26,9 @@ Defaults are the paper's Table "Parameters" (rollout 1024 per env, 8 epochs, 64 
 per epoch, lr 3e-4, 4e5 steps) and its graph (--observation paper); --observation trailblaze
 is ours (the shipped `sga`). Writes OUT/policy.pt (plain tensors), OUT/policy.json (metadata:
 reward, observation, steps, seed, git commit, wall time, throughput, every option),
-OUT/progress.csv (one row per episode) and OUT/training_curve.png. Load the result anywhere
+OUT/progress.csv (one row per episode), OUT/ppo.csv (SB3's log, one row per update; with
+--tensorboard also OUT/tb/), OUT/resume.pt (what --resume continues from) and
+OUT/training_curve.png; with --eval-every OUT/eval.csv and OUT/best.pt. Load the result anywhere
 an explorer is asked for: --explorer OUT/policy.pt. Every option is a TrainConfig field
 (docs/TRAINING.md).
 """
@@ -38,6 +40,11 @@ EPILOG = """examples:
   trailblaze train --reward fe --timesteps 20000 --out runs/train/fe-smoke
   trailblaze train --reward sga --n-envs 16 --threads 2 --out runs/train/fast
       (16 envs: mini-batches of 256 graphs, the fastest setup here; see docs/TRAINING.md)
+  trailblaze train --reward sga --eval-every 20480 --tensorboard --out runs/train/watched
+      (held-out worlds every 20,480 steps, OUT/best.pt; tensorboard --logdir runs/train)
+  trailblaze train --reward sga --timesteps 400000 --resume --out runs/train/watched
+      (continues a stopped run from OUT/resume.pt up to 400,000 steps in all)
+  trailblaze train --reward sga --literal-potential --out runs/train/sga-literal
   trailblaze train --reward sgd --gamma 0.995 --ent-coef 0.01 --no-normalize-reward \\
       --extra note=ablation --out runs/train/sgd-gamma
 """
@@ -163,8 +170,14 @@ def add_parser(sub, full: bool = True) -> argparse.ArgumentParser:
 
 def run(args: argparse.Namespace) -> int:
     cfg = checked_config(args)
-    from trailblaze.policy.learn.training import train  # deferred: torch + SB3 take seconds
+    from trailblaze.policy.learn.logs import TensorBoardMissing  # deferred: torch + SB3 load
+    from trailblaze.policy.learn.training import train
 
-    path = train(cfg)
+    try:
+        path = train(cfg)
+    except ConfigError as err:  # settings only the run can check: --resume, --device cuda
+        raise InputError(err.render(option)) from None
+    except TensorBoardMissing as err:
+        raise InputError(str(err)) from None
     print(f"checkpoint: {path}")
     return 0

@@ -52,7 +52,9 @@ def test_defaults_are_the_config_s_and_every_field_is_reachable():
         "--vf-coef", "0.5", "--max-grad-norm", "1.5", "--no-normalize-reward",
         "--vec-env", "subproc", "--threads", "2", "--imitation-steps", "10",
         "--imitation-epochs", "2", "--critic-warmup", "1", "--max-frontiers", "64",
-        "--max-minutes", "1.5", "--save-every", "32", "--no-progress",
+        "--max-minutes", "1.5", "--save-every", "32", "--no-progress", "--resume",
+        "--literal-potential", "--device", "cpu", "--tensorboard", "--eval-every", "64",
+        "--eval-episodes", "3", "--eval-seed", "5000", "--eval-steps", "200", "--no-eval-greedy",
         "--extra", "note=hi", "--extra", "n=3",
     ]
     cfg = config_from_args(_parser().parse_args(argv))
@@ -87,6 +89,10 @@ def test_config_errors_name_fields_the_command_names_options():
     (["--imitation-steps", "5", "--imitation-epochs", "0"],
      "--imitation-epochs must be >= 1 when --imitation-steps > 0"),
     (["--lr", "0"], "--learning-rate must be > 0; got 0.0"),
+    (["--eval-every", "100", "--eval-seed", "10"],
+     "--eval-seed: held-out seeds 10..14 overlap the training worlds' seeds 0..396 (from "
+     "--seed); use --eval-seed >= 396"),
+    (["--eval-every", "100", "--eval-episodes", "0"], "--eval-episodes must be >= 1; got 0"),
 ])
 def test_bad_settings_are_one_line_on_stderr_exit_2(argv, expected, tmp_path, capsys):
     out = tmp_path / "out"
@@ -119,3 +125,40 @@ def test_docs_list_every_option_as_generated():
     doc = (Path(__file__).resolve().parents[3] / "docs" / "TRAINING.md").read_text()
     table = doc.split("<!-- options:begin -->\n")[1].split("<!-- options:end -->")[0]
     assert table == options_table()
+
+
+TINY_ARGS = ["--n-envs", "2", "--n-steps", "32", "--mini-batches", "4", "--epochs", "1",
+             "--timesteps", "64", "--no-progress"]
+
+
+def test_resume_without_state_and_cuda_without_gpu_are_one_line(one_line, tmp_path, capsys):
+    out = tmp_path / "empty"
+    assert main(["train", "--reward", "sga", "--out", str(out), "--resume", *TINY_ARGS]) == 2
+    one_line("--resume: no resume state in", "resume.pt")
+    import torch
+
+    if not torch.cuda.is_available():
+        assert main(["train", "--reward", "sga", "--out", str(out), "--device", "cuda",
+                     *TINY_ARGS]) == 2
+        one_line("--device cuda: torch sees no CUDA device here", "--device cpu or auto")
+
+
+def test_tensorboard_asked_for_without_the_package_is_one_line(tmp_path):
+    """A real interpreter in which ``import tensorboard`` fails, as where it is not installed:
+    asked for, one line and exit 2; not asked for, training runs."""
+    import subprocess
+    import sys
+
+    code = ("import sys; sys.modules['tensorboard'] = None; from trailblaze.sim.cli import "
+            "main; sys.exit(main(sys.argv[1:]))")
+    base = [sys.executable, "-c", code, "train", "--reward", "sga", *TINY_ARGS]
+    bad = subprocess.run([*base, "--out", str(tmp_path / "a"), "--tensorboard"],
+                         capture_output=True, text=True, timeout=300)
+    lines = [ln for ln in bad.stderr.splitlines() if ln.strip()]
+    assert bad.returncode == 2 and len(lines) == 1, bad.stderr
+    assert "--tensorboard needs the tensorboard package: pip install" in lines[0]
+    assert not (tmp_path / "a").exists()
+    ok = subprocess.run([*base, "--out", str(tmp_path / "b")], capture_output=True, text=True,
+                        timeout=300)
+    assert ok.returncode == 0, ok.stderr
+    assert (tmp_path / "b" / "ppo.csv").is_file() and not (tmp_path / "b" / "tb").exists()
