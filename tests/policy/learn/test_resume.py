@@ -107,3 +107,32 @@ def test_device_recorded_and_cuda_checked(tmp_path):
     if not torch.cuda.is_available():
         with pytest.raises(ConfigError, match="no CUDA device"):
             resolve_device(TrainConfig(device="cuda"))
+
+
+def test_killed_training_resumes(tmp_path):
+    """``trailblaze train`` killed (SIGKILL) after its first updates continues with --resume."""
+    import subprocess
+    import sys
+    import time
+
+    out = tmp_path / "killed"
+    argv = [sys.executable, "-m", "trailblaze", "train", "--reward", "sga", "--out", str(out),
+            "--n-envs", "2", "--n-steps", "32", "--mini-batches", "4", "--epochs", "2",
+            "--seed", "3", "--timesteps", "100000", "--no-progress"]
+    proc = subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        deadline = time.monotonic() + 240
+        while time.monotonic() < deadline and proc.poll() is None:
+            meta = out / "resume.json"
+            if meta.is_file() and json.loads(meta.read_text())["num_timesteps"] >= 2 * ROLLOUT:
+                break
+            time.sleep(0.2)
+    finally:
+        proc.kill()
+        proc.wait()
+    stopped = json.loads((out / "resume.json").read_text())["num_timesteps"]
+    assert stopped >= 2 * ROLLOUT and stopped % ROLLOUT == 0
+    path = train(TrainConfig(out=out, timesteps=stopped + ROLLOUT, resume=True, **TINY))
+    meta = json.loads(path.with_suffix(".json").read_text())
+    assert meta["resumed_from"] == stopped and meta["timesteps"] == stopped + ROLLOUT
+    assert _adam_steps(out) == (stopped // ROLLOUT + 1) * 2 * 4
