@@ -109,8 +109,12 @@ def test_device_recorded_and_cuda_checked(tmp_path):
             resolve_device(TrainConfig(device="cuda"))
 
 
-def test_killed_training_resumes(tmp_path):
-    """``trailblaze train`` killed (SIGKILL) after its first updates continues with --resume."""
+@pytest.mark.parametrize("how", ["SIGINT", "SIGKILL"])
+def test_interrupted_or_killed_training_resumes(tmp_path, how):
+    """``trailblaze train`` stopped by Ctrl-C (SIGINT: it saves policy.pt, marked interrupted)
+    or killed (SIGKILL: nothing saved at the stop) after its first updates continues with
+    --resume from the state after the last update."""
+    import signal
     import subprocess
     import sys
     import time
@@ -127,9 +131,16 @@ def test_killed_training_resumes(tmp_path):
             if meta.is_file() and json.loads(meta.read_text())["num_timesteps"] >= 2 * ROLLOUT:
                 break
             time.sleep(0.2)
+        proc.send_signal(getattr(signal, how))
+        code = proc.wait(timeout=120)
     finally:
         proc.kill()
         proc.wait()
+    if how == "SIGINT":
+        assert code == 0
+        assert json.loads((out / "policy.json").read_text())["interrupted"] is True
+    else:
+        assert code == -signal.SIGKILL and not (out / "policy.pt").exists()
     stopped = json.loads((out / "resume.json").read_text())["num_timesteps"]
     assert stopped >= 2 * ROLLOUT and stopped % ROLLOUT == 0
     path = train(TrainConfig(out=out, timesteps=stopped + ROLLOUT, resume=True, **TINY))
