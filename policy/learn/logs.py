@@ -50,10 +50,13 @@ def check_tensorboard() -> None:
         ) from None
 
 
-def sb3_logger(out: Path, tensorboard: bool) -> Logger:
+def sb3_logger(out: Path, tensorboard: bool, append: bool = False) -> Logger:
     """SB3's logger: ``out/ppo.csv`` (losses, KL, clip fraction, episode means, eval/*, per
-    update; continued on resume) and with ``tensorboard`` the same into ``out/tb/``."""
-    formats: list[KVWriter] = [_AppendingCSV(out / "ppo.csv")]
+    update; continued when ``append``, a resumed run) and with ``tensorboard`` the same into
+    ``out/tb/``."""
+    csv_path = out / "ppo.csv"
+    formats: list[KVWriter] = [_AppendingCSV(csv_path) if append
+                               else CSVOutputFormat(str(csv_path))]
     if tensorboard:
         check_tensorboard()
         from stable_baselines3.common.logger import TensorBoardOutputFormat

@@ -10,6 +10,7 @@ with ``save_every`` or imitation. The command line is ``trailblaze train``
 
 from __future__ import annotations
 
+import contextlib
 import subprocess
 import time
 from dataclasses import asdict
@@ -59,6 +60,19 @@ def resolve_device(config: TrainConfig) -> str:
     return config.device
 
 
+STALE = ("eval.csv", "best.pt", "best.json", "resume.pt", "resume.json")
+"""Outputs a new run (not ``resume``) in an existing ``out`` removes, with ``tb/``'s event
+files: they would otherwise mix an older run's figures into this one's."""
+
+
+def clear_outputs(out: Path) -> None:
+    """Remove an older run's ``STALE`` outputs and TensorBoard events from ``out``."""
+    for name in STALE:
+        (out / name).unlink(missing_ok=True)
+    for events in (out / "tb").glob("events.out.tfevents.*"):
+        events.unlink()
+
+
 def _model(config: TrainConfig, venv, net: NetConfig, device: str = "cpu",
            seed: int | None = None) -> GraphPPO:
     return GraphPPO(
@@ -82,7 +96,9 @@ def train(config: TrainConfig) -> Path:
     if config.tensorboard:
         check_tensorboard()  # before anything is written
     out.mkdir(parents=True, exist_ok=True)
-    logger_ = sb3_logger(out, config.tensorboard)
+    if not state:
+        clear_outputs(out)
+    logger_ = sb3_logger(out, config.tensorboard, append=state is not None)
     torch.set_num_threads(config.threads)
     t0 = time.perf_counter()
     updates = state["updates_done"] if state else 0
@@ -123,7 +139,10 @@ def train(config: TrainConfig) -> Path:
     interrupted = False
     if model.num_timesteps < config.timesteps:
         try:
-            with torch.device(device):  # the networks' own tensors follow the parameters
+            # On cuda the networks' own factory calls (zeros, full, ...) must land there too;
+            # on cpu no device mode (it would intercept every torch call).
+            place = torch.device(device) if device != "cpu" else contextlib.nullcontext()
+            with place:
                 model.learn(total_timesteps=config.timesteps - model.num_timesteps,
                             callback=CallbackList(callbacks), reset_num_timesteps=False,
                             progress_bar=False)

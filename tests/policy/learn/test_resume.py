@@ -90,6 +90,11 @@ def test_held_out_eval_logs_and_keeps_best(tmp_path):
         acc.Reload()
         tags |= set(acc.Tags()["scalars"])
     assert {"eval/median_steps_to_95", "eval/median_coverage"} <= tags
+    # A new run (no --resume) in the same directory leaves none of the older run's figures.
+    train(TrainConfig(out=tmp_path, timesteps=ROLLOUT, **TINY))
+    assert not any((tmp_path / n).exists() for n in ("eval.csv", "best.pt", "best.json"))
+    assert not list((tmp_path / "tb").glob("events.out.tfevents.*"))
+    assert [r["time/total_timesteps"] for r in _rows(tmp_path / "ppo.csv")] == [str(ROLLOUT)]
 
 
 def test_held_out_seeds_must_not_overlap_training():
