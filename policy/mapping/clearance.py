@@ -72,10 +72,7 @@ def _route_clear(amap: OccupancyMap, pts: np.ndarray, cell: tuple, route: list[t
 def _nearby_hits(amap: OccupancyMap, cell: tuple[int, int]) -> np.ndarray:
     g = amap.grid
     c = g.cell_center(*cell)
-    reach = 1.5 * g.resolution + amap.clearance
-    pts = amap.hit_points()
-    near = np.all(np.abs(pts - c) <= reach, axis=1)
-    return pts[near]
+    return amap.hits_near(c, 1.5 * g.resolution + amap.clearance)
 
 
 def clear_moves(amap: OccupancyMap, cell: tuple[int, int]) -> np.ndarray:

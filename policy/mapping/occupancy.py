@@ -107,6 +107,8 @@ class OccupancyMap:
         self._nav: tuple[int, np.ndarray] | None = None
         self._hit_chunks: list[np.ndarray] = []
         self._hit_xy = np.zeros((0, 2))
+        self._hit_keys = np.zeros(0, dtype=np.int64)
+        """Sorted centimetre keys of ``_hit_xy`` (x major): merging and windows by bisection."""
         self.east_blocked = np.zeros(grid.shape, dtype=bool)
         """Bool: the footprint swept along the straight path from cell (i, j) to (i, j + 1)
         holds a hit point (only kept with a footprint)."""
@@ -143,8 +145,9 @@ class OccupancyMap:
         out.clearance = self.clearance
         out.footprint = self.footprint
         out._nav = None
-        out._hit_chunks = [self.hit_points()]
-        out._hit_xy = out._hit_chunks[0]
+        out._hit_xy = self.hit_points()
+        out._hit_keys = self._hit_keys
+        out._hit_chunks = []
         out.east_blocked = self.east_blocked.copy()
         out.north_blocked = self.north_blocked.copy()
         out._alloc(self.pad, self)
@@ -247,12 +250,29 @@ class OccupancyMap:
 
     def hit_points(self) -> np.ndarray:
         """(n, 2) world xy of every hit seen so far (kept only with clearance > 0), merged to
-        1 cm so that rescanning the same surface does not grow the set."""
+        1 cm so that rescanning the same surface does not grow the set; sorted by x then y
+        (centimetres). New hits are merged into the sorted set, not the whole set re-sorted."""
         if self._hit_chunks:
-            allp = np.concatenate([self._hit_xy, *self._hit_chunks])
-            self._hit_xy = np.unique(np.round(allp, 2), axis=0)
+            new = np.round(np.concatenate(self._hit_chunks), 2)
             self._hit_chunks = []
+            keys, first = np.unique(_cm_keys(new), return_index=True)
+            at = np.searchsorted(self._hit_keys, keys)
+            seen = at < len(self._hit_keys)
+            seen[seen] = self._hit_keys[at[seen]] == keys[seen]
+            self._hit_keys = np.insert(self._hit_keys, at[~seen], keys[~seen])
+            self._hit_xy = np.insert(self._hit_xy, at[~seen], new[first[~seen]], axis=0)
         return self._hit_xy
+
+    def hits_near(self, centre: np.ndarray, reach: float) -> np.ndarray:
+        """The hit points within the box of half side ``reach`` [m] around ``centre`` (world
+        xy): those of ``hit_points`` with ``|p - centre| <= reach`` in x and in y."""
+        pts = self.hit_points()
+        c = np.asarray(centre, dtype=float)
+        lo = np.searchsorted(self._hit_keys, _cm_keys(np.array([[c[0] - reach, -1e12]]))[0])
+        hi = np.searchsorted(self._hit_keys, _cm_keys(np.array([[c[0] + reach, 1e12]]))[0],
+                             side="right")
+        pts = pts[lo:hi]  # the points with x in range (keys are x major), then y
+        return pts[np.all(np.abs(pts - c) <= reach, axis=1)]
 
     def _block_edges(self, px: np.ndarray, py: np.ndarray) -> None:
         """Mark the cell-to-cell paths (centre to axial neighbour's centre) whose swept
@@ -292,6 +312,15 @@ class OccupancyMap:
         ok &= (cj >= -self.pad) & (cj < self.grid.cols + self.pad)
         idx = (ci + self.pad) * width + (cj + self.pad)
         self._blk.ravel()[idx[ok]] = True
+
+
+def _cm_keys(xy: np.ndarray) -> np.ndarray:
+    """One int64 per (n, 2) point: x then y in whole centimetres (rounded; y clipped to
+    +-2**31 cm), ordered as (x, y) lexicographically."""
+    k = np.rint(np.asarray(xy, dtype=float) * 100.0)
+    k[:, 1] = np.clip(k[:, 1], -(2.0**31), 2.0**31 - 1)
+    k[:, 0] = np.clip(k[:, 0], -(2.0**30), 2.0**30)
+    return k[:, 0].astype(np.int64) * 2**32 + (k[:, 1].astype(np.int64) + 2**31)
 
 
 _WINDOW_CACHE: dict[tuple, tuple[np.ndarray, ...]] = {}

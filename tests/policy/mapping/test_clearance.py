@@ -127,3 +127,24 @@ def test_diagonal_second_leg_is_judged_again_from_the_corner() -> None:
     m.integrate(_scan_circle(grid, grid.cell_center(*corner), c, r, beams=360))
     assert not leg_clear(m, corner, target)
     assert leg_clear(m, corner, start)  # the way back stays open
+
+
+def test_merged_hit_set_and_window_match_a_full_recount() -> None:
+    """The incremental merge keeps what ``np.unique(np.round(all, 2))`` would, and
+    ``hits_near`` what a filter over every point would."""
+    rng = np.random.default_rng(7)
+    m = OccupancyMap(GridSpec(20, 20), 6.0, clearance=0.3)
+    seen = []
+    for _ in range(6):
+        chunk = rng.uniform(-1.0, 21.0, (300, 2))
+        chunk[:100] = np.round(chunk[:100], 1)  # repeats within and across chunks
+        seen.append(chunk)
+        m._hit_chunks.append(chunk)
+        pts = m.hit_points()
+        want = np.unique(np.round(np.concatenate(seen), 2), axis=0)
+        assert len(pts) == len(want) < 6 * 300
+        np.testing.assert_array_equal(pts[np.lexsort((pts[:, 1], pts[:, 0]))], want)
+        for c in rng.uniform(0.0, 20.0, (20, 2)):
+            near = m.hits_near(c, 1.85)
+            brute = pts[np.all(np.abs(pts - c) <= 1.85, axis=1)]
+            np.testing.assert_array_equal(near, brute)
