@@ -60,6 +60,45 @@ def thin(points: np.ndarray, most: int = MAX_STRIP_POINTS) -> np.ndarray:
     re-logged every decision, so their size must stay bounded."""
     if len(points) <= most:
         return points
-    keep = np.unique(np.append(np.linspace(0, len(points) - 1, most).astype(np.int64),
-                               len(points) - 1))
-    return points[keep]
+    # More points than kept: the stride exceeds 1, so the floors are distinct and the last
+    # is len - 1 (what a unique over them with the last index appended gives).
+    return points[np.linspace(0, len(points) - 1, most).astype(np.int64)]
+
+
+class Trail:
+    """A growing polyline of 3-D points in one buffer (doubling), read as an (n, 3) view."""
+
+    def __init__(self) -> None:
+        self._buf = np.zeros((256, 3))
+        self._n = 0
+
+    def __len__(self) -> int:
+        return self._n
+
+    def append(self, xyz: Sequence[float]) -> None:
+        if self._n == len(self._buf):
+            self._buf = np.concatenate([self._buf, np.zeros_like(self._buf)])
+        self._buf[self._n] = xyz
+        self._n += 1
+
+    def array(self) -> np.ndarray:
+        return self._buf[: self._n]
+
+
+class ScalarColumns:
+    """Scalars samples buffered per entity at their (sim_time, decision), sent as columns:
+    one ``send_columns`` per entity per flush instead of one ``log`` per sample."""
+
+    def __init__(self) -> None:
+        self.rows: dict[str, list[tuple[float, int, float]]] = {}
+
+    def add(self, entity: str, sim_time_s: float, decision: int, value: float) -> None:
+        self.rows.setdefault(entity, []).append((sim_time_s, decision, value))
+
+    def send(self, stream: rr.RecordingStream) -> None:
+        for entity, rows in self.rows.items():
+            t, d, v = zip(*rows, strict=True)
+            stream.send_columns(entity, indexes=[rr.TimeColumn("sim_time", duration=t),
+                                                 rr.TimeColumn("decision", sequence=d)],
+                                columns=rr.Scalars.columns(scalars=np.asarray(v)))
+        self.rows = {}

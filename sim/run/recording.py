@@ -38,7 +38,14 @@ from trailblaze.policy.mapping.actions import ACTIONS
 from trailblaze.policy.mapping.grid import FREE, OCCUPIED, GridSpec
 from trailblaze.sim.run.blueprint import APPLICATION_ID, SCENARIO_ENTITY, SUMMARY_ENTITY, blueprint
 from trailblaze.sim.run.readback import read_summary
-from trailblaze.sim.run.record_data import log_decision_record, log_event, send_trunk, thin
+from trailblaze.sim.run.record_data import (
+    ScalarColumns,
+    Trail,
+    log_decision_record,
+    log_event,
+    send_trunk,
+    thin,
+)
 
 __all__ = ["APPLICATION_ID", "SCENARIO_ENTITY", "SUMMARY_ENTITY", "Recorder",
            "RobotGeoms", "blueprint", "read_summary"]
@@ -93,10 +100,9 @@ class Recorder:
         else:
             self.rec.set_sinks(rr.FileSink(str(self.path)), rr.GrpcSink(live),
                                default_blueprint=blueprint())
-        self._decision = 0
-        self._sim_time = 0.0
+        self._decision, self._sim_time = 0, 0.0
         self._occ_key: bytes | None = None
-        self._trail: list[tuple[float, float, float]] = []
+        self._trail, self._scalars = Trail(), ScalarColumns()
         self._geoms: RobotGeoms | None = None
         self._poses: list[tuple[float, int, np.ndarray, np.ndarray, np.ndarray]] = []
         self._trunk: list[tuple[float, int, np.ndarray, np.ndarray]] = []
@@ -226,7 +232,8 @@ class Recorder:
                 fill_mode="solid"), static=True)
 
     def flush_robot(self) -> None:
-        """Send the buffered body and trunk poses as columns on both timelines."""
+        """Send the buffered metrics, body and trunk poses as columns on both timelines."""
+        self._scalars.send(self.rec)
         if self._trunk:
             tr, self._trunk = self._trunk, []
             send_trunk(self.rec, [rr.TimeColumn("sim_time", duration=[p[0] for p in tr]),
@@ -268,7 +275,7 @@ class Recorder:
     def add_trail_point(self, xyz: np.ndarray, quat_wxyz: np.ndarray) -> None:
         """Remember a trunk pose: the trajectory strip (logged with each decision), the trunk
         pose columns (sent with the body poses)."""
-        self._trail.append((float(xyz[0]), float(xyz[1]), float(xyz[2])))
+        self._trail.append(xyz)
         q = quat_wxyz
         self._trunk.append((self._sim_time, self._decision, np.array(xyz, dtype=float),
                             np.array([q[1], q[2], q[3], q[0]], dtype=float)))
@@ -364,7 +371,7 @@ class Recorder:
                 radii=0.03))
         if len(self._trail) > 1:
             self.rec.log("world/robot/trajectory", rr.LineStrips3D(
-                [thin(np.asarray(self._trail))], colors=[(60, 90, 160)], radii=0.015))
+                [thin(self._trail.array())], colors=[(60, 90, 160)], radii=0.015))
         if probs is not None:
             self.rec.log("policy/probs", rr.BarChart(np.asarray(probs, dtype=np.float64)))
 
@@ -374,9 +381,9 @@ class Recorder:
                                                      colors=[(255, 0, 200)], radii=0.06))
 
     def log_metrics(self, **values: float) -> None:
-        """One Scalars sample per keyword at ``metrics/<name>``."""
+        """One Scalars sample per keyword at ``metrics/<name>`` (sent with ``flush_robot``)."""
         for name, v in values.items():
-            self.rec.log(f"metrics/{name}", rr.Scalars(float(v)))
+            self._scalars.add(f"metrics/{name}", self._sim_time, self._decision, float(v))
 
     def log_summary(self, summary: dict[str, Any]) -> None:
         """The run's summary as static JSON text at ``summary`` (what ``inspect`` reads)."""
