@@ -106,9 +106,9 @@ class OccupancyMap:
         self._alloc(int(np.ceil(max(max_range_hint, self.clearance) / grid.resolution)) + 3)
         self._nav: tuple[int, np.ndarray] | None = None
         self._hit_chunks: list[np.ndarray] = []
-        self._hit_xy = np.zeros((0, 2))
         self._hit_keys = np.zeros(0, dtype=np.int64)
-        """Sorted centimetre keys of ``_hit_xy`` (x major): merging and windows by bisection."""
+        """Sorted centimetre keys of the hit points (x major): merging, windows by bisection."""
+        self._near: tuple[tuple, np.ndarray] | None = None
         self.east_blocked = np.zeros(grid.shape, dtype=bool)
         """Bool: the footprint swept along the straight path from cell (i, j) to (i, j + 1)
         holds a hit point (only kept with a footprint)."""
@@ -145,9 +145,8 @@ class OccupancyMap:
         out.clearance = self.clearance
         out.footprint = self.footprint
         out._nav = None
-        out._hit_xy = self.hit_points()
-        out._hit_keys = self._hit_keys
-        out._hit_chunks = []
+        self._merge_hits()
+        out._hit_keys, out._hit_chunks, out._near = self._hit_keys, [], None
         out.east_blocked = self.east_blocked.copy()
         out.north_blocked = self.north_blocked.copy()
         out._alloc(self.pad, self)
@@ -250,29 +249,36 @@ class OccupancyMap:
 
     def hit_points(self) -> np.ndarray:
         """(n, 2) world xy of every hit seen so far (kept only with clearance > 0), merged to
-        1 cm so that rescanning the same surface does not grow the set; sorted by x then y
-        (centimetres). New hits are merged into the sorted set, not the whole set re-sorted."""
+        1 cm so that rescanning the same surface does not grow the set; sorted by x then y.
+        New hits are merged into a sorted set of centimetre keys, not the whole set re-sorted."""
+        self._merge_hits()
+        return _cm_points(self._hit_keys)
+
+    def hits_near(self, centre: np.ndarray, reach: float) -> np.ndarray:
+        """The hit points within the box of half side ``reach`` [m] around ``centre`` (world
+        xy): those of ``hit_points`` with ``|p - centre| <= reach`` in x and in y. The last
+        window is kept until the map changes (a decision asks for the same one twice)."""
+        key = (self.version, float(centre[0]), float(centre[1]), float(reach))
+        if self._near is not None and self._near[0] == key and not self._hit_chunks:
+            return self._near[1]
+        self._merge_hits()
+        c0 = float(centre[0])
+        # Keys are x major: the points with x in range are one slice, then filter y.
+        lo = np.searchsorted(self._hit_keys, int(np.rint((c0 - reach) * 100.0)) * 2**32)
+        hi = np.searchsorted(self._hit_keys, (int(np.rint((c0 + reach) * 100.0)) + 1) * 2**32)
+        pts = _cm_points(self._hit_keys[lo:hi])
+        pts = pts[np.all(np.abs(pts - np.asarray(centre, dtype=float)) <= reach, axis=1)]
+        self._near = (key, pts)
+        return pts
+
+    def _merge_hits(self) -> None:
         if self._hit_chunks:
-            new = np.round(np.concatenate(self._hit_chunks), 2)
+            keys = np.unique(_cm_keys(np.concatenate(self._hit_chunks)))
             self._hit_chunks = []
-            keys, first = np.unique(_cm_keys(new), return_index=True)
             at = np.searchsorted(self._hit_keys, keys)
             seen = at < len(self._hit_keys)
             seen[seen] = self._hit_keys[at[seen]] == keys[seen]
             self._hit_keys = np.insert(self._hit_keys, at[~seen], keys[~seen])
-            self._hit_xy = np.insert(self._hit_xy, at[~seen], new[first[~seen]], axis=0)
-        return self._hit_xy
-
-    def hits_near(self, centre: np.ndarray, reach: float) -> np.ndarray:
-        """The hit points within the box of half side ``reach`` [m] around ``centre`` (world
-        xy): those of ``hit_points`` with ``|p - centre| <= reach`` in x and in y."""
-        pts = self.hit_points()
-        c = np.asarray(centre, dtype=float)
-        lo = np.searchsorted(self._hit_keys, _cm_keys(np.array([[c[0] - reach, -1e12]]))[0])
-        hi = np.searchsorted(self._hit_keys, _cm_keys(np.array([[c[0] + reach, 1e12]]))[0],
-                             side="right")
-        pts = pts[lo:hi]  # the points with x in range (keys are x major), then y
-        return pts[np.all(np.abs(pts - c) <= reach, axis=1)]
 
     def _block_edges(self, px: np.ndarray, py: np.ndarray) -> None:
         """Mark the cell-to-cell paths (centre to axial neighbour's centre) whose swept
@@ -315,12 +321,17 @@ class OccupancyMap:
 
 
 def _cm_keys(xy: np.ndarray) -> np.ndarray:
-    """One int64 per (n, 2) point: x then y in whole centimetres (rounded; y clipped to
-    +-2**31 cm), ordered as (x, y) lexicographically."""
-    k = np.rint(np.asarray(xy, dtype=float) * 100.0)
-    k[:, 1] = np.clip(k[:, 1], -(2.0**31), 2.0**31 - 1)
-    k[:, 0] = np.clip(k[:, 0], -(2.0**30), 2.0**30)
-    return k[:, 0].astype(np.int64) * 2**32 + (k[:, 1].astype(np.int64) + 2**31)
+    """One int64 per (n, 2) point: x then y in whole centimetres (``np.rint(100 v)``, what
+    ``np.round(v, 2)`` rounds to; |x| < 2**30 cm, |y| < 2**31 cm), ordered as (x, y)."""
+    k = np.rint(np.asarray(xy, dtype=float) * 100.0).astype(np.int64)
+    return k[:, 0] * 2**32 + (k[:, 1] + 2**31)
+
+
+def _cm_points(keys: np.ndarray) -> np.ndarray:
+    """(n, 2) world xy of centimetre keys: exactly ``np.round(v, 2)`` of the points keyed."""
+    kx = keys >> 32
+    ky = (keys - (kx << 32)) - 2**31
+    return np.column_stack([kx, ky]) / 100.0
 
 
 _WINDOW_CACHE: dict[tuple, tuple[np.ndarray, ...]] = {}

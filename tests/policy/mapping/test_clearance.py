@@ -143,7 +143,7 @@ def test_merged_hit_set_and_window_match_a_full_recount() -> None:
         pts = m.hit_points()
         want = np.unique(np.round(np.concatenate(seen), 2), axis=0)
         assert len(pts) == len(want) < 6 * 300
-        np.testing.assert_array_equal(pts[np.lexsort((pts[:, 1], pts[:, 0]))], want)
+        np.testing.assert_array_equal(pts, want)  # the same floats, in (x, y) order
         for c in rng.uniform(0.0, 20.0, (20, 2)):
             near = m.hits_near(c, 1.85)
             brute = pts[np.all(np.abs(pts - c) <= 1.85, axis=1)]
