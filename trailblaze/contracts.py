@@ -187,6 +187,16 @@ class BenchFigures(TypedDict, total=False):
     arrival_error_m_max: float
     falls_in_40_moves: float
     timeouts_in_40_moves: float
+    # part "runs" (trailblaze.sim.bench.runs.run_benchmarks): whole nominal runs, seed 4242
+    real_time_factor_run_legged: float
+    real_time_factor_run_legged_recorded: float
+    real_time_factor_run_planar: float
+    real_time_factor_run_planar_recorded: float
+    # whole run over parts (with the locomotion part) and recorded over not (runs.run_ratios)
+    run_over_bench_legged: float
+    run_over_bench_planar: float
+    recorded_over_unrecorded_legged: float
+    recorded_over_unrecorded_planar: float
     # part "train", only with --only train (policy.evaluation.benchmarks.training_benchmarks)
     train_paper_steps_per_s: float
     train_paper_rollout_steps_per_s: float

@@ -36,16 +36,10 @@ import rerun as rr
 from trailblaze import console
 from trailblaze.policy.mapping.actions import ACTIONS
 from trailblaze.policy.mapping.grid import FREE, OCCUPIED, GridSpec
+from trailblaze.sim.run import record_data as rd
 from trailblaze.sim.run.blueprint import APPLICATION_ID, SCENARIO_ENTITY, SUMMARY_ENTITY, blueprint
 from trailblaze.sim.run.readback import read_summary
-from trailblaze.sim.run.record_data import (
-    ScalarColumns,
-    Trail,
-    log_decision_record,
-    log_event,
-    send_trunk,
-    thin,
-)
+from trailblaze.sim.run.record_data import log_decision_record, log_event, send_trunk, thin
 
 __all__ = ["APPLICATION_ID", "SCENARIO_ENTITY", "SUMMARY_ENTITY", "Recorder",
            "RobotGeoms", "blueprint", "read_summary"]
@@ -102,7 +96,7 @@ class Recorder:
                                default_blueprint=blueprint())
         self._decision, self._sim_time = 0, 0.0
         self._occ_key: bytes | None = None
-        self._trail, self._scalars = Trail(), ScalarColumns()
+        self._trail, self._scalars = rd.Trail(), rd.ScalarColumns()
         self._geoms: RobotGeoms | None = None
         self._poses: list[tuple[float, int, np.ndarray, np.ndarray, np.ndarray]] = []
         self._trunk: list[tuple[float, int, np.ndarray, np.ndarray]] = []
