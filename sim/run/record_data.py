@@ -15,6 +15,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
+import mujoco
 import numpy as np
 import rerun as rr
 
@@ -101,4 +102,54 @@ class ScalarColumns:
             stream.send_columns(entity, indexes=[rr.TimeColumn("sim_time", duration=t),
                                                  rr.TimeColumn("decision", sequence=d)],
                                 columns=rr.Scalars.columns(scalars=np.asarray(v)))
+        self.rows = {}
+
+
+FLUSH_DECISIONS = 10
+"""The recorder sends its buffered columns (poses, overlays, metrics) every this many
+decisions, and on close."""
+
+
+def quat_xyzw(mat9: np.ndarray) -> np.ndarray:
+    """(n, 4) quaternions (x, y, z, w) of (n, 9) row-major rotation matrices."""
+    out = np.zeros((len(mat9), 4))
+    q = np.zeros(4)
+    for k, m in enumerate(mat9):
+        mujoco.mju_mat2Quat(q, m)
+        out[k] = (q[1], q[2], q[3], q[0])
+    return out
+
+
+def rgb(c: tuple[int, int, int]) -> np.ndarray:
+    """One colour as a batch of one (the splat of a ``log`` call's ``colors=[c]``)."""
+    return np.array([c], dtype=np.uint8)
+
+
+class ArchetypeColumns:
+    """Rows of ``stream.log(entity, arch(**fields))`` buffered at their (sim_time, decision)
+    and sent per entity as one ``send_columns`` at ``send``: the same entities and values,
+    a fraction of the calls. Each field of a row is a batch (an array of rows, a list of
+    strips or labels); a batch of one is the splat it is in a ``log`` call."""
+
+    def __init__(self) -> None:
+        self.rows: dict[str, tuple[type, list[tuple[float, int, dict[str, object]]]]] = {}
+
+    def add(self, entity: str, arch: type, sim_time_s: float, decision: int,
+            **fields: object) -> None:
+        self.rows.setdefault(entity, (arch, []))[1].append((sim_time_s, decision, fields))
+
+    def send(self, stream: rr.RecordingStream) -> None:
+        for entity, (arch, rows) in self.rows.items():
+            indexes = [rr.TimeColumn("sim_time", duration=[r[0] for r in rows]),
+                       rr.TimeColumn("decision", sequence=[r[1] for r in rows])]
+            columns = []
+            for name in rows[0][2]:
+                batches = [r[2][name] for r in rows]
+                if isinstance(batches[0], np.ndarray):
+                    value: object = np.concatenate(batches)
+                else:
+                    value = [item for b in batches for item in b]  # type: ignore[attr-defined]
+                lengths = [len(b) for b in batches]  # type: ignore[arg-type]
+                columns += [c.partition(lengths) for c in arch.columns(**{name: value})]
+            stream.send_columns(entity, indexes=indexes, columns=columns)
         self.rows = {}

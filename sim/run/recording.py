@@ -52,16 +52,7 @@ _ROBOT_RGB = (60, 90, 160)
 _GRAPH_Z = 0.15  # m: height at which the map overlays are drawn
 # Segmentation classes of the map image.
 _CLS_UNKNOWN, _CLS_FREE, _CLS_OCCUPIED, _CLS_FRONTIER, _CLS_AGENT = range(5)
-
-
-def _quat_xyzw(mat9: np.ndarray) -> np.ndarray:
-    """(n, 4) quaternions (x, y, z, w) of (n, 9) row-major rotation matrices."""
-    out = np.zeros((len(mat9), 4))
-    q = np.zeros(4)
-    for k, m in enumerate(mat9):
-        mujoco.mju_mat2Quat(q, m)
-        out[k] = (q[1], q[2], q[3], q[0])
-    return out
+_rgb, _quat_xyzw, FLUSH_DECISIONS = rd.rgb, rd.quat_xyzw, rd.FLUSH_DECISIONS
 
 
 class RobotGeoms:
@@ -97,10 +88,14 @@ class Recorder:
         self._decision, self._sim_time = 0, 0.0
         self._occ_key: bytes | None = None
         self._trail, self._scalars = rd.Trail(), rd.ScalarColumns()
+        self._cols = rd.ArchetypeColumns()
         self._geoms: RobotGeoms | None = None
         self._poses: list[tuple[float, int, np.ndarray, np.ndarray, np.ndarray]] = []
         self._trunk: list[tuple[float, int, np.ndarray, np.ndarray]] = []
         self._closed = False
+
+    def _add(self, entity: str, arch: type, **fields: object) -> None:
+        self._cols.add(entity, arch, self._sim_time, self._decision, **fields)
 
     # ------------------------------------------------------------------ time
     def set_time(self, sim_time_s: float, decision: int) -> None:
@@ -190,7 +185,7 @@ class Recorder:
         """Buffer the robot's geom poses now (call at the body pose rate).
 
         Sizes and colours are logged once (static); the poses are sent in columns by
-        ``flush_robot`` (each decision and on close), which costs a fraction of one ``log``
+        ``flush_robot`` (every FLUSH_DECISIONS decisions, on close): a fraction of one ``log``
         call per pose.
         """
         if self._geoms is None:
@@ -226,8 +221,9 @@ class Recorder:
                 fill_mode="solid"), static=True)
 
     def flush_robot(self) -> None:
-        """Send the buffered metrics, body and trunk poses as columns on both timelines."""
+        """Send the buffered metrics, overlays, body and trunk poses as columns."""
         self._scalars.send(self.rec)
+        self._cols.send(self.rec)
         if self._trunk:
             tr, self._trunk = self._trunk, []
             send_trunk(self.rec, [rr.TimeColumn("sim_time", duration=[p[0] for p in tr]),
@@ -283,8 +279,8 @@ class Recorder:
         """LiDAR hit points (world metres) at the scan plane height."""
         p = np.asarray(points_xy)[np.asarray(hits)]
         z = np.full((len(p), 1), float(origin_xyz[2]))
-        self.rec.log("world/robot/lidar", rr.Points3D(np.hstack([p, z]), colors=[(230, 40, 40)],
-                                                      radii=0.02))
+        self._add("world/robot/lidar", rr.Points3D, positions=np.hstack([p, z]),
+                  colors=_rgb((230, 40, 40)), radii=np.array([0.02]))
 
     def log_map(self, grid: GridSpec, state: np.ndarray, frontier: np.ndarray,
                 cell: tuple[int, int]) -> None:
@@ -302,15 +298,14 @@ class Recorder:
             ij = np.argwhere(occ)
             c = grid.cell_center(ij[:, 0], ij[:, 1]).reshape(-1, 2)
             r = grid.resolution / 2
-            self.rec.log("world/map", rr.Boxes3D(
-                centers=np.column_stack([c, np.full(len(c), 0.01)]),
-                half_sizes=[[r * 0.95, r * 0.95, 0.01]], colors=[(30, 30, 30)],
-                fill_mode="solid"))
+            self._add("world/map", rr.Boxes3D, centers=np.column_stack([c, np.full(len(c), 0.01)]),
+                      half_sizes=np.array([[r * 0.95, r * 0.95, 0.01]]),
+                      colors=_rgb((30, 30, 30)), fill_mode=["solid"])
         fc = np.argwhere(frontier)
         fxy = grid.cell_center(fc[:, 0], fc[:, 1]).reshape(-1, 2)
-        self.rec.log("world/frontiers", rr.Points3D(
-            np.column_stack([fxy, np.full(len(fxy), _GRAPH_Z)]), colors=[(40, 170, 230)],
-            radii=0.08 * grid.resolution))
+        self._add("world/frontiers", rr.Points3D,
+                  positions=np.column_stack([fxy, np.full(len(fxy), _GRAPH_Z)]),
+                  colors=_rgb((40, 170, 230)), radii=np.array([0.08 * grid.resolution]))
 
     def log_graph(self, grid: GridSpec, node_cells: np.ndarray, edge_index: np.ndarray,
                   alpha: np.ndarray | None) -> None:
@@ -320,54 +315,54 @@ class Recorder:
         n_wp = min(9, len(xyz))
         colors = np.tile(np.array([[40, 170, 230]], np.uint8), (len(xyz), 1))
         colors[:n_wp] = (250, 160, 30)
-        self.rec.log("world/graph/nodes", rr.Points3D(xyz, colors=colors,
-                                                      radii=0.06 * grid.resolution))
+        self._add("world/graph/nodes", rr.Points3D, positions=xyz, colors=colors,
+                  radii=np.array([0.06 * grid.resolution]))
         ei = np.asarray(edge_index, dtype=np.int64).reshape(2, -1)
-        strips = np.stack([xyz[ei[0]], xyz[ei[1]]], axis=1)
+        strips = list(np.stack([xyz[ei[0]], xyz[ei[1]]], axis=1))
         if alpha is None:
-            self.rec.log("world/graph/edges", rr.LineStrips3D(strips, colors=[(150, 150, 150)],
-                                                               radii=0.01))
+            self._add("world/graph/edges", rr.LineStrips3D, strips=strips,
+                      colors=_rgb((150, 150, 150)), radii=np.array([0.01]))
             return
         a = np.clip(np.asarray(alpha, dtype=float).reshape(-1), 0.0, 1.0)
         col = np.column_stack([255 * a, 60 + 0 * a, 255 * (1 - a)]).astype(np.uint8)
-        self.rec.log("world/graph/edges", rr.LineStrips3D(strips, colors=col,
-                                                           radii=0.005 + 0.04 * a))
+        self._add("world/graph/edges", rr.LineStrips3D, strips=strips, colors=col,
+                  radii=0.005 + 0.04 * a)
 
     def log_decision(self, grid: GridSpec, cell: tuple[int, int], a_pi: int, a_sigma: int,
                      path_cells: list[tuple[int, int]], probs: np.ndarray | None) -> None:
         """a_pi / a_sigma arrows from the agent's cell, the waypoint path, probabilities."""
         o = grid.cell_center(*cell)
-        start = [[o[0], o[1], _GRAPH_Z + 0.05]]
+        start = np.array([[o[0], o[1], _GRAPH_Z + 0.05]])
         res = grid.resolution
 
-        def vec(a: int) -> list[list[float]]:
+        def vec(a: int) -> np.ndarray:
             di, dj = ACTIONS[a]
-            return [[float(dj) * res * 0.9, float(di) * res * 0.9, 0.0]]
+            return np.array([[float(dj) * res * 0.9, float(di) * res * 0.9, 0.0]])
 
         log_decision_record(self.rec, self._decision + 1, cell, a_pi, a_sigma)
         intervened = a_pi != a_sigma
-        self.rec.log("world/decision/a_pi", rr.Arrows3D(
-            origins=start, vectors=vec(a_pi), colors=[(230, 40, 40) if intervened else
-                                                      (250, 160, 30)], radii=0.03,
-            labels=["a_pi (filtered)" if intervened else "a_pi"]))
-        self.rec.log("world/decision/a_sigma", rr.Arrows3D(
-            origins=start, vectors=vec(a_sigma), colors=[(40, 200, 80)], radii=0.04,
-            labels=["a_sigma"]))
+        self._add("world/decision/a_pi", rr.Arrows3D, origins=start, vectors=vec(a_pi),
+                  colors=_rgb((230, 40, 40) if intervened else (250, 160, 30)),
+                  radii=np.array([0.03]), labels=["a_pi (filtered)" if intervened else "a_pi"])
+        self._add("world/decision/a_sigma", rr.Arrows3D, origins=start, vectors=vec(a_sigma),
+                  colors=_rgb((40, 200, 80)), radii=np.array([0.04]), labels=["a_sigma"])
         if intervened:
-            self.rec.log("world/interventions", rr.Points3D(start, colors=[(230, 40, 40)],
-                                                            radii=0.12 * res))
-        self.flush_robot()
+            self._add("world/interventions", rr.Points3D, positions=start,
+                      colors=_rgb((230, 40, 40)), radii=np.array([0.12 * res]))
         if path_cells:
             p = thin(np.asarray(path_cells))
             pxy = grid.cell_center(p[:, 0], p[:, 1]).reshape(-1, 2)
-            self.rec.log("world/path", rr.LineStrips3D(
-                [np.column_stack([pxy, np.full(len(pxy), _GRAPH_Z)])], colors=[(250, 160, 30)],
-                radii=0.03))
+            self._add("world/path", rr.LineStrips3D,
+                      strips=[np.column_stack([pxy, np.full(len(pxy), _GRAPH_Z)])],
+                      colors=_rgb((250, 160, 30)), radii=np.array([0.03]))
         if len(self._trail) > 1:
-            self.rec.log("world/robot/trajectory", rr.LineStrips3D(
-                [thin(self._trail.array())], colors=[(60, 90, 160)], radii=0.015))
+            self._add("world/robot/trajectory", rr.LineStrips3D,
+                      strips=[thin(self._trail.array()).copy()], colors=_rgb((60, 90, 160)),
+                      radii=np.array([0.015]))
         if probs is not None:
             self.rec.log("policy/probs", rr.BarChart(np.asarray(probs, dtype=np.float64)))
+        if self._decision % FLUSH_DECISIONS == 0:
+            self.flush_robot()
 
     def log_collisions(self, points_xyz: np.ndarray) -> None:
         """Every collision so far at its deepest contact point (world metres)."""
@@ -380,7 +375,9 @@ class Recorder:
             self._scalars.add(f"metrics/{name}", self._sim_time, self._decision, float(v))
 
     def log_summary(self, summary: dict[str, Any]) -> None:
-        """The run's summary as static JSON text at ``summary`` (what ``inspect`` reads)."""
+        """The run's summary as static JSON text at ``summary`` (what ``inspect`` reads), after
+        the buffered columns: a file cut short loses the summary before any decision."""
+        self.flush_robot()
         self.log_text(SUMMARY_ENTITY, json.dumps(summary, indent=2))
 
     def close(self) -> None:
