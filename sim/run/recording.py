@@ -318,7 +318,7 @@ class Recorder:
         self._add("world/graph/nodes", rr.Points3D, positions=xyz, colors=colors,
                   radii=np.array([0.06 * grid.resolution]))
         ei = np.asarray(edge_index, dtype=np.int64).reshape(2, -1)
-        strips = list(np.stack([xyz[ei[0]], xyz[ei[1]]], axis=1))
+        strips = np.stack([xyz[ei[0]], xyz[ei[1]]], axis=1)  # (E, 2, 3): the fast path
         if alpha is None:
             self._add("world/graph/edges", rr.LineStrips3D, strips=strips,
                       colors=_rgb((150, 150, 150)), radii=np.array([0.01]))
