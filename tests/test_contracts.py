@@ -111,7 +111,7 @@ def test_bench_json_emits_the_bench_keys(monkeypatch: pytest.MonkeyPatch) -> Non
              "falls": 0.0, "timeouts": 0.0}
     monkeypatch.setattr(locomotion, "_random_moves", lambda *a, **k: dict(moves))
     monkeypatch.setattr(locomotion, "_physics_steps_per_s", lambda *a, **k: 1.0)
-    monkeypatch.setattr(runs, "whole_run", lambda *a, **k: 1.0)
+    monkeypatch.setattr(runs, "whole_run", lambda *a, **k: {"rtf": 1.0})
     monkeypatch.setenv("OMP_NUM_THREADS", "1")
     threads = torch.get_num_threads()
     out = io.StringIO()

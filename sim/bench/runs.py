@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import tempfile
+import time
 from pathlib import Path
 
 from trailblaze.sim.run.runner import run_scenario
@@ -16,15 +18,22 @@ DECISIONS = {"legged": 30, "planar": 300}
 """Decisions per whole run and mode (``quick``: a third)."""
 
 
-def whole_run(locomotion: str, decisions: int, record: bool, seed: int = SEED) -> float:
-    """Real-time factor (sim seconds per wall second, the summary's) of one nominal run."""
+def whole_run(locomotion: str, decisions: int, record: bool, seed: int = SEED
+              ) -> dict[str, float]:
+    """One nominal run: ``rtf`` (sim seconds per wall second, the summary's), ``rtf_cpu``
+    (per CPU second of this process, all its threads: steadier on a shared machine),
+    ``wall_s``, ``cpu_s``, ``sim_s``."""
     scenario = override(load_scenario(resolve_scenario("nominal")),
                         {"seed": seed, "locomotion": locomotion,
                          "limits.max_decisions": decisions})
     with tempfile.TemporaryDirectory(prefix="trailblaze-bench-") as tmp:
         rrd = Path(tmp) / "run.rrd" if record else None
+        cpu0 = time.process_time()
         result = run_scenario(scenario, rrd_path=rrd, handle_signals=False)
-    return float(result.summary["real_time_factor"])
+        cpu = time.process_time() - cpu0
+    s = result.summary
+    return {"rtf": float(s["real_time_factor"]), "rtf_cpu": s["sim_time_s"] / max(cpu, 1e-9),
+            "wall_s": float(s["wall_time_s"]), "cpu_s": cpu, "sim_s": float(s["sim_time_s"])}
 
 
 def run_benchmarks(quick: bool = False) -> dict[str, float]:
@@ -32,8 +41,8 @@ def run_benchmarks(quick: bool = False) -> dict[str, float]:
     out: dict[str, float] = {}
     for mode, n in DECISIONS.items():
         n = max(n // 3, 1) if quick else n
-        out[f"real_time_factor_run_{mode}"] = whole_run(mode, n, record=False)
-        out[f"real_time_factor_run_{mode}_recorded"] = whole_run(mode, n, record=True)
+        out[f"real_time_factor_run_{mode}"] = whole_run(mode, n, record=False)["rtf"]
+        out[f"real_time_factor_run_{mode}_recorded"] = whole_run(mode, n, record=True)["rtf"]
     return out
 
 
@@ -53,11 +62,23 @@ def run_ratios(figures: dict[str, float]) -> dict[str, float]:
 
 
 def main() -> None:
-    """CLI: print the whole-run figures as JSON."""
-    parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--quick", action="store_true", help="a third of the decisions")
+    """CLI: one JSON line per whole run (legged and planar, without and with a recording).
+
+    It needs only the runner and the scenario loader, so it also measures an older checkout
+    side by side: ``PYTHONPATH=/path/to/old python sim/bench/runs.py``.
+    """
+    parser = argparse.ArgumentParser(description=main.__doc__)
+    parser.add_argument("--legged", type=int, default=DECISIONS["legged"], metavar="N",
+                        help="decisions of the legged runs (0: none)")
+    parser.add_argument("--planar", type=int, default=DECISIONS["planar"], metavar="N",
+                        help="decisions of the planar runs (0: none)")
     args = parser.parse_args()
-    print(json.dumps(run_benchmarks(quick=args.quick), indent=2))
+    os.environ.setdefault("OMP_NUM_THREADS", "1")
+    whole_run("planar", 1, record=False)  # imports and caches warm
+    for mode, n in (("legged", args.legged), ("planar", args.planar)):
+        for record in (False, True) if n > 0 else ():
+            r = whole_run(mode, n, record)
+            print(json.dumps({"mode": mode, "decisions": n, "recorded": record, **r}), flush=True)
 
 
 if __name__ == "__main__":

@@ -72,5 +72,6 @@ def test_compare_prints_a_ratio_per_stored_figure(tmp_path: Path,
 
 
 def test_whole_run_figure_comes_from_the_real_runner() -> None:
-    rtf = whole_run("planar", 3, record=True)
-    assert rtf > 1.0  # simulated seconds per wall second, planar is far faster than real time
+    r = whole_run("planar", 3, record=True)
+    assert r["sim_s"] > 3.0 and r["rtf"] > 1.0  # planar is far faster than real time
+    assert r["rtf_cpu"] == pytest.approx(r["sim_s"] / r["cpu_s"])
