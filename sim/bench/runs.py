@@ -39,6 +39,7 @@ def whole_run(locomotion: str, decisions: int, record: bool, seed: int = SEED
 def run_benchmarks(quick: bool = False) -> dict[str, float]:
     """``real_time_factor_run_<mode>`` (no recording) and ``..._recorded`` (with one)."""
     out: dict[str, float] = {}
+    whole_run("planar", 1, record=False)  # warm: the first run pays for caches and imports
     for mode, n in DECISIONS.items():
         n = max(n // 3, 1) if quick else n
         out[f"real_time_factor_run_{mode}"] = whole_run(mode, n, record=False)["rtf"]
