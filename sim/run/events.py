@@ -37,15 +37,19 @@ def _from_recording(rec: Recording) -> Table:
     col = rec.column
     pos = col(EVENTS_ENTITY, "position")
     out: Table = {c: [] for c in EVENT_COLUMNS}
+    def at(component: str, k: int) -> Any:  # a column rerun left out (all "") reads as None
+        v = col(EVENTS_ENTITY, component)
+        return v[k] if k < len(v) else None
+
     for k in range(len(t)):
         p = pos[k] if k < len(pos) and pos[k] else [math.nan] * 3
         row = {"sim_time_s": float(t[k]),
-               "decision": int(_one(col(EVENTS_ENTITY, "number")[k], 0)),
-               "kind": _one(col(EVENTS_ENTITY, "kind")[k]),
-               "body": _one(col(EVENTS_ENTITY, "body")[k]),
-               "obstacle": _one(col(EVENTS_ENTITY, "obstacle")[k]),
+               "decision": int(_one(at("number", k), 0)),
+               "kind": _one(at("kind", k)),
+               "body": _one(at("body", k)),
+               "obstacle": _one(at("obstacle", k)),
                "x": p[0], "y": p[1], "z": p[2],
-               "what": _one(col(EVENTS_ENTITY, "TextLog:text")[k])}
+               "what": _one(at("TextLog:text", k))}
         for c in EVENT_COLUMNS:
             out[c].append(row[c])
     return out
