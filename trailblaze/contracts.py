@@ -45,6 +45,27 @@ class CollisionEvent(TypedDict):
     bodies: list[str]
 
 
+class StuckAt(TypedDict):
+    """Where and when a run was declared ``stuck``."""
+
+    cell: list[int]
+    position_m: list[float]
+    """The cell's centre, world x, y metres."""
+    decision: int
+    """The decisions taken when it was declared (the summary's ``decisions``)."""
+    idle_decisions: int
+    frontier_cells: int
+
+
+class FallExplained(TypedDict):
+    """What preceded a fall (``trailblaze.sim.run.falls``)."""
+
+    time_s: float
+    cause: Literal["collision", "push", "slip", "tilt", "unknown"]
+    detail: str
+    evidence: dict[str, Any]
+
+
 class _RunSummaryRequired(TypedDict):
     scenario: str
     scenario_sha256: str
@@ -88,6 +109,8 @@ class RunSummary(_RunSummaryRequired, total=False):
     min_clearance_m: float | None
     stuck_cell: list[int] | None
     """Where the run stopped making progress (status stuck, or nothing left to explore)."""
+    stuck: StuckAt | None
+    fall: FallExplained | None
     """Smallest robot-obstacle distance along the run, metres (negative: a touch); None when
     nothing came within 2 m."""
     target_coverage: float

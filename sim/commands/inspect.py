@@ -156,6 +156,12 @@ def table(summary: dict[str, Any]) -> str:
             v = f"{len(v)} values, last: {tail}" if v else "none"
         elif k == "collision_events":
             v = f"{len(v)} listed (--events: every event, with its decision)"
+        elif k == "fall" and isinstance(v, dict):
+            v = f"at {v['time_s']:.2f} s, cause {v['cause']}: {v['detail']} (--json: evidence)"
+        elif k == "stuck" and isinstance(v, dict):
+            x, y = v["position_m"]
+            v = (f"cell {v['cell']} at ({x:.2f}, {y:.2f}) m, declared at decision "
+                 f"{v['decision']}")
         elif isinstance(v, float):
             v = f"{v:.6g}"
         elif isinstance(v, dict):

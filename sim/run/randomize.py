@@ -128,6 +128,9 @@ class Pusher:
         self.count = 0
         self.next_t = float(rng.uniform(*push.interval_s))
         self.until = -1.0
+        self.last_t: float | None = None
+        """When the latest push began, sim seconds (None before the first)."""
+        self.last_force_n = 0.0
 
     def after_physics_step(self, data: mujoco.MjData) -> None:
         t = float(data.time)
@@ -141,3 +144,4 @@ class Pusher:
             self.until = t + self.cfg.duration_s
             self.next_t = t + float(self.rng.uniform(*self.cfg.interval_s))
             self.count += 1
+            self.last_t, self.last_force_n = t, f

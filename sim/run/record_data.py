@@ -7,7 +7,8 @@ one record per decision, the trunk pose at the body pose rate, and the run's eve
 * ``world/robot/trunk`` (Transform3D columns): the trunk body's position and orientation.
 * ``events`` (TextLog with a level, plus AnyValues ``kind``, ``number`` (the decision), ``body``,
   ``obstacle``, ``position``, ``detail``), at the event's time on both timelines: collisions
-  (WARN), move timeouts (WARN), falls (ERROR). The viewer's ``events`` log jumps there on click.
+  (WARN), move timeouts (WARN), falls (ERROR, the text naming the cause), stuck (WARN, where
+  it was declared). The viewer's ``events`` log jumps there on click.
 * ``metrics/frontiers``: the frontier cell count after each scan (with the other metrics).
 """
 
@@ -22,7 +23,7 @@ DECISIONS_ENTITY = "decisions"
 TRUNK_ENTITY = "world/robot/trunk"
 EVENTS_ENTITY = "events"
 EVENT_LEVELS = {"collision": rr.TextLogLevel.WARN, "timeout": rr.TextLogLevel.WARN,
-                "fall": rr.TextLogLevel.ERROR}
+                "fall": rr.TextLogLevel.ERROR, "stuck": rr.TextLogLevel.WARN}
 """Event kinds and their TextLog level."""
 
 

@@ -86,6 +86,22 @@ def _run_rows(rep: Report) -> list[tuple[RunRecord, list[str]]]:
     return rows
 
 
+def ended_where(summary: dict[str, Any]) -> str:
+    """Where a stuck run stopped or what preceded a fall, one line ("" for other runs)."""
+    st, fall = summary.get("stuck"), summary.get("fall")
+    if summary.get("status") == "stuck" and isinstance(st, dict):
+        x, y = st["position_m"]
+        return (f"stuck in cell {st['cell']} at ({x:.2f}, {y:.2f}) m, declared at decision "
+                f"{st['decision']}")
+    if summary.get("status") == "fell" and isinstance(fall, dict):
+        return f"fell at {fall['time_s']:.2f} s, cause {fall['cause']}: {fall['detail']}"
+    return ""
+
+
+def _ended_rows(rep: Report) -> list[list[str]]:
+    return [[r.label, str(r.seed), w] for r in rep.records if (w := ended_where(r.summary))]
+
+
 _RUN_HEAD = ["run", "seed", "locomotion", "status", "coverage", "decisions", "collisions",
              "falls", "interventions", "gate"]
 
@@ -118,6 +134,9 @@ def _markdown(rep: Report, worst: RunRecord | None, figs: dict[str, bool]) -> st
                                                      else "")]
             for r, cells in _run_rows(rep)]
     lines += _md_table([*_RUN_HEAD, "files"], rows) + [""]
+    if _ended_rows(rep):
+        lines += ["## Where runs got stuck or fell", ""]
+        lines += _md_table(["run", "seed", "where"], _ended_rows(rep)) + [""]
     lines += ["## Provenance", "", "```", *_provenance_lines(rep), "```", ""]
     return "\n".join(lines)
 
@@ -196,6 +215,9 @@ def _html(rep: Report, worst: RunRecord | None, figs: dict[str, bool], out: Path
         f' <a href="{_h(r.rrd_file)}">rrd</a>' if r.rrd_file else "")] for r, cells in runs]
     body += ["<h2>Runs</h2>", _html_table([*_RUN_HEAD, "files"], rows,
                                           [c[-1] == "FAIL" for _, c in runs], raw_last=True)]
+    if _ended_rows(rep):
+        body += ["<h2>Where runs got stuck or fell</h2>",
+                 _html_table(["run", "seed", "where"], _ended_rows(rep))]
     body += ["<h2>Provenance</h2>", "<pre>" + _h("\n".join(_provenance_lines(rep))) + "</pre>"]
     return ("<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
             f"<title>{_h(rep.verdict)}: {_h(rep.explorer)} on {_h(m.name)}</title>\n"

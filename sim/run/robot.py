@@ -71,6 +71,8 @@ class RobotPlatform:
         st.collisions = self.monitor.count
         st.min_clearance_m = self.monitor.min_clearance
         st.add_events(new)
+        if st.fall_watch is not None:
+            st.fall_watch.update(data)
         if rec is None:
             return
         if new:
@@ -152,7 +154,7 @@ class RobotPlatform:
         if res.status == "fell":
             st.sim_time_s = float(self.data.time)
             st.status, st.reason = "fell", res.reason
-            self.log_event("fall", f"fell: {res.reason}", detail=res.reason)
+            self.log_fall(f"fell: {res.reason}", res.reason)
             return None
         if res.status == "arrived":
             return cells[-1]
@@ -163,6 +165,16 @@ class RobotPlatform:
         self.log_event("timeout", f"move timeout: {res.reason}; ended in cell {end}{off}",
                        detail=res.reason)
         return end
+
+    def log_fall(self, text: str, reason: str) -> None:
+        """The fall explained (``falls.FallWatch``) into the summary, and its event at the
+        fall's time naming the cause."""
+        st = self.st
+        if st.fall_watch is not None:
+            st.fall = st.fall_watch.explain(float(self.data.time), reason, self.monitor.events,
+                                            st.pusher)
+            text += f"; cause: {st.fall['cause']} ({st.fall['detail']})"
+        self.log_event("fall", text, detail=reason)
 
     def log_event(self, kind: str, text: str, **fields: object) -> None:
         """An event at the current sim time in the recording (``record_data``); at the trunk's

@@ -40,6 +40,7 @@ from trailblaze.policy.mapping.worlds import WorldError, check_start, random_sta
 from trailblaze.sim.go1 import constants as C
 from trailblaze.sim.go1.walker import Walker
 from trailblaze.sim.run.estimator import PoseEstimator
+from trailblaze.sim.run.falls import FallWatch
 from trailblaze.sim.run.provenance import sha256_file
 from trailblaze.sim.run.randomize import Pusher, apply_randomization
 from trailblaze.sim.run.recording import Recorder, RobotGeoms
@@ -226,6 +227,8 @@ def make_robot(st: RunState, explorer: Any, rec: Recorder | None,
             walker.physics_hooks.append(st.pusher)
         mujoco.mj_forward(model, data)
     walker.reset_controller()
+    if s.locomotion == "legged":  # what preceded a fall (summary "fall")
+        st.fall_watch = FallWatch(model, info.prefix, walker.dt)
     loc = s.robot.localization
     estimator = None
     if loc.mode != "ground_truth" or s.robot.latency_s > 0:
@@ -263,7 +266,7 @@ def start_episode(st: RunState, robot: RobotPlatform) -> Episode | None:
         reason = robot.walker.stand(SETTLE_S, robot.on_step)
         if reason != "ok":
             st.status, st.reason = "fell", f"while standing: {reason}"
-            robot.log_event("fall", f"fell while standing: {reason}", detail=reason)
+            robot.log_fall(f"fell while standing: {reason}", reason)
             return None
     robot.on_step()
     ep.reset(amap, st.start)
@@ -293,6 +296,10 @@ def finished(st: RunState) -> bool:
             st.status = "stuck"
             st.reason = (f"no move changed the map or the cell for {ep.idle} decisions at "
                          f"cell {list(ep.cell)}, {left} frontier cells left")
+            xy = st.arena.grid.cell_center(*ep.cell)
+            st.stuck_at = {"cell": list(ep.cell), "position_m": [round(float(v), 3) for v in xy],
+                           "decision": st.decisions, "idle_decisions": ep.idle,
+                           "frontier_cells": left}
         else:
             st.status = "budget_spent"
             st.reason = (f"nothing left to explore: no frontier, {ep.idle} decisions "
@@ -326,3 +333,6 @@ def _explore(st: RunState, robot: RobotPlatform, explorer: Any, stop: SignalGuar
             return
         if on_progress is not None:
             on_progress(st.progress())
+    if st.stuck_at is not None:  # on the timeline, where it was declared
+        robot.log_event("stuck", f"stuck: {st.reason}",
+                        position=(*st.stuck_at["position_m"], 0.0))

@@ -80,6 +80,12 @@ class RunState:
     stuck_cell: tuple[int, int] | None = None
     """Where the run stopped making progress (status stuck, or nothing left to explore)."""
     episode: Episode | None = None
+    fall_watch: Any = None
+    """The ``falls.FallWatch`` (legged), else None."""
+    fall: dict[str, Any] | None = None
+    """What preceded the fall (``FallWatch.explain``), status fell only."""
+    stuck_at: dict[str, Any] | None = None
+    """Where and when the run was declared stuck: cell, world position, decision."""
     pose_errors: list[float] = field(default_factory=list)
     """Planar error of the pose estimate each scan was mapped with, metres."""
     scan_ages_s: list[float] = field(default_factory=list)
@@ -146,6 +152,8 @@ def build_summary(s: Scenario, file: str, sha: str, explorer: Any, base: Path | 
         "move_timeouts": st.timeouts,
         "collision_events": st.event_list(),
         "stuck_cell": None if st.stuck_cell is None else list(st.stuck_cell),
+        "stuck": st.stuck_at,
+        "fall": st.fall,
         "min_clearance_m": (None if st.min_clearance_m is None
                             else round(st.min_clearance_m, 6)),
         "pose_error_m": _pose_error(st),

@@ -4,6 +4,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from trailblaze import contracts as C
+from trailblaze.sim.run.events import event_table
+from trailblaze.sim.run.readback import read_recording
+from trailblaze.sim.run.report import ended_where
 from trailblaze.sim.run.runner import EXIT_CODES, run_scenario
 from trailblaze.sim.run.scenario import load_scenario
 
@@ -43,12 +47,25 @@ def _boxed_in(tmp_path: Path, stuck: int) -> Path:
 
 def test_a_boxed_in_robot_ends_stuck_within_the_configured_decisions(tmp_path: Path) -> None:
     path = _boxed_in(tmp_path, 12)
-    s = run_scenario(load_scenario(path), scenario_path=path, handle_signals=False).summary
+    rrd = tmp_path / "boxed_in.rrd"
+    s = run_scenario(load_scenario(path), scenario_path=path, rrd_path=rrd,
+                     handle_signals=False).summary
     assert s["status"] == "stuck" and EXIT_CODES["stuck"] == 1, s["reason"]
     assert "frontier cells left" in s["reason"] and s["decisions"] < 100
     i, j = s["stuck_cell"]
     assert 2 <= i <= 4 and 2 <= j <= 4  # in the pocket
     assert s["collisions"] == 0
+    # Where and when: the cell, its centre in the world, the decision it was declared at.
+    at = s["stuck"]
+    assert at["cell"] == [i, j] and at["decision"] == s["decisions"]
+    assert at["idle_decisions"] >= 12 and at["frontier_cells"] > 0
+    assert at["position_m"] == [j + 0.5, i + 0.5]  # 1 m cells, origin at the arena corner
+    assert C.problems(s, C.RunSummary) == []
+    table, _ = event_table(read_recording(rrd, ("events",)))
+    k = table["kind"].index("stuck")
+    assert table["decision"][k] == s["decisions"] and f"cell {[i, j]}" in table["what"][k]
+    assert ended_where(s) == (f"stuck in cell {[i, j]} at ({j + 0.5:.2f}, {i + 0.5:.2f}) m, "
+                              f"declared at decision {s['decisions']}")
 
 
 def test_stuck_detection_off_spends_the_budget(tmp_path: Path) -> None:
@@ -57,3 +74,4 @@ def test_stuck_detection_off_spends_the_budget(tmp_path: Path) -> None:
     sc = sc.model_copy(update={"limits": sc.limits.model_copy(update={"max_decisions": 30})})
     s = run_scenario(sc, scenario_path=path, handle_signals=False).summary
     assert s["status"] == "budget_spent" and s["decisions"] == 30 and s["stuck_cell"] is None
+    assert s["stuck"] is None

@@ -1,0 +1,120 @@
+"""What preceded a fall: the trunk's attitude, the feet, the last collision and push."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from trailblaze.sim.go1 import constants as C
+
+WINDOW_S = 1.0
+"""How far back before a fall the watch looks, seconds of sim time."""
+SLIP_M_S = 0.5
+"""A foot touching the ground and moving horizontally faster than this slips, m/s (walking
+the quick arena, seeds 0 and 1, a touching foot moved at most 0.22 m/s between two control
+steps: docs/RESULTS.md, "Falls explained")."""
+TILT_RATE_RAD_S = 0.3
+"""A trunk tilt rising faster than this over the window (least-squares slope) is a tilt
+trend, rad/s."""
+CAUSES = ("collision", "push", "slip", "tilt", "unknown")
+"""``summary["fall"]["cause"]``: the first trigger within the window, else the tilt trend."""
+
+
+class FallWatch:
+    """A ring buffer, one row per control step, of the trunk's roll and pitch and the feet's
+    positions over the last ``WINDOW_S``; ``explain`` reads it when the robot falls."""
+
+    def __init__(self, model: mujoco.MjModel, prefix: str, control_dt_s: float) -> None:
+        self.trunk = model.body(prefix + C.TRUNK_BODY).id
+        self.feet = np.array([model.geom(prefix + n).id for n in C.FOOT_GEOMS])
+        self.names = C.FOOT_GEOMS
+        n = max(3, round(WINDOW_S / control_dt_s) + 1)
+        self.t = np.full(n, np.nan)
+        self.rp = np.zeros((n, 2))
+        self.foot = np.zeros((n, len(self.feet), 3))
+        self.touch = np.zeros((n, len(self.feet)), dtype=bool)
+        self.k = 0
+
+    def update(self, data: mujoco.MjData) -> None:
+        """One row: after each control step."""
+        k = self.k % len(self.t)
+        m = data.xmat[self.trunk]
+        self.t[k] = data.time
+        self.rp[k] = (math.atan2(m[7], m[8]), math.asin(max(-1.0, min(1.0, -m[6]))))
+        self.foot[k] = data.geom_xpos[self.feet]
+        self.touch[k] = np.isin(self.feet, data.contact.geom[: data.ncon])
+        self.k += 1
+
+    def _ordered(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        n = len(self.t)
+        idx = np.arange(self.k - min(self.k, n), self.k) % n
+        return self.t[idx], self.rp[idx], self.foot[idx], self.touch[idx]
+
+    def explain(self, time_s: float, reason: str, events: Sequence[Any], pusher: Any,
+                ) -> dict[str, Any]:
+        """``summary["fall"]``: {time_s, cause (``CAUSES``), detail (one line), evidence}.
+
+        events: the run's collision events (``CollisionEvent``); pusher: the
+        ``randomize.Pusher`` or None."""
+        since = time_s - WINDOW_S
+        t, rp, foot, touch = self._ordered()
+        keep = t >= since - 1e-9
+        t, rp, foot, touch = t[keep], rp[keep], foot[keep], touch[keep]
+        triggers: list[tuple[float, str, str]] = []
+        hit = next((e for e in reversed(events) if e.last_touch >= since), None)
+        collision = None
+        if hit is not None:
+            collision = {"time_s": round(hit.time, 4), "body": hit.body,
+                         "obstacle": hit.obstacle, "bodies": list(hit.bodies)}
+            triggers.append((hit.time, "collision",
+                             f"{hit.body} hit {hit.obstacle} at {hit.time:.2f} s"))
+        push = None
+        if pusher is not None and pusher.last_t is not None and pusher.last_t >= since:
+            push = {"time_s": round(pusher.last_t, 4), "force_n": round(pusher.last_force_n, 2)}
+            triggers.append((pusher.last_t, "push",
+                             f"a {pusher.last_force_n:.0f} N push at {pusher.last_t:.2f} s"))
+        slip = _slip(t, foot, touch)
+        if slip is not None and slip["speed_m_s"] > SLIP_M_S:
+            triggers.append((slip["time_s"], "slip",
+                             f"{self.names[slip['foot']]} slid at {slip['speed_m_s']:.2f} m/s "
+                             f"at {slip['time_s']:.2f} s"))
+        tilt = np.arccos(np.clip(np.cos(rp[:, 0]) * np.cos(rp[:, 1]), -1.0, 1.0))
+        rate = float(np.polyfit(t - t[0], tilt, 1)[0]) if len(t) >= 3 else 0.0
+        evidence = {"reason": reason, "window_s": WINDOW_S, "last_collision": collision,
+                    "last_push": push,
+                    "max_slip_m_s": None if slip is None else round(slip["speed_m_s"], 4),
+                    "slip_foot": None if slip is None else self.names[slip["foot"]],
+                    "tilt_rad_start": round(float(tilt[0]), 4) if len(t) else None,
+                    "tilt_rad_end": round(float(tilt[-1]), 4) if len(t) else None,
+                    "tilt_rate_rad_s": round(rate, 4),
+                    "roll_pitch_rad_end": [round(float(v), 4) for v in rp[-1]] if len(t) else None}
+        if triggers:
+            when, cause, detail = min(triggers)
+        elif rate > TILT_RATE_RAD_S:
+            cause = "tilt"
+            detail = (f"trunk tilt rose {float(tilt[0]):.2f} -> {float(tilt[-1]):.2f} rad over "
+                      f"the last {t[-1] - t[0]:.1f} s")
+        else:
+            cause, detail = "unknown", f"no collision, push, slip or tilt trend in {WINDOW_S} s"
+        return {"time_s": round(time_s, 4), "cause": cause, "detail": detail,
+                "evidence": evidence}
+
+
+def _slip(t: np.ndarray, foot: np.ndarray, touch: np.ndarray) -> dict[str, Any] | None:
+    """{foot, speed_m_s, time_s} of the fastest horizontal foot motion between two control
+    steps with the foot touching the ground (a MuJoCo contact) at both, None when no foot
+    touched twice running."""
+    if len(t) < 2:
+        return None
+    both = touch[1:] & touch[:-1]
+    if not both.any():
+        return None
+    dt = np.maximum(np.diff(t), 1e-9)[:, None]
+    speed = np.where(both, np.hypot(*np.moveaxis(np.diff(foot[..., :2], axis=0), -1, 0)) / dt,
+                     -1.0)
+    k, f = np.unravel_index(int(np.argmax(speed)), speed.shape)
+    return {"foot": int(f), "speed_m_s": float(speed[k, f]), "time_s": float(t[k + 1])}

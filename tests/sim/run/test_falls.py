@@ -1,0 +1,40 @@
+"""A legged run that really falls says what preceded it, in the summary and on the timeline."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from trailblaze import contracts as C
+from trailblaze.sim.run.events import event_table
+from trailblaze.sim.run.falls import CAUSES
+from trailblaze.sim.run.readback import read_recording
+from trailblaze.sim.run.report import ended_where
+from trailblaze.sim.run.runner import run_scenario
+
+PUSH = {"force_n": [300.0, 300.0], "interval_s": [1.5, 1.5], "duration_s": 0.2}
+
+
+def test_a_big_push_falls_and_the_summary_and_recording_name_the_push(quick_scenario,
+                                                                       tmp_path: Path) -> None:
+    sc = quick_scenario("frontier", "legged", seed=0, decisions=10, randomize__push=PUSH)
+    rrd = tmp_path / "fall.rrd"
+    s = run_scenario(sc, rrd_path=rrd, handle_signals=False).summary
+    assert s["status"] == "fell", s["reason"]
+    fall = s["fall"]
+    assert fall is not None and fall["cause"] == "push" and fall["cause"] in CAUSES
+    assert fall["time_s"] == round(s["sim_time_s"], 4)
+    push = fall["evidence"]["last_push"]
+    assert push["force_n"] == 300.0 and 0 < fall["time_s"] - push["time_s"] <= 1.0
+    assert C.problems(s, C.RunSummary) == []
+    table, source = event_table(read_recording(rrd, ("events",)))
+    assert source == "recording"
+    k = table["kind"].index("fall")
+    assert abs(table["sim_time_s"][k] - fall["time_s"]) < 1e-6
+    assert "cause: push (a 300 N push at" in table["what"][k]
+    assert ended_where(s).startswith("fell at") and "cause push" in ended_where(s)
+
+
+def test_a_run_that_does_not_fall_explains_nothing(quick_scenario) -> None:
+    s = run_scenario(quick_scenario("frontier", "legged", seed=0, decisions=2),
+                     handle_signals=False).summary
+    assert s["status"] != "fell" and s["fall"] is None and ended_where(s) == ""
