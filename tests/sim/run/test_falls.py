@@ -38,3 +38,29 @@ def test_a_run_that_does_not_fall_explains_nothing(quick_scenario) -> None:
     s = run_scenario(quick_scenario("frontier", "legged", seed=0, decisions=2),
                      handle_signals=False).summary
     assert s["status"] != "fell" and s["fall"] is None and ended_where(s) == ""
+
+
+def test_the_cause_is_the_first_trigger_in_the_last_second(quick_scenario) -> None:
+    from trailblaze.sim.run import runner as R
+    from trailblaze.sim.run.summary import RunState
+    from trailblaze.sim.world.collisions import CollisionEvent
+
+    sc = quick_scenario("frontier", "legged", seed=0, decisions=1)
+    arena, start, _, rng_sensing = R.build_setting(sc, sensing=True)
+    st = RunState(sc, arena, start)
+    robot = R.make_robot(st, None, None, rng_sensing)
+    assert robot.walker.stand(1.5, robot.on_step) == "ok"  # a real second in the buffer
+    now = float(robot.data.time)
+    calm = st.fall_watch.explain(now, "test", [], None)
+    assert calm["cause"] == "unknown" and calm["evidence"]["max_slip_m_s"] < 0.5
+
+    def hit(t: float) -> CollisionEvent:
+        return CollisionEvent(time=t, body="FR_hip", obstacle="cylinder_0",
+                              position=(0.0, 0.0, 0.2), robot_geom=0, obstacle_geom=0,
+                              bodies=("FR_hip",), last_touch=t + 0.05)
+
+    old = st.fall_watch.explain(now, "test", [hit(now - 1.3)], None)
+    assert old["cause"] == "unknown"  # over a second before: not what preceded it
+    f = st.fall_watch.explain(now, "test", [hit(now - 1.3), hit(now - 0.4)], None)
+    assert f["cause"] == "collision" and "FR_hip hit cylinder_0" in f["detail"]
+    assert f["evidence"]["last_collision"]["time_s"] == round(now - 0.4, 4)
