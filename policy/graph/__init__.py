@@ -4,5 +4,6 @@
 the builder of a config or a checkpoint (one home for the choice, importable without torch).
 """
 
-OBSERVATIONS = ("paper", "trailblaze")
-"""Observation kinds: ``paper`` (``graph.paper``) and ``trailblaze`` (``graph.extended``)."""
+OBSERVATIONS = ("paper", "trailblaze", "trailblaze-v2")
+"""Observation kinds: ``paper`` (``graph.paper``), ``trailblaze`` (``graph.extended``) and
+``trailblaze-v2`` (``graph.utility``: plus information gain and clusters)."""

@@ -9,6 +9,7 @@ from typing import Protocol
 from trailblaze.policy.graph import OBSERVATIONS
 from trailblaze.policy.graph.extended import ExtendedGraphBuilder
 from trailblaze.policy.graph.paper import GraphBuilder
+from trailblaze.policy.graph.utility import UtilityGraphBuilder
 
 
 class ObservationSpec(Protocol):
@@ -25,6 +26,8 @@ def graph_builder(observation: str, max_frontiers: int = 256, k: int = 3) -> Gra
         return GraphBuilder(max_frontiers, k)
     if observation == "trailblaze":
         return ExtendedGraphBuilder(max_frontiers, k)
+    if observation == "trailblaze-v2":
+        return UtilityGraphBuilder(max_frontiers, k)
     raise ValueError(f"observation must be one of {', '.join(OBSERVATIONS)}; got {observation!r}")
 
 

@@ -143,6 +143,7 @@ class ExtendedGraphBuilder(GraphBuilder):
             key = np.where(np.isfinite(d_agent), d_agent, 1e6 + eu)
             keep = np.sort(np.argsort(key, kind="stable")[: self.max_frontiers])
             fc, flat, d_agent = fc[keep], flat[keep], d_agent[keep]
+        self.last_keep, self.last_free = keep, graph  # for ``graph.utility``
         nf = len(fc)
         visited_all = visits[ctx.frontier_cells[:, 0], ctx.frontier_cells[:, 1]] > 0
         visited_f = visited_all[keep]

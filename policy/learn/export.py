@@ -20,6 +20,7 @@ from torch import Tensor, nn
 from torch_geometric.nn import GATv2Conv
 
 from trailblaze.policy.graph.extended import DIST_SCALE, EDGE_SCALE, EXTRA_FEATURES, UNREACHABLE
+from trailblaze.policy.graph.utility import V2_FEATURES
 from trailblaze.policy.learn.networks import ActorCritic, GATStack
 from trailblaze.policy.mapping.actions import N_ACTIONS, NULL_ACTION
 
@@ -37,6 +38,7 @@ PAPER_FEATURE_NAMES = (
 EDGE_ATTR_NAMES = {
     "paper": ("distance_cells",),
     "trailblaze": ("euclidean_cells_div_10", "path_moves_div_10"),
+    "trailblaze-v2": ("euclidean_cells_div_10", "path_moves_div_10"),
 }
 """Edge attribute columns per observation kind (``policy.graph.paper`` / ``.extended``)."""
 NODE_LAYOUT = ("nodes 0-8: waypoint of move k = 3*(di+1)+(dj+1) (node 4: the agent's cell); "
@@ -49,6 +51,8 @@ class ExportError(ValueError):
 
 def feature_names(observation: str) -> tuple[str, ...]:
     """Node feature columns of an observation kind, in order."""
+    if observation == "trailblaze-v2":
+        return PAPER_FEATURE_NAMES + EXTRA_FEATURES + V2_FEATURES
     return PAPER_FEATURE_NAMES + (EXTRA_FEATURES if observation == "trailblaze" else ())
 
 
