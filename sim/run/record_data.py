@@ -35,6 +35,14 @@ def log_decision_record(stream: rr.RecordingStream, decision: int, cell: tuple[i
         a_pi=np.int64(a_pi), a_sigma=np.int64(a_sigma)))
 
 
+def decision_record(decision: int, cell: tuple[int, int], a_pi: int, a_sigma: int
+                    ) -> dict[str, np.ndarray]:
+    """One row of the decision table as batches (``ArchetypeColumns`` rows of AnyValues): the
+    values and types of ``log_decision_record``'s."""
+    return {"number": np.array([decision], np.int64), "cell": np.asarray(cell, np.int64),
+            "a_pi": np.array([a_pi], np.int64), "a_sigma": np.array([a_sigma], np.int64)}
+
+
 def log_event(stream: rr.RecordingStream, kind: str, text: str, decision: int, *,
               body: str = "", obstacle: str = "",
               position: Sequence[float] | None = None, detail: str = "") -> None:
@@ -111,13 +119,32 @@ decisions, and on close."""
 
 
 def quat_xyzw(mat9: np.ndarray) -> np.ndarray:
-    """(n, 4) quaternions (x, y, z, w) of (n, 9) row-major rotation matrices."""
-    out = np.zeros((len(mat9), 4))
-    q = np.zeros(4)
-    for k, m in enumerate(mat9):
-        mujoco.mju_mat2Quat(q, m)
-        out[k] = (q[1], q[2], q[3], q[0])
-    return out
+    """(n, 4) quaternions (x, y, z, w) of (n, 9) row-major rotation matrices: bit for bit
+    ``mju_mat2Quat``'s branches in numpy; a row whose norm is off 1 (renormalised there) is
+    left to ``mju_mat2Quat`` itself."""
+    m = np.asarray(mat9, dtype=float).reshape(-1, 9)
+    q = np.empty((len(m), 4))  # w, x, y, z
+    m0, m1, m2, m3, m4, m5, m6, m7, m8 = m.T
+    a = m0 + m4 + m8 > 0
+    b = ~a & (m0 > m4) & (m0 > m8)
+    c = ~a & ~b & (m4 > m8)
+    e = ~a & ~b & ~c
+    with np.errstate(divide="ignore", invalid="ignore"):
+        for rows, big, s0, s1, s2, rest in (
+                (a, 0, 1, 1, 1, ((1, m7, m5, -1), (2, m2, m6, -1), (3, m3, m1, -1))),
+                (b, 1, 1, -1, -1, ((0, m7, m5, -1), (2, m1, m3, 1), (3, m2, m6, 1))),
+                (c, 2, -1, 1, -1, ((0, m2, m6, -1), (1, m1, m3, 1), (3, m5, m7, 1))),
+                (e, 3, -1, -1, 1, ((0, m3, m1, -1), (1, m2, m6, 1), (2, m5, m7, 1)))):
+            v = 0.5 * np.sqrt(1 + s0 * m0[rows] + s1 * m4[rows] + s2 * m8[rows])  # +-x exact
+            q[rows, big] = v
+            for k, u, w, sign in rest:
+                q[rows, k] = 0.25 * (u[rows] + sign * w[rows]) / v
+    norm = np.sqrt(q[:, 0] * q[:, 0] + q[:, 1] * q[:, 1] + q[:, 2] * q[:, 2] + q[:, 3] * q[:, 3])
+    t = np.zeros(4)
+    for k in np.flatnonzero((np.abs(norm - 1) > mujoco.mjMINVAL) | (norm < mujoco.mjMINVAL)):
+        mujoco.mju_mat2Quat(t, m[k])
+        q[k] = t
+    return q[:, [1, 2, 3, 0]]
 
 
 def rgb(c: tuple[int, int, int]) -> np.ndarray:

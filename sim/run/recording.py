@@ -39,7 +39,7 @@ from trailblaze.policy.mapping.grid import FREE, OCCUPIED, GridSpec
 from trailblaze.sim.run import record_data as rd
 from trailblaze.sim.run.blueprint import APPLICATION_ID, SCENARIO_ENTITY, SUMMARY_ENTITY, blueprint
 from trailblaze.sim.run.readback import read_summary
-from trailblaze.sim.run.record_data import log_decision_record, log_event, send_trunk, thin
+from trailblaze.sim.run.record_data import log_event, send_trunk, thin
 
 __all__ = ["APPLICATION_ID", "SCENARIO_ENTITY", "SUMMARY_ENTITY", "Recorder",
            "RobotGeoms", "blueprint", "read_summary"]
@@ -85,12 +85,12 @@ class Recorder:
         else:
             self.rec.set_sinks(rr.FileSink(str(self.path)), rr.GrpcSink(live),
                                default_blueprint=blueprint())
-        self._decision, self._sim_time = 0, 0.0
+        self._decision, self._sim_time, self._synced = 0, 0.0, False
         self._occ_key: bytes | None = None
         self._trail, self._scalars = rd.Trail(), rd.ScalarColumns()
         self._cols = rd.ArchetypeColumns()
         self._geoms: RobotGeoms | None = None
-        self._poses: list[tuple[float, int, np.ndarray, np.ndarray, np.ndarray]] = []
+        self._poses: list[tuple[float, int, np.ndarray, np.ndarray]] = []
         self._trunk: list[tuple[float, int, np.ndarray, np.ndarray]] = []
         self._closed = False
 
@@ -99,11 +99,17 @@ class Recorder:
 
     # ------------------------------------------------------------------ time
     def set_time(self, sim_time_s: float, decision: int) -> None:
-        """Set both timelines for what is logged next."""
-        self._sim_time = float(sim_time_s)
-        self._decision = int(decision)
-        self.rec.set_time("sim_time", duration=self._sim_time)
-        self.rec.set_time("decision", sequence=self._decision)
+        """Set both timelines for what is logged next (the stream's, only before a ``log``:
+        buffered rows carry their own time)."""
+        self._sim_time, self._decision, self._synced = float(sim_time_s), int(decision), False
+
+    def _now(self) -> rr.RecordingStream:
+        """The stream with its timelines at the current time (for a ``log`` call)."""
+        if not self._synced:
+            self.rec.set_time("sim_time", duration=self._sim_time)
+            self.rec.set_time("decision", sequence=self._decision)
+            self._synced = True
+        return self.rec
 
     # ------------------------------------------------------------------ static content
     def log_text(self, entity: str, text: str, markdown: bool = False) -> None:
@@ -182,22 +188,15 @@ class Recorder:
 
     # ------------------------------------------------------------------ per control step
     def log_robot(self, data: mujoco.MjData, geoms: RobotGeoms) -> None:
-        """Buffer the robot's geom poses now (call at the body pose rate).
-
-        Sizes and colours are logged once (static); the poses are sent in columns by
-        ``flush_robot`` (every FLUSH_DECISIONS decisions, on close): a fraction of one ``log``
-        call per pose.
-        """
+        """Buffer the robot's geom poses now (call at the body pose rate); sizes and colours
+        are logged once (static), the poses sent in columns by ``flush_robot`` (every
+        FLUSH_DECISIONS decisions, on close)."""
         if self._geoms is None:
             self._geoms = geoms
             self._log_robot_static(geoms)
-        xpos, xmat, size = data.geom_xpos, data.geom_xmat, geoms.size
-        g = geoms.capsules
-        zaxis = xmat[g].reshape(-1, 3, 3)[:, :, 2]
-        # Rerun capsules start at their origin and extend along +z; MuJoCo's are centred.
-        start = xpos[g] - zaxis * size[g, 1][:, None]
-        self._poses.append((self._sim_time, self._decision, xpos[geoms.all].copy(),
-                            _quat_xyzw(xmat[geoms.all]), start))
+        g = geoms.all  # quaternions and capsule starts: per flush, over all poses at once
+        self._poses.append((self._sim_time, self._decision, data.geom_xpos[g],
+                            data.geom_xmat[g]))
 
     def _log_robot_static(self, geoms: RobotGeoms) -> None:
         size, rec = geoms.size, self.rec
@@ -236,12 +235,13 @@ class Recorder:
         idx = [rr.TimeColumn("sim_time", duration=[p[0] for p in poses]),
                rr.TimeColumn("decision", sequence=[p[1] for p in poses])]
         pos = np.stack([p[2] for p in poses])  # (T, n_all, 3)
-        quat = np.stack([p[3] for p in poses])
-        start = np.stack([p[4] for p in poses])
-        t = len(poses)
-
-        def part(col: Any, n: int) -> Any:
-            return col.partition(lengths=[n] * t)
+        xmat = np.stack([p[3] for p in poses])  # (T, n_all, 9)
+        t, n_all = pos.shape[:2]
+        quat = _quat_xyzw(xmat.reshape(-1, 9)).reshape(t, n_all, 4)
+        kc = np.searchsorted(geoms.all, geoms.capsules)
+        # Rerun capsules start at their origin and extend along +z; MuJoCo's are centred.
+        start = pos[:, kc] - xmat[:, kc].reshape(t, -1, 3, 3)[..., 2] * geoms.size[
+            geoms.capsules, 1][:, None]
 
         for name, g, arch in (("boxes", geoms.boxes, rr.Boxes3D),
                               ("spheres", geoms.spheres, rr.Ellipsoids3D),
@@ -260,7 +260,7 @@ class Recorder:
                 cols = arch.columns(centers=pos[:, k].reshape(-1, 3),
                                     quaternions=quat[:, k].reshape(-1, 4))
             self.rec.send_columns(f"world/robot/bodies/{name}", indexes=idx,
-                                  columns=part(cols, n))
+                                  columns=cols.partition(lengths=[n] * t))
 
     def add_trail_point(self, xyz: np.ndarray, quat_wxyz: np.ndarray) -> None:
         """Remember a trunk pose: the trajectory strip (logged with each decision), the trunk
@@ -272,7 +272,7 @@ class Recorder:
 
     def log_event(self, kind: str, text: str, **fields: object) -> None:
         """An event at the current time (``record_data.log_event``; kinds: EVENT_LEVELS)."""
-        log_event(self.rec, kind, text, self._decision, **fields)  # type: ignore[arg-type]
+        log_event(self._now(), kind, text, self._decision, **fields)  # type: ignore[arg-type]
 
     # ------------------------------------------------------------------ per scan / decision
     def log_scan(self, origin_xyz: np.ndarray, points_xy: np.ndarray, hits: np.ndarray) -> None:
@@ -290,7 +290,7 @@ class Recorder:
         seg[state == OCCUPIED] = _CLS_OCCUPIED
         seg[frontier] = _CLS_FRONTIER
         seg[cell] = _CLS_AGENT
-        self.rec.log("map/occupancy", rr.SegmentationImage(np.flipud(seg)))
+        self._now().log("map/occupancy", rr.SegmentationImage(np.flipud(seg)))
         occ = state == OCCUPIED
         key = np.packbits(occ).tobytes()
         if key != self._occ_key:
@@ -339,7 +339,8 @@ class Recorder:
             di, dj = ACTIONS[a]
             return np.array([[float(dj) * res * 0.9, float(di) * res * 0.9, 0.0]])
 
-        log_decision_record(self.rec, self._decision + 1, cell, a_pi, a_sigma)
+        self._add(rd.DECISIONS_ENTITY, rr.AnyValues, **rd.decision_record(
+            self._decision + 1, cell, a_pi, a_sigma))
         intervened = a_pi != a_sigma
         self._add("world/decision/a_pi", rr.Arrows3D, origins=start, vectors=vec(a_pi),
                   colors=_rgb((230, 40, 40) if intervened else (250, 160, 30)),
@@ -360,13 +361,13 @@ class Recorder:
                       strips=[thin(self._trail.array()).copy()], colors=_rgb((60, 90, 160)),
                       radii=np.array([0.015]))
         if probs is not None:
-            self.rec.log("policy/probs", rr.BarChart(np.asarray(probs, dtype=np.float64)))
+            self._now().log("policy/probs", rr.BarChart(np.asarray(probs, dtype=np.float64)))
         if self._decision % FLUSH_DECISIONS == 0:
             self.flush_robot()
 
     def log_collisions(self, points_xyz: np.ndarray) -> None:
         """Every collision so far at its deepest contact point (world metres)."""
-        self.rec.log("world/collisions", rr.Points3D(np.asarray(points_xyz).reshape(-1, 3),
+        self._now().log("world/collisions", rr.Points3D(np.asarray(points_xyz).reshape(-1, 3),
                                                      colors=[(255, 0, 200)], radii=0.06))
 
     def log_metrics(self, **values: float) -> None:
