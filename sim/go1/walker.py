@@ -41,6 +41,8 @@ from trailblaze.sim.go1.walker_config import (  # noqa: F401 - re-exported
     _wrap,
 )
 
+_WARN_IDX = tuple(int(k) for k in _DIVERGENCE_WARNINGS)
+
 
 class PhysicsHook(Protocol):
     """Something that looks at the physics after individual steps (not only per control step)."""
@@ -73,6 +75,8 @@ class Walker:
         self.n_sub = max(1, round(ctrl_dt / model.opt.timestep))
         self.dt = self.n_sub * model.opt.timestep
         self.trunk_id = model.body(prefix + C.TRUNK_BODY).id
+        self._xpos, self._xmat = data.xpos[self.trunk_id], data.xmat[self.trunk_id]  # views
+        self._warnings = data.warning.number  # a view: MuJoCo's per-warning counts
         self.physics_hooks: list[PhysicsHook] = []
         """Observers called after physics steps (``CollisionMonitor``: contacts at the physics
         rate); each says per control step whether it wants every step."""
@@ -220,10 +224,9 @@ class Walker:
     # ------------------------------------------------------------------ state and stepping
     def pose(self) -> tuple[float, float, float]:
         """Trunk world pose (x [m], y [m], yaw [rad])."""
-        d, t = self.data, self.trunk_id
-        x, y, _ = d.xpos[t].tolist()
-        mat = d.xmat[t]
-        return x, y, math.atan2(float(mat[3]), float(mat[0]))
+        x, y, _ = self._xpos.tolist()
+        m0, _, _, m3 = self._xmat[:4].tolist()
+        return x, y, math.atan2(m3, m0)
 
     def planar_speed(self) -> float:
         """Trunk horizontal speed [m/s], world frame (origin of the trunk frame)."""
@@ -235,8 +238,8 @@ class Walker:
 
     def _bad_warnings(self) -> int:
         """Count of MuJoCo bad-qpos/qvel/qacc warnings (MuJoCo resets the state on each)."""
-        w = self.data.warning
-        return sum(int(w[k].number) for k in _DIVERGENCE_WARNINGS)
+        (a, b, c), w = _WARN_IDX, self._warnings
+        return int(w[a]) + int(w[b]) + int(w[c])
 
     def fall_reason(self) -> str | None:
         """None while upright; otherwise why the robot counts as fallen / diverged."""

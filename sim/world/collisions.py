@@ -96,6 +96,8 @@ class CollisionMonitor:
             self.is_obstacle = np.zeros(model.ngeom, dtype=bool)
             ids = np.fromiter(obstacle_geoms, dtype=np.int64)
             self.is_obstacle[ids] = True
+        pair = self.is_robot[:, None] & self.is_obstacle[None, :]
+        self._pair = pair | pair.T  # (ngeom, ngeom): a robot-obstacle pair, either order
         self.events: list[CollisionEvent] = []
         self._open: dict[int, CollisionEvent] = {}
         self._new: list[CollisionEvent] = []
@@ -161,10 +163,9 @@ class CollisionMonitor:
             con = data.contact
             geom = con.geom[:n]
             g1, g2 = geom[:, 0], geom[:, 1]
-            first = self.is_robot[g1] & self.is_obstacle[g2]
-            second = self.is_robot[g2] & self.is_obstacle[g1]
-            hit = first | second
+            hit = self._pair[g1, g2]  # one lookup; most steps (feet on the floor) end here
             if hit.any():
+                first = self.is_robot[g1] & self.is_obstacle[g2]
                 idx = np.flatnonzero(hit & (con.exclude[:n] == 0))
                 dist = con.dist[:n]
                 for k in idx[np.argsort(dist[idx], kind="stable")]:  # deepest contact first
