@@ -16,6 +16,7 @@ import torch
 from torch import Tensor, nn
 from torch_geometric.nn import GATv2Conv
 
+from trailblaze.policy.learn import fused
 from trailblaze.policy.mapping.actions import N_ACTIONS, NULL_ACTION
 
 Attention = list[tuple[Tensor, Tensor]]
@@ -87,6 +88,8 @@ class GraphBatch:
         self.multi_src, self.multi_dst = src[self.multi], dst[self.multi]
         self.multi_attr = self.edge_attr[self.multi]
         self.solo_src, self.solo_dst = src[self.solo], dst[self.solo]
+        # The targets of attention (x_r is only needed there) and each multi edge's row in them.
+        self.multi_tgt, self.multi_dst_r = torch.unique(self.multi_dst, return_inverse=True)
 
 
 def to_batch(obs: dict[str, Tensor], waypoint: Tensor | None = None) -> GraphBatch:
@@ -159,6 +162,12 @@ def linear(x: Tensor, layer: nn.Module) -> Tensor:
     return _Linear.apply(x, layer.weight, layer.bias)
 
 
+def fused_ok(conv: GATv2Conv) -> bool:
+    """The layer has the fused pass's shape: an edge projection without bias, no dropout."""
+    return (conv.lin_edge is not None and conv.lin_edge.bias is None
+            and (conv.dropout == 0 or not conv.training) and GATStack.fused)
+
+
 def gatv2(conv: GATv2Conv, x: Tensor, g: GraphBatch,
           attention: bool = False) -> tuple[Tensor, Tensor | None]:
     """``conv(x, g.edge_index, g.edge_attr)`` (self-loops already in the batch), computed
@@ -171,13 +180,23 @@ def gatv2(conv: GATv2Conv, x: Tensor, g: GraphBatch,
     formula: x_i + x_j + W_e e, LeakyReLU, a^T ., softmax over the target's edges (max
     subtracted, +1e-16), then the alpha-weighted sum of the sources' x_j and the bias.
     ``tests/policy/learn/test_networks.py`` checks outputs and gradients against
-    ``GATv2Conv.forward``.
+    ``GATv2Conv.forward``. Float32 CPU layers score the edges in one fused numba pass
+    (``policy.learn.fused``), others with the eager formula below.
     """
     heads, ch = conv.heads, conv.out_channels
     n = x.shape[0]
     x_l = linear(x, conv.lin_l).view(n, heads, ch)
-    out = torch.zeros(n, heads, ch, dtype=x_l.dtype)
     alpha_all = torch.ones(g.edge_index.shape[1], heads, dtype=x_l.dtype) if attention else None
+    if fused.usable(x_l, g.multi_attr, conv.att) and fused_ok(conv):
+        x_r = linear(x.index_select(0, g.multi_tgt), conv.lin_r).view(-1, heads, ch)
+        out, alpha = fused.FusedAttention.apply(
+            x_l, x_r, g.multi_attr, conv.lin_edge.weight, conv.att,
+            (g.multi_src, g.multi_dst, g.multi_dst_r, g.solo_src, g.solo_dst),
+            conv.negative_slope)
+        if attention:
+            alpha_all = alpha_all.index_copy(0, g.multi, alpha)
+        return _finish(conv, out, n), alpha_all
+    out = torch.zeros(n, heads, ch, dtype=x_l.dtype)
     if g.solo.numel():
         out = out.index_copy(0, g.solo_dst, x_l.index_select(0, g.solo_src))
     if g.multi.numel():
@@ -196,10 +215,13 @@ def gatv2(conv: GATv2Conv, x: Tensor, g: GraphBatch,
         out = out.index_add(0, m_dst, x_j * alpha.unsqueeze(-1))
         if attention:
             alpha_all = alpha_all.index_copy(0, g.multi, alpha.detach())
-    out = out.reshape(n, heads * ch) if conv.concat else out.mean(dim=1)
-    if conv.bias is not None:
-        out = out + conv.bias
-    return out, alpha_all
+    return _finish(conv, out, n), alpha_all
+
+
+def _finish(conv: GATv2Conv, out: Tensor, n: int) -> Tensor:
+    """Heads concatenated or averaged, then the bias."""
+    out = out.reshape(n, -1) if conv.concat else out.mean(dim=1)
+    return out + conv.bias if conv.bias is not None else out
 
 
 class GATStack(nn.Module):
@@ -227,6 +249,8 @@ class GATStack(nn.Module):
 
     reference: bool = False
     """True: run PyG's ``GATv2Conv.forward`` (tests compare it with ``gatv2``)."""
+    fused: bool = True
+    """False: ``gatv2`` computes attention eagerly instead of with ``policy.learn.fused``."""
 
     def forward(self, g: GraphBatch, attention: bool = False,
                 waypoints: bool = False) -> tuple[Tensor, Attention]:
