@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from trailblaze.policy.mapping import kernels
 from trailblaze.policy.mapping.grid import FREE, OCCUPIED, UNKNOWN, GridSpec
 from trailblaze.policy.mapping.grid_lidar import GridLidar
 from trailblaze.policy.mapping.occupancy import _NUDGE_M, OccupancyMap, _window
@@ -57,15 +58,24 @@ class GridScanner:
             return amap.integrate(lidar.scan(occupied, grid, np.asarray(origin, dtype=float)))
         r, table, t_enter, n_seg, free_base = tables
         near = occ[ci + pad - r : ci + pad + r + 1, cj + pad - r : cj + pad + r + 1]
-        sums = near.ravel().astype(np.float32) @ table
         n_beams = len(t_enter)
         flat_off, _, _, _, cos, sin = win
         rows, cols = grid.shape
         box = (max(ci - reach, 0), min(ci + reach + 1, rows), max(cj - reach, 0),
                min(cj + reach + 1, cols))
         view = amap.state[box[0] : box[1], box[2] : box[3]]
-        unknown_before = int(np.count_nonzero(view == UNKNOWN))
         base = (ci + amap.pad) * width + (cj + amap.pad)
+        if kernels.ENABLED:
+            n_d = kernels.scan_apply(
+                near, table, n_beams, free_base, flat_off, base, amap._free.ravel(),
+                amap._state.ravel(), amap._hit.ravel(), t_enter, n_seg, cos, sin,
+                ox - grid.origin[0], oy - grid.origin[1], res, amap.pad, width, view,
+                _NUDGE_M)
+            amap.version += 1
+            amap.dirty = box
+            return int(n_d)
+        sums = near.ravel().astype(np.float32) @ table
+        unknown_before = int(np.count_nonzero(view == UNKNOWN))
         free_idx = base + flat_off[free_base & (sums[n_beams:] == 0)]
         amap._free.ravel()[free_idx] = True
         amap._state.ravel()[free_idx] = FREE

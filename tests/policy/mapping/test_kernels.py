@@ -1,0 +1,52 @@
+"""The numba kernels of the exploring step give the numpy reference paths' bits on real episodes."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from trailblaze.policy.explorers.classical import FrontierExplorer
+from trailblaze.policy.learn.env import GridEnvConfig, GridExploreEnv
+from trailblaze.policy.mapping import kernels
+from trailblaze.policy.mapping.actions import NULL_ACTION
+
+
+def _walk(kind: str, seed: int, enabled: bool, monkeypatch: pytest.MonkeyPatch) -> list:
+    """Every observation, reward, info and map of a frontier-following episode."""
+    monkeypatch.setattr(kernels, "ENABLED", enabled)
+    env = GridExploreEnv(GridEnvConfig(observation=kind, terminate_on_coverage=False))
+    ex = FrontierExplorer()
+    obs, info = env.reset(seed=seed)
+    out = [(obs, 0.0, info, env.map._state.copy(), env.map._free.copy(), env.map._hit.copy(),
+            env.view().context.potential())]
+    for _ in range(400):
+        a = ex.act(env.view())
+        if a == NULL_ACTION:
+            break
+        obs, r, _, _, info = env.step(a)
+        ctx = env.view().context
+        out.append((obs, r, info, env.map._state.copy(), env.map._free.copy(),
+                    env.map._hit.copy(), ctx.potential(), ctx.frontier_cells.copy(),
+                    ctx.frontier_counts.copy()))
+    return out
+
+
+def _same(a: object, b: object) -> bool:
+    if isinstance(a, dict):
+        return a.keys() == b.keys() and all(_same(a[k], b[k]) for k in a)
+    if isinstance(a, (tuple, list)):
+        return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b, strict=True))
+    if isinstance(a, np.ndarray):
+        return a.dtype == b.dtype and a.shape == b.shape and a.tobytes() == b.tobytes()
+    return type(a) is type(b) and a == b
+
+
+@pytest.mark.parametrize(("kind", "seed"), [("paper", 3), ("trailblaze", 11)])
+def test_kernels_equal_numpy_reference(kind: str, seed: int,
+                                       monkeypatch: pytest.MonkeyPatch) -> None:
+    ref = _walk(kind, seed, False, monkeypatch)
+    fast = _walk(kind, seed, True, monkeypatch)
+    assert len(ref) == len(fast) > 100, "the walk should explore for many steps"
+    assert sum(step[2]["n_discovered"] > 0 for step in ref) > 50, "and scan on many of them"
+    for t, (a, b) in enumerate(zip(ref, fast, strict=True)):
+        assert _same(a, b), f"step {t} differs"
