@@ -25,6 +25,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from trailblaze.policy.mapping import kernels
 from trailblaze.policy.mapping.actions import ACTIONS, N_ACTIONS, NULL_ACTION
 from trailblaze.policy.mapping.frontiers import WindowCounts, potential
 from trailblaze.policy.mapping.safety_filter import feasible_actions
@@ -78,6 +79,10 @@ class MapContext:
         counts = WindowCounts(state, k) if counts is None else counts
         if reuse is not None and reuse.counts is counts and reuse.counts_version == counts.version:
             frontier_cells, cache = reuse.frontier_cells, reuse.cache
+        elif kernels.ENABLED:
+            frontier_cells, fcounts = kernels.frontier_stats(
+                counts.frontier, counts._sums, counts.win, 6, 12)
+            cache = {"frontier_counts": fcounts}
         else:
             flat = np.flatnonzero(counts.frontier)
             frontier_cells = np.empty((len(flat), 2), dtype=np.int64)
@@ -105,6 +110,8 @@ class MapContext:
 
     def potential(self) -> float:
         """Phi_t of Eq. (potential_field) for this map and agent cell."""
+        if kernels.ENABLED:
+            return kernels.potential(self.frontier_cells, self.frontier_counts, *self.cell)
         return potential(self.frontier_cells, self.frontier_counts[:, 1], self.cell)
 
 

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from trailblaze.policy.mapping import kernels
 from trailblaze.policy.mapping.grid import FREE, UNKNOWN
 
 
@@ -77,6 +78,12 @@ class WindowCounts:
         rows, cols = self.shape
         i0, i1, j0, j1 = box
         k, p = self.k, self._p
+        if kernels.ENABLED:
+            kernels.window_update(state, self.frontier, self._code, self._sums,
+                                  np.array(box, dtype=np.int64), k, p, frontier_known,
+                                  _FRONTIER_SHIFT)
+            self.version += 1
+            return
         if not frontier_known:
             # Frontier status can change one cell around the changed box.
             a0, a1, b0, b1 = max(i0 - 1, 0), min(i1 + 1, rows), max(j0 - 1, 0), min(j1 + 1, cols)
