@@ -25,6 +25,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from trailblaze.policy.graph import kernels as graph_kernels
 from trailblaze.policy.mapping import kernels
 from trailblaze.policy.mapping.actions import ACTIONS, N_ACTIONS, NULL_ACTION
 from trailblaze.policy.mapping.frontiers import WindowCounts, potential
@@ -37,6 +38,7 @@ PAPER_FEATURES = 8
 _WP_SRC, _WP_DST = np.nonzero(~np.eye(N_ACTIONS, dtype=bool))
 _WP_DIST = np.linalg.norm(ACTIONS[_WP_SRC] - ACTIONS[_WP_DST], axis=1)
 N_WAYPOINT_EDGES = len(_WP_SRC)
+_NO_KEEP = np.zeros(0, dtype=np.int64)
 
 
 @dataclass
@@ -188,6 +190,17 @@ class GraphBuilder:
             return self.pad(self.graph(ctx, visits))
         # The paper's graph laid out straight into the padded arrays (same values as
         # ``pad(graph(ctx))``, without the unpadded copies).
+        if kernels.ENABLED and type(self) is GraphBuilder:  # one compiled pass, same bits
+            fc = ctx.frontier_cells
+            capped = len(fc) > self.max_frontiers
+            keep = self.select_frontiers(ctx) if capped else _NO_KEEP
+            x, node_mask, edge_index, edge_attr, edge_mask, action_mask = (
+                graph_kernels.paper_padded(
+                    ctx.feasible, ctx.counts._sums, ctx.cell[0], ctx.cell[1], fc,
+                    ctx.frontier_counts, keep, capped, _WP_SRC, _WP_DST, _WP_DIST,
+                    self.max_nodes, self.max_edges, (2 * self.k + 1) ** 2, 6, 12))
+            return {"x": x, "node_mask": node_mask, "edge_index": edge_index,
+                    "edge_attr": edge_attr, "edge_mask": edge_mask, "action_mask": action_mask}
         keep = self.select_frontiers(ctx)
         nf = len(keep)
         n, m = N_ACTIONS + nf, N_WAYPOINT_EDGES + nf

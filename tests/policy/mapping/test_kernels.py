@@ -11,10 +11,12 @@ from trailblaze.policy.mapping import kernels
 from trailblaze.policy.mapping.actions import NULL_ACTION
 
 
-def _walk(kind: str, seed: int, enabled: bool, monkeypatch: pytest.MonkeyPatch) -> list:
+def _walk(kind: str, seed: int, enabled: bool, monkeypatch: pytest.MonkeyPatch,
+          cap: int = 256) -> list:
     """Every observation, reward, info and map of a frontier-following episode."""
     monkeypatch.setattr(kernels, "ENABLED", enabled)
-    env = GridExploreEnv(GridEnvConfig(observation=kind, terminate_on_coverage=False))
+    env = GridExploreEnv(GridEnvConfig(observation=kind, terminate_on_coverage=False,
+                                      max_frontiers=cap))
     ex = FrontierExplorer()
     obs, info = env.reset(seed=seed)
     out = [(obs, 0.0, info, env.map._state.copy(), env.map._free.copy(), env.map._hit.copy(),
@@ -41,11 +43,13 @@ def _same(a: object, b: object) -> bool:
     return type(a) is type(b) and a == b
 
 
-@pytest.mark.parametrize(("kind", "seed"), [("paper", 3), ("trailblaze", 11)])
-def test_kernels_equal_numpy_reference(kind: str, seed: int,
+@pytest.mark.parametrize(("kind", "seed", "cap"),
+                         [("paper", 3, 256), ("paper", 5, 12), ("trailblaze", 11, 256)])
+def test_kernels_equal_numpy_reference(kind: str, seed: int, cap: int,
                                        monkeypatch: pytest.MonkeyPatch) -> None:
-    ref = _walk(kind, seed, False, monkeypatch)
-    fast = _walk(kind, seed, True, monkeypatch)
+    """cap 12: more frontiers than the padded graph holds (the nearest kept)."""
+    ref = _walk(kind, seed, False, monkeypatch, cap)
+    fast = _walk(kind, seed, True, monkeypatch, cap)
     assert len(ref) == len(fast) > 100, "the walk should explore for many steps"
     assert sum(step[2]["n_discovered"] > 0 for step in ref) > 50, "and scan on many of them"
     for t, (a, b) in enumerate(zip(ref, fast, strict=True)):
