@@ -82,12 +82,14 @@ class Robot(StrictModel):
     """Robot model."""
     lidar: Lidar = Lidar()
     """LiDAR."""
-    footprint_m: tuple[_HalfExtent, _HalfExtent] = (0.40, 0.22)
+    footprint_m: tuple[_HalfExtent, _HalfExtent] = (0.45, 0.22)
     """Half extents [x, y] of the box the body needs clear, metres (the walker keeps the Go1
-    facing +x): half-length 0.3 m with thigh swing and arrival tolerance, half-width 0.15 m
-    plus the same margin. A move is feasible only if this box swept along its path between
-    cell centres holds no LiDAR hit. [0, 0] gives the paper's grid-only safety filter, under
-    which the real body touches obstacles (docs/RESULTS.md)."""
+    facing +x): walking a cell move, the rear thighs reach 0.43 m behind the trunk (swing,
+    the yaw kick at the trot's start, arrival tolerance; 0.40 let one touch a cylinder,
+    docs/RESULTS.md), the body 0.19 m to a side, plus margin. A move is feasible only if
+    this box swept along its path between cell centres holds no LiDAR hit. [0, 0] gives the
+    paper's grid-only safety filter, under which the real body touches obstacles
+    (docs/RESULTS.md)."""
     localization: Localization = Localization()
     """Pose estimate."""
     latency_s: Annotated[float, Field(ge=0, le=1)] = 0.0
