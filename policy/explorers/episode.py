@@ -14,6 +14,10 @@ the null move); ``platform.scan`` from the agent's cell (after the null move too
 may skip a scan that cannot add anything); the context of the new map and cell; the visit of
 the cell the agent is now in. ``visits`` therefore counts, at each decision, the decisions
 taken at each cell, this one included.
+
+With a body clearance the episode also keeps ``trail``, where each leg walked started, and
+when a cell turns out a trap (no feasible move but the null one) offers the move back along
+the last leg (``policy.mapping.clearance.way_back``, the ``escape`` of that context).
 """
 
 from __future__ import annotations
@@ -25,8 +29,8 @@ import numpy as np
 
 from trailblaze.policy.explorers.base import AgentView
 from trailblaze.policy.graph.paper import MapContext
-from trailblaze.policy.mapping.actions import NULL_ACTION
-from trailblaze.policy.mapping.clearance import clear_moves
+from trailblaze.policy.mapping.actions import N_ACTIONS, NULL_ACTION
+from trailblaze.policy.mapping.clearance import clear_moves, route, way_back
 from trailblaze.policy.mapping.frontiers import WindowCounts
 from trailblaze.policy.mapping.occupancy import OccupancyMap
 from trailblaze.policy.mapping.safety_filter import filter_action
@@ -96,6 +100,13 @@ class Episode:
         """Decisions in a row, up to now, in which neither the map nor the agent's cell
         changed (the agent is stuck when this grows while frontiers remain)."""
         self.context: MapContext | None = None
+        self.trail: list[Cell] = []
+        """With a body clearance: the start cell of every leg walked to get here, the
+        latest last (an escape walks back along it and pops it)."""
+        self.escape: int | None = None
+        """The escape move the current context offers (``way_back``), else None."""
+        self.escapes = 0
+        """Decisions that took the escape move."""
         self._counts: WindowCounts | None = None
 
     def reset(self, amap: OccupancyMap, cell: Cell) -> int:
@@ -109,6 +120,7 @@ class Episode:
         self.steps = 0
         self.interventions = 0
         self.idle = 0
+        self.trail, self.escape, self.escapes = [], None, 0
         self.n_discovered = self.platform.scan(self)
         self.visits[self.cell] += 1
         self._counts = WindowCounts(amap.state, self.k) if self.incremental else None
@@ -128,11 +140,17 @@ class Episode:
         self.steps += 1
         self.interventions += a_sigma != a_pi
         before = self.cell
+        escaping = a_sigma == self.escape
+        self.escapes += escaping
         if a_sigma != NULL_ACTION:  # the null move goes nowhere
+            # The cells the platform walks through (the robot's ``move`` asks the same).
+            legs = [before, *route(self.map, before, a_sigma)] if self.map.clearance > 0 else None
             cell = platform.move(self, a_sigma)
             if cell is None:
                 return StepResult(a_pi, a_sigma, 0, prev, ended=True)
             self.cell = cell
+            if legs is not None:
+                self._retrace(legs, escaping)
         n_d = self.n_discovered = platform.scan(self)
         self.idle = 0 if (n_d or self.cell != before) else self.idle + 1
         if n_d and self._counts is not None:
@@ -141,9 +159,26 @@ class Episode:
         self.visits[self.cell] += 1
         return StepResult(a_pi, a_sigma, n_d, prev)
 
+    def _retrace(self, legs: list[Cell], escaping: bool) -> None:
+        """Update ``trail`` after a move that meant to walk through ``legs`` (start first)."""
+        trail, cell = self.trail, self.cell
+        if escaping and trail and cell == trail[-1]:
+            trail.pop()
+        elif cell in legs:  # arrived, or stopped at a diagonal's corner
+            trail.extend(legs[: legs.index(cell)])
+        else:  # a walker timeout ended elsewhere: the way in is unknown
+            trail.clear()
+
     def _build(self, prev: MapContext | None) -> MapContext:
         m = self.map
+        self.escape = None
         if self._counts is not None:
             return MapContext.build(m.state, self.cell, self.k, self._counts, reuse=prev)
-        move_ok = clear_moves(m, self.cell) if m.clearance > 0 else None
-        return MapContext.build(m.nav_state(), self.cell, self.k, move_ok=move_ok)
+        if m.clearance <= 0:
+            return MapContext.build(m.nav_state(), self.cell, self.k)
+        ctx = MapContext.build(m.nav_state(), self.cell, self.k, move_ok=clear_moves(m, self.cell))
+        if not ctx.feasible[np.arange(N_ACTIONS) != NULL_ACTION].any():  # a trap
+            self.escape = way_back(m, self.cell, self.trail)
+            if self.escape is not None:
+                ctx.feasible[self.escape] = True
+        return ctx

@@ -11,13 +11,17 @@ its two orthogonal neighbours (as in the paper's lab: "the robot sequentially tr
 adjacent cells"), whichever is clear, the (i + di, j) one first. A diagonal's second leg was
 judged from the start cell, whose LiDAR cannot see the far side of an obstacle beside the
 corner; ``leg_clear`` re-judges it from the corner cell after a fresh scan there.
+A cell can turn out a trap once the robot stands in it: hits seen only from there block
+every exit, and the cell it came from reads blocked (its footprint holds a hit the robot was
+allowed to leave but may not re-enter). ``way_back`` then offers the move back along the
+last leg walked (``trail``), a corridor the body has just swept.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from trailblaze.policy.mapping.actions import ACTIONS, N_ACTIONS, NULL_ACTION
+from trailblaze.policy.mapping.actions import ACTIONS, N_ACTIONS, NULL_ACTION, action_index
 from trailblaze.policy.mapping.grid import FREE
 from trailblaze.policy.mapping.occupancy import OccupancyMap
 
@@ -117,3 +121,19 @@ def leg_clear(amap: OccupancyMap, cell: tuple[int, int], nxt: tuple[int, int]) -
     if amap.clearance <= 0:
         return True
     return _route_clear(amap, _nearby_hits(amap, cell), cell, [nxt])
+
+
+def way_back(amap: OccupancyMap, cell: tuple[int, int], trail: list[tuple[int, int]]
+             ) -> int | None:
+    """The escape move from a trap: the axial move back to ``trail[-1]``, the cell the last
+    leg walked started from, when it is a mapped-free axial neighbour of ``cell``; else None.
+    It skips the body checks: the robot has just walked that leg the other way and stood at
+    both ends (its start cell may read blocked only because of a hit it was allowed to
+    leave). Only for a cell with no other feasible move (``Episode`` asks)."""
+    if not trail:
+        return None
+    back = trail[-1]
+    di, dj = back[0] - cell[0], back[1] - cell[1]
+    if abs(di) + abs(dj) != 1 or amap.state[back] != FREE:
+        return None
+    return action_index(di, dj)

@@ -4,12 +4,14 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import pytest
+
 from trailblaze import contracts as C
 from trailblaze.sim.run.events import event_table
 from trailblaze.sim.run.readback import read_recording
 from trailblaze.sim.run.report import ended_where
 from trailblaze.sim.run.runner import EXIT_CODES, run_scenario
-from trailblaze.sim.run.scenario import load_scenario
+from trailblaze.sim.run.scenario import load_scenario, override, resolve_scenario
 
 BOXED_IN = """\
 name: boxed_in
@@ -75,3 +77,18 @@ def test_stuck_detection_off_spends_the_budget(tmp_path: Path) -> None:
     s = run_scenario(sc, scenario_path=path, handle_signals=False).summary
     assert s["status"] == "budget_spent" and s["decisions"] == 30 and s["stuck_cell"] is None
     assert s["stuck"] is None
+
+
+@pytest.mark.slow
+def test_legged_seed_600_walks_back_out_of_the_cell_that_trapped_it() -> None:
+    """Issue 14 (nominal, seed 600, legged sga): decision 33 ends in cell (16, 20), where the
+    scan blocks every exit and the cell it came from reads blocked (a hit in its footprint
+    box). Only the null move was left, and with ``stuck_decisions`` 5 the run ended stuck at
+    decision 38; the escape walks back west and the run goes on."""
+    sc = override(load_scenario(resolve_scenario("nominal")), {
+        "seed": 600, "locomotion": "legged", "limits.max_decisions": 40,
+        "limits.stuck_decisions": 5})
+    s = run_scenario(sc, handle_signals=False).summary
+    assert s["status"] == "budget_spent" and s["stuck"] is None, s["reason"]
+    assert s["decisions"] == 40 and s["final_cell"] != [16, 20]
+    assert s["collisions"] == 0
