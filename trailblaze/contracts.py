@@ -106,6 +106,9 @@ class RunSummary(_RunSummaryRequired, total=False):
     randomized: dict[str, Any]
     control: dict[str, Any]
     move_timeouts: int
+    escapes: int
+    """Decisions that took the body-aware filter's escape move out of a trap cell
+    (``policy.mapping.clearance.way_back``)."""
     collision_events: list[CollisionEvent]
     min_clearance_m: float | None
     stuck_cell: list[int] | None

@@ -152,6 +152,7 @@ def build_summary(s: Scenario, file: str, sha: str, explorer: Any, base: Path | 
         "start_cell": list(st.start),
         "final_cell": list(st.cell),
         "move_timeouts": st.timeouts,
+        "escapes": st.episode.escapes if st.episode is not None else 0,
         "collision_events": st.event_list(),
         "stuck_cell": None if st.stuck_cell is None else list(st.stuck_cell),
         "stuck": st.stuck_at,

@@ -91,4 +91,5 @@ def test_legged_seed_600_walks_back_out_of_the_cell_that_trapped_it() -> None:
     s = run_scenario(sc, handle_signals=False).summary
     assert s["status"] == "budget_spent" and s["stuck"] is None, s["reason"]
     assert s["decisions"] == 40 and s["final_cell"] != [16, 20]
-    assert s["collisions"] == 0
+    assert s["escapes"] >= 1 and s["collisions"] == 0
+    assert C.problems(s, C.RunSummary) == []
