@@ -111,7 +111,7 @@ def test_truncated_recording_reads_what_it_holds(one_line, rrds: dict[str, Path]
     assert "no summary" in line
     # The recorder flushes its chunks late in a short run: cut inside later and later
     # messages until the decisions are among the whole ones but the summary is not.
-    for start in reversed(_message_starts(data)[-12:]):
+    for start in reversed(_message_starts(data)[-60:]):
         half.write_bytes(data[: start + 10])
         out = tmp_path / f"x{start}"
         code = main(["inspect", str(half), "--export", str(out)])

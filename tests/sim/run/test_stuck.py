@@ -84,10 +84,12 @@ def test_legged_seed_600_walks_back_out_of_the_cell_that_trapped_it() -> None:
     """Issue 14 (nominal, seed 600, legged sga): decision 33 ends in cell (16, 20), where the
     scan blocks every exit and the cell it came from reads blocked (a hit in its footprint
     box). Only the null move was left, and with ``stuck_decisions`` 5 the run ended stuck at
-    decision 38; the escape walks back west and the run goes on."""
+    decision 38; the escape walks back west and the run goes on. The footprint is the one the
+    trap was found with (0.40 m long; the default grew to 0.45 m after, which takes this seed
+    another way)."""
     sc = override(load_scenario(resolve_scenario("nominal")), {
         "seed": 600, "locomotion": "legged", "limits.max_decisions": 40,
-        "limits.stuck_decisions": 5})
+        "limits.stuck_decisions": 5, "robot.footprint_m": [0.40, 0.22]})
     s = run_scenario(sc, handle_signals=False).summary
     assert s["status"] == "budget_spent" and s["stuck"] is None, s["reason"]
     assert s["decisions"] == 40 and s["final_cell"] != [16, 20]
