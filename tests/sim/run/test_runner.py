@@ -89,7 +89,8 @@ def test_signal_mid_run_is_clean(sig: signal.Signals, tmp_path: Path) -> None:
     scen.write_text(QUICK.read_text().replace("name: quick", "name: long")
                     .replace("size_m: [8.0, 8.0]", "size_m: [24.0, 24.0]")
                     .replace("target_coverage: 0.9", "target_coverage: 1.0")
-                    .replace("max_decisions: 60", "max_decisions: 500"))
+                    .replace("max_decisions: 60", "max_decisions: 5000\n  stuck_decisions: 0")
+                    .replace("max_sim_time_s: 600.0", "max_sim_time_s: 36000.0"))
     rrd, out = tmp_path / "run.rrd", tmp_path / "summary.json"
     proc = subprocess.Popen(
         [sys.executable, "-m", "sim", "run", str(scen), "--explorer", "frontier", "--locomotion",
@@ -101,7 +102,7 @@ def test_signal_mid_run_is_clean(sig: signal.Signals, tmp_path: Path) -> None:
     deadline = time.monotonic() + 90
     while not rrd.exists() and time.monotonic() < deadline and proc.poll() is None:
         time.sleep(0.2)
-    time.sleep(3.0)  # well inside the run: several moves in
+    time.sleep(1.5)  # well inside the run: several moves in (a whole run is minutes)
     assert proc.poll() is None, proc.communicate()
     proc.send_signal(sig)
     _, err = proc.communicate(timeout=120)
