@@ -89,9 +89,8 @@ def test_apply_needs_nothing_when_nothing_is_set(quick_scenario) -> None:
     ("randomize.push={force_n: [-1, 2]}", "randomize.push.force_n.0: must be >= 0"),
 ])
 def test_a_bad_randomize_value_exits_2_naming_the_field(
-        field: str, needle: str, tmp_path: Path, capsys: pytest.CaptureFixture[str],
+        field: str, needle: str, tmp_path: Path, one_line,
         monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.chdir(tmp_path)
     assert main(["run", "quick", "--set", field]) == 2
-    err = [ln for ln in capsys.readouterr().err.splitlines() if ln.strip()]
-    assert len(err) == 1 and needle in err[0], err
+    one_line(needle)

@@ -113,9 +113,8 @@ def test_terrain_does_not_move_the_obstacle_draw(quick_scenario) -> None:
     ("arena.terrain.angle_deg=45", "arena.terrain.angle_deg: must be <= 20"),
 ])
 def test_a_bad_terrain_value_exits_2_naming_the_field(
-        field: str, needle: str, tmp_path: Path, capsys: pytest.CaptureFixture[str],
+        field: str, needle: str, tmp_path: Path, one_line,
         monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.chdir(tmp_path)
     assert main(["run", "quick", "--set", field]) == 2
-    err = [ln for ln in capsys.readouterr().err.splitlines() if ln.strip()]
-    assert len(err) == 1 and needle in err[0], err
+    one_line(needle)
