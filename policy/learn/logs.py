@@ -87,6 +87,7 @@ class TrainingLog(BaseCallback):
         self.update_threads = torch.get_num_threads()
         self.rollout_s = 0.0
         self._rollout_t0 = 0.0
+        self.stop_requested = False  # set by the Ctrl-C handler: stop at the next env step
 
     def _on_rollout_start(self) -> None:
         self._rollout_t0 = time.perf_counter()
@@ -140,12 +141,16 @@ class TrainingLog(BaseCallback):
                     ep_reward=f"{np.mean([r['episode_reward'] for r in recent]):.0f}",
                     coverage=f"{np.mean([r['coverage'] for r in recent]):.3f}",
                 )
+        if self.stop_requested:
+            return False
         return not (self.max_seconds and time.perf_counter() - self.start > self.max_seconds)
 
     def _on_training_end(self) -> None:
-        self.file.close()
+        if not self.file.closed:
+            self.file.close()
         if self.bar is not None:
             self.bar.close()
+            self.bar = None
 
 
 def _last_wall(path: Path) -> float:

@@ -11,7 +11,9 @@ with ``save_every`` or imitation. The command line is ``trailblaze train``
 from __future__ import annotations
 
 import contextlib
+import signal
 import subprocess
+import threading
 import time
 from dataclasses import asdict
 from pathlib import Path
@@ -40,6 +42,28 @@ def net_config_for(cfg: TrainConfig) -> NetConfig:
         return PAPER_NET
     builder = make_graph_builder(env_config(cfg))
     return trailblaze_net(builder.n_features, builder.edge_dim)
+
+
+@contextlib.contextmanager
+def stop_on_sigint(training_log: TrainingLog):
+    """Ctrl-C asks the training to stop at its next env step (the callback returns False), so
+    no file is cut mid-write; a second Ctrl-C raises KeyboardInterrupt at once."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.getsignal(signal.SIGINT)
+
+    def handler(signum: int, frame: object) -> None:
+        if training_log.stop_requested:
+            raise KeyboardInterrupt
+        training_log.stop_requested = True
+        log.warning("stopping at the next step (Ctrl-C again to stop at once)")
+
+    signal.signal(signal.SIGINT, handler)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
 
 
 def _git_commit() -> str:
@@ -142,13 +166,15 @@ def train(config: TrainConfig) -> Path:
             # On cuda the networks' own factory calls (zeros, full, ...) must land there too;
             # on cpu no device mode (it would intercept every torch call).
             place = torch.device(device) if device != "cpu" else contextlib.nullcontext()
-            with place:
+            with place, stop_on_sigint(training_log):
                 model.learn(total_timesteps=config.timesteps - model.num_timesteps,
                             callback=CallbackList(callbacks), reset_num_timesteps=False,
                             progress_bar=False)
         except KeyboardInterrupt:
-            interrupted = True
+            training_log.stop_requested = True
             training_log._on_training_end()
+        interrupted = training_log.stop_requested
+        if interrupted:
             log.info("interrupted at step %d: continue with --resume (from the last update, "
                      "step %d)", model.num_timesteps, resume_state.saved_at)
     if not interrupted and model.num_timesteps >= config.timesteps:
@@ -183,7 +209,7 @@ def train(config: TrainConfig) -> Path:
     }
     save_checkpoint(model.policy.ac, meta, out / "policy.pt")
     plot_curve(out / "progress.csv", out / "training_curve.png")
-    if model.num_timesteps < config.timesteps:
+    if model.num_timesteps < config.timesteps and not interrupted:
         log.info("stopped at %d of %d steps (max_minutes %.1f)", model.num_timesteps,
                  config.timesteps, config.max_minutes)
     return out / "policy.pt"
