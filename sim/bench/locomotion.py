@@ -88,6 +88,7 @@ def _random_moves(
     axial, diagonal, errors = [], [], []
     falls = timeouts = 0
     wall0 = time.perf_counter()
+    cpu0 = time.process_time()
     sim0 = data.time
     for _ in range(n_moves):
         if scan:
@@ -107,8 +108,10 @@ def _random_moves(
         (diagonal if all(step) else axial).append(res.elapsed_s)
         errors.append(math.dist(res.xy, target))
     wall = time.perf_counter() - wall0
+    cpu = time.process_time() - cpu0
     return {
         "rtf": (data.time - sim0) / wall,
+        "rtf_cpu": (data.time - sim0) / max(cpu, 1e-9),
         "axial": float(np.median(axial)) if axial else math.nan,
         "diagonal": float(np.median(diagonal)) if diagonal else math.nan,
         "err_median": float(np.median(errors)) if errors else math.nan,
@@ -145,6 +148,8 @@ def locomotion_benchmarks(full: bool = False) -> dict[str, float]:
         "physics_steps_per_s": _physics_steps_per_s(),
         "real_time_factor_legged": legged["rtf"],
         "real_time_factor_planar": planar["rtf"],
+        "real_time_factor_legged_cpu": legged["rtf_cpu"],
+        "real_time_factor_planar_cpu": planar["rtf_cpu"],
         "move_time_axial_s_median": legged["axial"],
         "move_time_diagonal_s_median": legged["diagonal"],
         "arrival_error_m_median": legged["err_median"],

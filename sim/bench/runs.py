@@ -42,8 +42,11 @@ def run_benchmarks(quick: bool = False) -> dict[str, float]:
     whole_run("planar", 1, record=False)  # warm: the first run pays for caches and imports
     for mode, n in DECISIONS.items():
         n = max(n // 3, 1) if quick else n
-        out[f"real_time_factor_run_{mode}"] = whole_run(mode, n, record=False)["rtf"]
-        out[f"real_time_factor_run_{mode}_recorded"] = whole_run(mode, n, record=True)["rtf"]
+        plain, rec = whole_run(mode, n, record=False), whole_run(mode, n, record=True)
+        out[f"real_time_factor_run_{mode}"] = plain["rtf"]
+        out[f"real_time_factor_run_{mode}_recorded"] = rec["rtf"]
+        out[f"real_time_factor_run_{mode}_cpu"] = plain["rtf_cpu"]
+        out[f"real_time_factor_run_{mode}_recorded_cpu"] = rec["rtf_cpu"]
     return out
 
 
@@ -52,13 +55,14 @@ def run_ratios(figures: dict[str, float]) -> dict[str, float]:
     planar) and recorded over not recorded (target >= 0.9), for the figures present."""
     out: dict[str, float] = {}
     for mode in DECISIONS:
-        run, part = figures.get(f"real_time_factor_run_{mode}"), figures.get(
-            f"real_time_factor_{mode}")
-        rec = figures.get(f"real_time_factor_run_{mode}_recorded")
-        if run and part:
-            out[f"run_over_bench_{mode}"] = run / part
-        if run and rec:
-            out[f"recorded_over_unrecorded_{mode}"] = rec / run
+        for cpu in ("", "_cpu"):  # wall clock; per CPU second of the process (load-steady)
+            run = figures.get(f"real_time_factor_run_{mode}{cpu}")
+            part = figures.get(f"real_time_factor_{mode}{cpu}")
+            rec = figures.get(f"real_time_factor_run_{mode}_recorded{cpu}")
+            if run and part:
+                out[f"run_over_bench_{mode}{cpu}"] = run / part
+            if run and rec:
+                out[f"recorded_over_unrecorded_{mode}{cpu}"] = rec / run
     return out
 
 

@@ -27,6 +27,7 @@ import mujoco
 import numpy as np
 
 from trailblaze.sim.go1 import constants as C
+from trailblaze.sim.world import clearance_kernels as K
 
 CLEARANCE_CAP_M = 1.0
 """Distances above this are not computed exactly (reported as None if nothing came closer)."""
@@ -240,12 +241,19 @@ class CollisionMonitor:
             self._obs_radius = np.where(
                 m.geom_type[obs] == mujoco.mjtGeom.mjGEOM_CYLINDER, m.geom_size[obs, 0],
                 np.where(self._obs_is_box, 0.0, m.geom_rbound[obs]))
+            self._all_obs = np.arange(len(obs), dtype=np.int64)
+            self._rg_rbound = m.geom_rbound[self._robot_geoms].copy()
         trunk = data.xpos[self.trunk, None, :2]
         self._since_refresh += 1
         if self._since_refresh >= REFRESH_STEPS or self._local is None:
             # Obstacles that could come within the cap before the next refresh, and the
             # whole robot's distance bound to them (trunk distance minus the robot's reach).
-            lower = self._lower_bounds(trunk)[0] - self._robot_radius
+            if K.ENABLED:
+                lower = K.trunk_bounds(float(trunk[0, 0]), float(trunk[0, 1]), self._all_obs,
+                                       self._obs_xy, self._obs_half, self._obs_radius,
+                                       self._obs_is_box, self._robot_radius)
+            else:
+                lower = self._lower_bounds(trunk)[0] - self._robot_radius
             self._local = np.flatnonzero(lower < CLEARANCE_CAP_M + REFRESH_MARGIN_M)
             self._ref_lb = float(lower[self._local].min()) if self._local.size else np.inf
             self._ref_xy = (float(trunk[0, 0]), float(trunk[0, 1]))
@@ -256,6 +264,9 @@ class CollisionMonitor:
         self._near = bound < NEAR_M  # decides the contact sampling rate
         best = CLEARANCE_CAP_M if self.min_clearance is None else self.min_clearance
         if bound >= best:
+            return
+        if K.ENABLED:
+            self._clearance_kernel(data, trunk, best)
             return
         lower = self._lower_bounds(trunk, self._local)[0] - self._robot_radius
         near = self._local[lower < best]
@@ -275,5 +286,23 @@ class CollisionMonitor:
             dist = mujoco.mj_geomDistance(m, data, int(rg[i]), int(self._obstacles[near[k]]),
                                           cap, self._fromto)
             cap = min(cap, dist)
+        if cap < best or (self.min_clearance is None and cap < CLEARANCE_CAP_M):
+            self.min_clearance = float(cap)
+
+    def _clearance_kernel(self, data: mujoco.MjData, trunk: np.ndarray, best: float) -> None:
+        """``_clearance``'s pair search in one compiled pass (``clearance_kernels``)."""
+        rg = self._robot_geoms
+        ii, kk, bounds = K.candidate_pairs(
+            float(trunk[0, 0]), float(trunk[0, 1]), self._local, data.geom_xpos[rg, :2],
+            self._rg_rbound, self._obs_xy, self._obs_half, self._obs_radius, self._obs_is_box,
+            self._robot_radius, best)
+        if not ii.size:
+            return
+        m, cap, obs = self.model, min(best, CLEARANCE_CAP_M), self._obstacles
+        for i, k, b in zip(ii.tolist(), kk.tolist(), bounds.tolist(), strict=True):
+            if b >= cap:
+                break
+            cap = min(cap, mujoco.mj_geomDistance(m, data, int(rg[i]), int(obs[self._local[k]]),
+                                                  cap, self._fromto))
         if cap < best or (self.min_clearance is None and cap < CLEARANCE_CAP_M):
             self.min_clearance = float(cap)

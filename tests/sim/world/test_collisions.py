@@ -94,7 +94,11 @@ def _exhaustive_clearance(model, data, mon: CollisionMonitor) -> float:
     return float(best)
 
 
-def test_clearance_equals_the_exhaustive_minimum_along_a_drive() -> None:
+@pytest.mark.parametrize("kernels", [True, False], ids=["numba", "numpy"])
+def test_clearance_equals_the_exhaustive_minimum_along_a_drive(monkeypatch, kernels) -> None:
+    from trailblaze.sim.world import clearance_kernels
+
+    monkeypatch.setattr(clearance_kernels, "ENABLED", kernels)
     arena = build_arena(SPEC, np.random.default_rng(0))
     model, data, info = build_world(arena, "planar", (3.0, 3.0), 0.0)
     trunk = model.body(C.TRUNK_BODY).id
@@ -168,3 +172,25 @@ def test_physics_rate_sampling_changes_no_trajectory() -> None:
     hooked, looked, n_sub = _walk(True)
     assert np.array_equal(plain, hooked)
     assert looked > n_sub
+
+
+def test_kernels_give_the_numpy_clearance_of_a_legged_walk(monkeypatch) -> None:
+    """The compiled pair search gives the numpy reference's clearance at every control step
+    of a legged walk past a cylinder (legs swinging: many candidate pairs)."""
+    from trailblaze.sim.go1.walker import Walker, WalkerConfig
+    from trailblaze.sim.world import clearance_kernels
+
+    arena = build_arena(SPEC, np.random.default_rng(0))
+    seen = {}
+    for kernels in (True, False):
+        monkeypatch.setattr(clearance_kernels, "ENABLED", kernels)
+        model, data, info = build_world(arena, "legged", (4.4, 2.8), 0.0)
+        mon = CollisionMonitor(model, info.obstacles, trunk_body=model.body(C.TRUNK_BODY).id)
+        walker = Walker(model, data, "legged", WalkerConfig())
+        trace = []
+        walker.walk_to([(6.8, 2.8)], timeout_s=8.0,
+                       on_control_step=lambda: trace.append((mon.update(data),
+                                                             mon.min_clearance)[1]))
+        seen[kernels] = trace
+    assert len(seen[True]) > 100 and seen[True] == seen[False]
+    assert 0 < min(c for c in seen[True] if c is not None) < 0.5
