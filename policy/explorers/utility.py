@@ -6,7 +6,7 @@ import numpy as np
 
 from trailblaze.policy.explorers.base import AgentView, Explorer
 from trailblaze.policy.explorers.classical import bfs_distance, descend
-from trailblaze.policy.mapping.actions import NULL_ACTION
+from trailblaze.policy.mapping.actions import ACTIONS, NULL_ACTION
 from trailblaze.policy.mapping.grid import FREE, UNKNOWN
 
 DEFAULT_LAMBDA = 0.15
@@ -47,6 +47,9 @@ class UtilityFrontierExplorer(Explorer):
     path to that frontier (``descend``: axial before diagonal, then lowest action index).
     Visited frontiers are no targets, as for nearest frontier; with none reachable, any
     frontier; with none, the null move. ``lam`` = 0 is nearest frontier's goal choice.
+    With body clearance a cell can have every path out blocked for planning while the filter
+    still lets the robot leave it (``descend``); when no frontier is reachable from the
+    agent's cell, paths start at the neighbours the filter allows, one move away.
     """
 
     name = "utility"
@@ -74,6 +77,8 @@ class UtilityFrontierExplorer(Explorer):
                 continue
             if d_agent is None:
                 d_agent = bfs_distance(src, start, None, view.edges)
+                if not (ctx.frontier & (d_agent >= 0)).any():
+                    d_agent = _from_feasible_neighbours(view, src)
             cand = np.flatnonzero(goal & (d_agent >= 0))
             if len(cand) == 0:
                 continue
@@ -99,3 +104,19 @@ class UtilityFrontierExplorer(Explorer):
         dist = bfs_distance(ctx.state == FREE, mask, view.cell, view.edges)
         a = descend(dist, view.cell, ctx.feasible)
         return NULL_ACTION if a is None else a
+
+
+def _from_feasible_neighbours(view: AgentView, src: np.ndarray) -> np.ndarray:
+    """Moves from the agent to every cell through the neighbours the filter allows (one
+    move, then the planner's wavefront); the agent's cell 0, -1 where unreachable."""
+    ctx = view.context
+    rows, cols = src.shape
+    first = np.zeros_like(src)
+    for a in np.flatnonzero(ctx.feasible):
+        i, j = view.cell[0] + ACTIONS[a][0], view.cell[1] + ACTIONS[a][1]
+        if a != NULL_ACTION and 0 <= i < rows and 0 <= j < cols:
+            first[i, j] = True
+    d = bfs_distance(src, first, None, view.edges)
+    d = np.where(d >= 0, d + 1, -1).astype(np.int32)
+    d[view.cell] = 0
+    return d

@@ -127,3 +127,34 @@ def test_mmpf_clusters_by_hand() -> None:
     centres, size = cluster_centres(cells, labels)
     assert sorted(size.tolist()) == [1, 2, 2]
     assert [0, 0] in centres.tolist() and [5, 5] in centres.tolist()  # first on ties
+
+
+def test_utility_leaves_a_cell_whose_planning_paths_are_all_blocked() -> None:
+    """With body clearance, a cell's every path out can be blocked for planning while the
+    filter still lets the robot leave it (physics nominal, planar, seed 15: ``utility`` took
+    the null move there for 100 decisions and the run ended stuck at 0.46). Paths then start
+    at the neighbours the filter allows."""
+    from types import SimpleNamespace
+
+    from trailblaze.policy.explorers.base import AgentView
+    from trailblaze.policy.graph.paper import MapContext
+    from trailblaze.policy.mapping.actions import ACTIONS, NULL_ACTION, action_index
+
+    state = np.zeros((5, 8), dtype=np.int8)
+    state[:, 6:] = -1  # unknown on the east: frontier cells in column 5
+    cell = (2, 1)
+    east = np.zeros(state.shape, dtype=bool)
+    north = np.zeros(state.shape, dtype=bool)
+    east[2, 0:2] = True  # (2,0)-(2,1) and (2,1)-(2,2) blocked for planning
+    north[1:3, 1] = True  # (1,1)-(2,1) and (2,1)-(3,1) blocked
+    move_ok = np.zeros(9, dtype=bool)
+    move_ok[[NULL_ACTION, action_index(0, 1)]] = True  # the filter still allows east
+    ctx = MapContext.build(state, cell, move_ok=move_ok)
+    grid = SimpleNamespace(resolution=1.0)
+    occ = SimpleNamespace(clearance=0.3, east_blocked=east, north_blocked=north, grid=grid)
+    view = AgentView(map=occ, cell=cell, visits=np.zeros(state.shape, np.int32), _ctx=ctx)
+    a = UtilityFrontierExplorer().act(view)
+    assert a == action_index(0, 1) and ctx.feasible[a]
+    goal, d = UtilityFrontierExplorer().goal(view)
+    assert goal[1] == 5 and d >= 4  # the frontier column, via the allowed first move
+    assert tuple(ACTIONS[a]) == (0, 1)
