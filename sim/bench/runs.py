@@ -39,7 +39,9 @@ def whole_run(locomotion: str, decisions: int, record: bool, seed: int = SEED
 def run_benchmarks(quick: bool = False) -> dict[str, float]:
     """``real_time_factor_run_<mode>`` (no recording) and ``..._recorded`` (with one)."""
     out: dict[str, float] = {}
-    whole_run("planar", 1, record=False)  # warm: the first run pays for caches and imports
+    # Warm: the first run pays for imports, numba's caches and rerun's first conversions.
+    whole_run("planar", 1, record=False)
+    whole_run("planar", 1, record=True)
     for mode, n in DECISIONS.items():
         n = max(n // 3, 1) if quick else n
         plain, rec = whole_run(mode, n, record=False), whole_run(mode, n, record=True)
@@ -80,6 +82,7 @@ def main() -> None:
     args = parser.parse_args()
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     whole_run("planar", 1, record=False)  # imports and caches warm
+    whole_run("planar", 1, record=True)
     for mode, n in (("legged", args.legged), ("planar", args.planar)):
         for record in (False, True) if n > 0 else ():
             r = whole_run(mode, n, record)
