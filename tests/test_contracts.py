@@ -107,11 +107,11 @@ def test_bench_json_emits_the_bench_keys(monkeypatch: pytest.MonkeyPatch) -> Non
     monkeypatch.setattr(grid, "frontier_cap_rate", lambda *a, **k: {
         "frontier_cap": 256, "frontier_cap_hit_rate": 0.0, "frontiers_max": 1})
     monkeypatch.setattr(world, "_median_s", lambda *a, **k: 1e-3)
-    moves = {"rtf": 1.0, "axial": 1.0, "diagonal": 1.0, "err_median": 0.0, "err_max": 0.0,
-             "falls": 0.0, "timeouts": 0.0}
+    moves = {"rtf": 1.0, "rtf_cpu": 1.0, "axial": 1.0, "diagonal": 1.0, "err_median": 0.0,
+             "err_max": 0.0, "falls": 0.0, "timeouts": 0.0}
     monkeypatch.setattr(locomotion, "_random_moves", lambda *a, **k: dict(moves))
     monkeypatch.setattr(locomotion, "_physics_steps_per_s", lambda *a, **k: 1.0)
-    monkeypatch.setattr(runs, "whole_run", lambda *a, **k: {"rtf": 1.0})
+    monkeypatch.setattr(runs, "whole_run", lambda *a, **k: {"rtf": 1.0, "rtf_cpu": 1.0})
     monkeypatch.setenv("OMP_NUM_THREADS", "1")
     threads = torch.get_num_threads()
     out = io.StringIO()

@@ -208,6 +208,8 @@ class BenchFigures(TypedDict, total=False):
     physics_steps_per_s: float
     real_time_factor_legged: float
     real_time_factor_planar: float
+    real_time_factor_legged_cpu: float  # sim seconds per CPU second of the process
+    real_time_factor_planar_cpu: float
     move_time_axial_s_median: float
     move_time_diagonal_s_median: float
     arrival_error_m_median: float
@@ -219,11 +221,19 @@ class BenchFigures(TypedDict, total=False):
     real_time_factor_run_legged_recorded: float
     real_time_factor_run_planar: float
     real_time_factor_run_planar_recorded: float
+    real_time_factor_run_legged_cpu: float  # per CPU second of the process (all its threads)
+    real_time_factor_run_legged_recorded_cpu: float
+    real_time_factor_run_planar_cpu: float
+    real_time_factor_run_planar_recorded_cpu: float
     # whole run over parts (with the locomotion part) and recorded over not (runs.run_ratios)
     run_over_bench_legged: float
     run_over_bench_planar: float
     recorded_over_unrecorded_legged: float
     recorded_over_unrecorded_planar: float
+    run_over_bench_legged_cpu: float  # the same ratios of the per-CPU-second figures
+    run_over_bench_planar_cpu: float
+    recorded_over_unrecorded_legged_cpu: float
+    recorded_over_unrecorded_planar_cpu: float
     # part "train", only with --only train (policy.evaluation.benchmarks.training_benchmarks)
     train_paper_steps_per_s: float
     train_paper_rollout_steps_per_s: float

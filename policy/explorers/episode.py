@@ -99,6 +99,9 @@ class Episode:
         self.idle = 0
         """Decisions in a row, up to now, in which neither the map nor the agent's cell
         changed (the agent is stuck when this grows while frontiers remain)."""
+        self.map_idle = 0
+        """Decisions in a row, up to now, whose scan found nothing new, wherever the agent
+        walked (an agent pacing known cells while frontiers remain is stuck too)."""
         self.context: MapContext | None = None
         self.trail: list[Cell] = []
         """With a body clearance: the start cell of every leg walked to get here, the
@@ -119,7 +122,7 @@ class Episode:
         self.visits = np.zeros(amap.grid.shape, dtype=np.int32)
         self.steps = 0
         self.interventions = 0
-        self.idle = 0
+        self.idle = self.map_idle = 0
         self.trail, self.escape, self.escapes = [], None, 0
         self.n_discovered = self.platform.scan(self)
         self.visits[self.cell] += 1
@@ -153,6 +156,7 @@ class Episode:
                 self._retrace(legs, escaping)
         n_d = self.n_discovered = platform.scan(self)
         self.idle = 0 if (n_d or self.cell != before) else self.idle + 1
+        self.map_idle = 0 if n_d else self.map_idle + 1
         if n_d and self._counts is not None:
             self._counts.update(self.map.state, self.map.dirty)
         self.context = self._build(prev)

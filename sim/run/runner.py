@@ -13,7 +13,8 @@ Bookkeeping readings fixed here:
 * The run ends before a decision when rho >= target (``target_reached``), the decision or
   sim-time budget is used up (``budget_spent``), the robot stopped making progress
   (``stuck``: ``limits.stuck_decisions`` decisions in a row changed neither the map nor its
-  cell while frontiers remain) or SIGINT/SIGTERM arrived (``interrupted``: the
+  cell, or ``limits.stuck_map_decisions`` found nothing new wherever it walked, while
+  frontiers remain) or SIGINT/SIGTERM arrived (``interrupted``: the
   current move is finished first); a fall or physics divergence ends it at once (``fell``); an
   unexpected exception gives ``error``. Summary and recording are written in every case.
 * The robot starts at the start cell's centre heading +x (yaw 0) and keeps that heading (the
@@ -301,20 +302,27 @@ def finished(st: RunState) -> bool:
         st.status, st.reason = "budget_spent", f"{lim.max_sim_time_s} s sim time"
         return True
     ep = st.episode
-    if lim.stuck_decisions and ep is not None and ep.idle >= lim.stuck_decisions:
+    if ep is None:
+        return False
+    still = bool(lim.stuck_decisions) and ep.idle >= lim.stuck_decisions
+    pacing = bool(lim.stuck_map_decisions) and ep.map_idle >= lim.stuck_map_decisions
+    if still or pacing:
         # Frontiers of the map itself: cells navigation rules out still count as unexplored.
         left = int(np.count_nonzero(frontier_mask(ep.map.state)))
+        idle = ep.idle if still else ep.map_idle
+        what = ("no move changed the map or the cell" if still else
+                "no scan found anything new (the robot paced known cells)")
         if left:
             st.status = "stuck"
-            st.reason = (f"no move changed the map or the cell for {ep.idle} decisions at "
-                         f"cell {list(ep.cell)}, {left} frontier cells left")
+            st.reason = (f"{what} for {idle} decisions, at cell {list(ep.cell)}, {left} "
+                         "frontier cells left")
             xy = st.arena.grid.cell_center(*ep.cell)
             st.stuck_at = {"cell": list(ep.cell), "position_m": [round(float(v), 3) for v in xy],
-                           "decision": st.decisions, "idle_decisions": ep.idle,
-                           "frontier_cells": left}
+                           "decision": st.decisions, "idle_decisions": idle,
+                           "frontier_cells": left, "kind": "still" if still else "pacing"}
         else:
             st.status = "budget_spent"
-            st.reason = (f"nothing left to explore: no frontier, {ep.idle} decisions "
+            st.reason = (f"nothing left to explore: no frontier, {idle} decisions "
                          f"without a change at cell {list(ep.cell)}")
         st.stuck_cell = ep.cell
         return True

@@ -145,6 +145,11 @@ class Limits(StrictModel):
     stuck_decisions: Annotated[int, Field(ge=0, le=1_000_000)] = 100
     """Decisions in a row in which no move changed the map or the robot's cell, with
     frontiers left, after which the run ends with status stuck (0: never)."""
+    stuck_map_decisions: Annotated[int, Field(ge=0, le=1_000_000)] = 300
+    """Decisions in a row in which the map did not change wherever the robot walked (pacing
+    among known cells), with frontiers left, after which the run ends with status stuck
+    (0: never). Longer than any trip through known cells to a reachable frontier: a 50 x 50
+    map is crossed in under 100 moves."""
 
 
 class Recording(StrictModel):
