@@ -55,6 +55,9 @@ class StuckAt(TypedDict):
     """The decisions taken when it was declared (the summary's ``decisions``)."""
     idle_decisions: int
     frontier_cells: int
+    kind: Literal["still", "pacing"]
+    """``still``: nothing changed (``limits.stuck_decisions``); ``pacing``: the robot walked
+    among known cells, no scan finding anything new (``limits.stuck_map_decisions``)."""
 
 
 class FallExplained(TypedDict):

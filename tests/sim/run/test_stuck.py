@@ -95,3 +95,21 @@ def test_legged_seed_600_walks_back_out_of_the_cell_that_trapped_it() -> None:
     assert s["decisions"] == 40 and s["final_cell"] != [16, 20]
     assert s["escapes"] >= 1 and s["collisions"] == 0
     assert C.problems(s, C.RunSummary) == []
+
+
+def test_a_robot_pacing_known_cells_ends_stuck(tmp_path: Path) -> None:
+    """The random explorer walks to and fro in the pocket, so its cell keeps changing (the
+    ``stuck_decisions`` rule, switched off here, never fires); no scan finds anything new, so
+    ``stuck_map_decisions`` ends the run (legged nominal seed 628 paced a pocket it could not
+    leave for all 2,500 decisions before this rule)."""
+    path = _boxed_in(tmp_path, 0)
+    sc = override(load_scenario(path), {"explorer.name": "random",
+                                        "limits.stuck_map_decisions": 20})
+    s = run_scenario(sc, scenario_path=path, handle_signals=False).summary
+    assert s["status"] == "stuck", s["reason"]
+    at = s["stuck"]
+    assert at["kind"] == "pacing" and at["idle_decisions"] == 20 and at["frontier_cells"] > 0
+    assert "paced known cells" in s["reason"] and s["decisions"] < 60
+    assert s["distance_m"] > 2.0  # it did walk about
+    assert s["collisions"] == 0
+    assert C.problems(s, C.RunSummary) == []
