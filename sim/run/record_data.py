@@ -18,6 +18,7 @@ from collections.abc import Sequence
 
 import mujoco
 import numpy as np
+import pyarrow as pa
 import rerun as rr
 
 DECISIONS_ENTITY = "decisions"
@@ -181,3 +182,53 @@ class ArchetypeColumns:
                 columns += [c.partition(lengths) for c in arch.columns(**{name: value})]
             stream.send_columns(entity, indexes=indexes, columns=columns)
         self.rows = {}
+
+
+class BarChartRows:
+    """``rr.BarChart`` rows of float64 values for ``ArchetypeColumns`` (``values``: a (T, n)
+    array, one chart per row). The SDK converts each chart's tensor on its own (about 0.4 ms
+    a ``log``) and takes no batch of tensors in ``BarChart.columns``, so the rows are built
+    here as the arrow array a ``log`` of each would write (``tests/sim/run/test_recording.py``
+    reads both back equal)."""
+
+    _type: pa.DataType | None = None
+    _descriptor: object = None
+
+    @classmethod
+    def columns(cls, values: np.ndarray) -> list[rr.ComponentColumn]:
+        if cls._type is None:
+            probe = np.zeros(1)
+            cls._type = rr.BarChart(probe).values.as_arrow_array().type
+            cls._descriptor = next(iter(rr.BarChart.columns(values=probe))).descriptor
+        rows = np.ascontiguousarray(values, dtype=np.float64)
+        t, n = rows.shape
+        union = cls._type.field("buffer").type
+        children = [pa.nulls(0, pa.null())] + [
+            pa.ListArray.from_arrays(pa.array(np.arange(t + 1, dtype=np.int32) * n),
+                                     pa.array(rows.ravel()), type=union.field(k).type)
+            if union.field(k).name == "F64" else pa.array([], type=union.field(k).type)
+            for k in range(1, union.num_fields)]
+        f64 = union.type_codes[[union.field(k).name for k in range(union.num_fields)].index("F64")]
+        buffer = pa.UnionArray.from_buffers(union, t, [
+            None, pa.py_buffer(np.full(t, f64, np.int8).tobytes()),
+            pa.py_buffer(np.arange(t, dtype=np.int32).tobytes())], children=children)
+        shape = pa.ListArray.from_arrays(pa.array(np.arange(t + 1, dtype=np.int32)),
+                                         pa.array(np.full(t, n, np.uint64)),
+                                         type=cls._type.field("shape").type)
+        names = pa.nulls(t, cls._type.field("names").type)
+        batch = _ArrowBatch(pa.StructArray.from_arrays([shape, names, buffer],
+                                                       fields=list(cls._type)), cls._descriptor)
+        return [rr.ComponentColumn(cls._descriptor, batch)]
+
+
+class _ArrowBatch:
+    """A component batch that is already an arrow array (``ComponentColumn``'s input)."""
+
+    def __init__(self, array: pa.Array, descriptor: object) -> None:
+        self.array, self.descriptor = array, descriptor
+
+    def as_arrow_array(self) -> pa.Array:
+        return self.array
+
+    def component_descriptor(self) -> object:
+        return self.descriptor

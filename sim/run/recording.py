@@ -361,7 +361,7 @@ class Recorder:
                       strips=[thin(self._trail.array()).copy()], colors=_rgb((60, 90, 160)),
                       radii=np.array([0.015]))
         if probs is not None:
-            self._now().log("policy/probs", rr.BarChart(np.asarray(probs, dtype=np.float64)))
+            self._add("policy/probs", rd.BarChartRows, values=np.asarray(probs, float)[None])
         if self._decision % FLUSH_DECISIONS == 0:
             self.flush_robot()
 

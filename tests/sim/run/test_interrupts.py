@@ -24,12 +24,13 @@ RERUN = Path(sys.executable).parent / "rerun"
 
 
 def _long(tmp_path: Path, name: str = "long") -> Path:
-    """The quick scenario made big enough that a run lasts far longer than the test waits."""
+    """The quick scenario made big enough that a run lasts far longer than the test waits (a
+    24 x 24 m arena was explored fully within the wait once recorded planar runs got faster)."""
     p = tmp_path / f"{name}.yaml"
     p.write_text(QUICK.read_text().replace("name: quick", f"name: {name}")
-                 .replace("size_m: [8.0, 8.0]", "size_m: [24.0, 24.0]")
+                 .replace("size_m: [8.0, 8.0]", "size_m: [40.0, 40.0]")
                  .replace("target_coverage: 0.9", "target_coverage: 1.0")
-                 .replace("max_decisions: 60", "max_decisions: 500")
+                 .replace("max_decisions: 60", "max_decisions: 3000")
                  .replace("name: sga", "name: frontier"))
     return p
 

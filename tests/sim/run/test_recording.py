@@ -145,3 +145,38 @@ def test_recording_and_summary_carry_the_scenario_as_run(tmp_path: Path) -> None
             texts += [v for row in batch.column(col).to_pylist() if row for v in row]
     assert texts and QUICK.read_text().strip() in texts[-1]
     assert "# seed: 77" in texts[-1] and "#   max_decisions: 3" in texts[-1]
+
+
+def test_bar_chart_columns_read_back_as_the_logged_charts(tmp_path: Path) -> None:
+    """``record_data.BarChartRows`` (the action probabilities, sent as columns) writes what a
+    ``log`` of ``rr.BarChart`` per row writes: the same rows, times and values."""
+    import numpy as np
+    import rerun as rr
+
+    from trailblaze.sim.run import record_data as rd
+    from trailblaze.sim.run.readback import read_recording
+
+    probs = np.random.default_rng(0).dirichlet(np.ones(9), size=7)
+    paths = {}
+    for how in ("log", "columns"):
+        rec = rr.RecordingStream("trailblaze", recording_id=f"bars-{how}")
+        paths[how] = tmp_path / f"{how}.rrd"
+        rec.save(str(paths[how]))
+        if how == "log":
+            for k, p in enumerate(probs):
+                rec.set_time("sim_time", duration=0.5 * k)
+                rec.set_time("decision", sequence=k)
+                rec.log("policy/probs", rr.BarChart(p))
+        else:
+            cols = rd.ArchetypeColumns()
+            for k, p in enumerate(probs):
+                cols.add("policy/probs", rd.BarChartRows, 0.5 * k, k, values=p[None])
+            cols.send(rec)
+        rec.flush()
+        rec.disconnect()
+    a, b = (read_recording(paths[h], ("policy/probs",)) for h in ("log", "columns"))
+    assert a.rows["policy/probs"].keys() == b.rows["policy/probs"].keys()
+    for column, values in a.rows["policy/probs"].items():
+        assert values == b.rows["policy/probs"][column], column
+    assert len(b.column("policy/probs", next(c for c in b.rows["policy/probs"]
+                                              if "values" in c))) == 7
