@@ -290,7 +290,9 @@ class Recorder:
         seg[state == OCCUPIED] = _CLS_OCCUPIED
         seg[frontier] = _CLS_FRONTIER
         seg[cell] = _CLS_AGENT
-        self._now().log("map/occupancy", rr.SegmentationImage(np.flipud(seg)))
+        self._add("map/occupancy", rr.SegmentationImage, buffer=np.flipud(seg).reshape(1, -1),
+                  format=[rr.components.ImageFormat(width=seg.shape[1], height=seg.shape[0],
+                                                    channel_datatype=rr.ChannelDatatype.U8)])
         occ = state == OCCUPIED
         key = np.packbits(occ).tobytes()
         if key != self._occ_key:
