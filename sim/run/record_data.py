@@ -62,6 +62,14 @@ def send_trunk(stream: rr.RecordingStream, indexes: list[rr.TimeColumn], pos: np
         translation=pos, quaternion=quat_xyzw))
 
 
+def sim_time_column(seconds: Sequence[float]) -> rr.TimeColumn:
+    """The ``sim_time`` index of buffered rows: the nanoseconds ``set_time(duration=s)``
+    gives each (``round(1e9 * s)``, half to even as ``np.rint``), converted in one numpy call
+    (the SDK converts a list element by element)."""
+    ns = np.rint(np.asarray(seconds, dtype=np.float64) * 1e9).astype(np.int64)
+    return rr.TimeColumn("sim_time", duration=ns.astype("timedelta64[ns]"))
+
+
 MAX_STRIP_POINTS = 1000
 """Points kept in the path / trajectory strips (thinned evenly beyond this)."""
 
@@ -109,7 +117,7 @@ class ScalarColumns:
     def send(self, stream: rr.RecordingStream) -> None:
         for entity, rows in self.rows.items():
             t, d, v = zip(*rows, strict=True)
-            stream.send_columns(entity, indexes=[rr.TimeColumn("sim_time", duration=t),
+            stream.send_columns(entity, indexes=[sim_time_column(t),
                                                  rr.TimeColumn("decision", sequence=d)],
                                 columns=rr.Scalars.columns(scalars=np.asarray(v)))
         self.rows = {}
@@ -169,7 +177,7 @@ class ArchetypeColumns:
 
     def send(self, stream: rr.RecordingStream) -> None:
         for entity, (arch, rows) in self.rows.items():
-            indexes = [rr.TimeColumn("sim_time", duration=[r[0] for r in rows]),
+            indexes = [sim_time_column([r[0] for r in rows]),
                        rr.TimeColumn("decision", sequence=[r[1] for r in rows])]
             columns = []
             for name in rows[0][2]:

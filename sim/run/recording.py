@@ -225,14 +225,14 @@ class Recorder:
         self._cols.send(self.rec)
         if self._trunk:
             tr, self._trunk = self._trunk, []
-            send_trunk(self.rec, [rr.TimeColumn("sim_time", duration=[p[0] for p in tr]),
+            send_trunk(self.rec, [rd.sim_time_column([p[0] for p in tr]),
                                   rr.TimeColumn("decision", sequence=[p[1] for p in tr])],
                        np.stack([p[2] for p in tr]), np.stack([p[3] for p in tr]))
         if not self._poses or self._geoms is None:
             return
         geoms, poses = self._geoms, self._poses
         self._poses = []
-        idx = [rr.TimeColumn("sim_time", duration=[p[0] for p in poses]),
+        idx = [rd.sim_time_column([p[0] for p in poses]),
                rr.TimeColumn("decision", sequence=[p[1] for p in poses])]
         pos = np.stack([p[2] for p in poses])  # (T, n_all, 3)
         xmat = np.stack([p[3] for p in poses])  # (T, n_all, 9)
