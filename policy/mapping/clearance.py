@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from trailblaze.policy.mapping import kernels
 from trailblaze.policy.mapping.actions import ACTIONS, N_ACTIONS, NULL_ACTION, action_index
 from trailblaze.policy.mapping.grid import FREE
 from trailblaze.policy.mapping.occupancy import OccupancyMap
@@ -62,7 +63,11 @@ def _route_clear(amap: OccupancyMap, pts: np.ndarray, cell: tuple, route: list[t
         return True
     g = amap.grid
     hx, hy = amap.footprint
-    corners = [g.cell_center(*cell)] + [g.cell_center(*c) for c in route]
+    cells = np.array([cell, *route])
+    corners = g.cell_center(cells[:, 0], cells[:, 1])
+    if kernels.ENABLED:
+        return kernels.route_clear(np.ascontiguousarray(pts, dtype=np.float64), corners,
+                                   float(hx), float(hy))
     # Hits already inside the footprint where the robot stands (seen only after it got
     # there) do not freeze it: any move may still leave.
     here = _swept_box_holds(pts, corners[0], corners[0], hx, hy)

@@ -146,3 +146,23 @@ def potential(cells, counts, ci, cj):  # pragma: no cover - jitted
         if t == 0 or v > phi:
             phi = v
     return phi
+
+
+@numba.njit(cache=True)
+def route_clear(pts, corners, hx, hy):  # pragma: no cover - jitted
+    """``clearance._route_clear``: no hit point strictly inside the footprint box swept along
+    the legs between ``corners`` (k, 2), hits inside the box at ``corners[0]`` ignored. The
+    same float operations as the numpy reference (a min or max, then one subtraction or
+    addition per bound; strict comparisons), so the same answer."""
+    c0x, c0y = corners[0, 0], corners[0, 1]
+    lo0x, lo0y, hi0x, hi0y = c0x - hx, c0y - hy, c0x + hx, c0y + hy
+    for n in range(pts.shape[0]):
+        x, y = pts[n, 0], pts[n, 1]
+        if lo0x < x < hi0x and lo0y < y < hi0y:
+            continue  # inside the footprint where the robot stands: it may leave
+        for k in range(corners.shape[0] - 1):
+            px, py, qx, qy = corners[k, 0], corners[k, 1], corners[k + 1, 0], corners[k + 1, 1]
+            if (min(px, qx) - hx < x < max(px, qx) + hx
+                    and min(py, qy) - hy < y < max(py, qy) + hy):
+                return False
+    return True
