@@ -7,7 +7,8 @@ worlds). Prints a markdown table: per seed the median steps to 80 / 90 / 95 % co
 (with how many episodes never got there), the median coverage at steps 250 / 500 / 1,000 /
 2,500 and the median intervention rate; then, per group of labels sharing a prefix before
 ``-s`` (``sign-s0``, ``sign-s1`` -> ``sign``), the mean and the sample standard deviation of
-each figure over its seeds.
+each figure over its seeds (the median over the seeds where a seed's median episode never
+reached the level: "not reached").
 """
 
 from __future__ import annotations
@@ -26,7 +27,8 @@ def figures(path: Path) -> dict[str, float]:
     out: dict[str, float] = {}
     for lv in LEVELS:
         s = m["steps_to_coverage"][lv]
-        out[f"to {lv}"] = float(s["median"])
+        # None: the median episode never got there (over half of them never did)
+        out[f"to {lv}"] = float("inf") if s["median"] is None else float(s["median"])
         out[f"never {lv}"] = float(s["never"])
     for st in STEPS:
         out[f"@{st}"] = float(m["coverage_at_step"][st])
@@ -35,11 +37,13 @@ def figures(path: Path) -> dict[str, float]:
 
 
 def _cell(key: str, v: float) -> str:
+    if v == float("inf"):
+        return "not reached"
     return f"{v:.3f}" if key.startswith("@") or key == "interventions" else f"{v:.0f}"
 
 
 def row(label: str, f: dict[str, float]) -> str:
-    steps = [f"{f[f'to {lv}']:.0f} (never {f[f'never {lv}']:.0f})" for lv in LEVELS]
+    steps = [f"{_cell('to', f[f'to {lv}'])} (never {f[f'never {lv}']:.0f})" for lv in LEVELS]
     cov = [f"{f[f'@{st}']:.3f}" for st in STEPS]
     return f"| {label} | " + " | ".join(steps + cov + [f"{f['interventions']:.3f}"]) + " |"
 
@@ -47,6 +51,8 @@ def row(label: str, f: dict[str, float]) -> str:
 def spread_row(label: str, fs: list[dict[str, float]]) -> str:
     def ms(key: str) -> str:
         vals = [f[key] for f in fs]
+        if any(v == float("inf") for v in vals):  # no mean: say the median over the seeds
+            return f"median {_cell(key, statistics.median(vals))}"
         sd = statistics.stdev(vals) if len(vals) > 1 else 0.0
         return f"{_cell(key, statistics.mean(vals))} +- {_cell(key, sd)}"
 
