@@ -58,8 +58,9 @@ def test_logits_and_value_match_torch_and_numpy(name: str, exported: dict[str, P
         finite = np.isfinite(ref[0])
         np.testing.assert_array_equal(np.isfinite(logits), finite)  # same masked moves
         np.testing.assert_array_equal(np.isfinite(ref_t), finite)
-        np.testing.assert_allclose(logits[finite], ref[0][finite], rtol=0, atol=1e-5)
-        np.testing.assert_allclose(logits[finite], ref_t[finite], rtol=0, atol=1e-5)
+        # float32 throughout: 1e-5 absolute, or a few float32 ulps of logits near -20 or below
+        np.testing.assert_allclose(logits[finite], ref[0][finite], rtol=2e-6, atol=1e-5)
+        np.testing.assert_allclose(logits[finite], ref_t[finite], rtol=2e-6, atol=1e-5)
         assert abs(float(value[0]) - v_t) < 1e-5
         worst = max(worst, float(np.abs(logits[finite] - ref[0][finite]).max()))
     assert worst > 0 or len(graphs) > 50  # compared real numbers, not an empty loop
