@@ -47,11 +47,11 @@ def main(legged: int = 30, planar: int = 150) -> None:
     legged_dt, planar_dt = cfg.control_dt_s, cfg.planar_control_dt_s
     parts = (
         ("run legged", legged_dt, lambda: whole_run("legged", legged, record=False)),
-        ("bench legged", legged_dt, lambda: _random_moves("legged", 40, np.random.default_rng(12345),
-                                                     True)),
+        ("bench legged", legged_dt,
+         lambda: _random_moves("legged", 40, np.random.default_rng(12345), True)),
         ("run planar", planar_dt, lambda: whole_run("planar", planar, record=False)),
-        ("bench planar", planar_dt, lambda: _random_moves("planar", 40, np.random.default_rng(12345),
-                                                     True)),
+        ("bench planar", planar_dt,
+         lambda: _random_moves("planar", 40, np.random.default_rng(12345), True)),
     )
     for name, control_dt, fn in parts:
         acc.update(t=0.0, steps=0, calls=0, ncon=0)

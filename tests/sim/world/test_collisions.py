@@ -187,10 +187,13 @@ def test_kernels_give_the_numpy_clearance_of_a_legged_walk(monkeypatch) -> None:
         model, data, info = build_world(arena, "legged", (4.4, 2.8), 0.0)
         mon = CollisionMonitor(model, info.obstacles, trunk_body=model.body(C.TRUNK_BODY).id)
         walker = Walker(model, data, "legged", WalkerConfig())
-        trace = []
-        walker.walk_to([(6.8, 2.8)], timeout_s=8.0,
-                       on_control_step=lambda: trace.append((mon.update(data),
-                                                             mon.min_clearance)[1]))
+        trace: list = []
+
+        def step(mon=mon, data=data, trace=trace) -> None:
+            mon.update(data)
+            trace.append(mon.min_clearance)
+
+        walker.walk_to([(6.8, 2.8)], timeout_s=8.0, on_control_step=step)
         seen[kernels] = trace
     assert len(seen[True]) > 100 and seen[True] == seen[False]
     assert 0 < min(c for c in seen[True] if c is not None) < 0.5
