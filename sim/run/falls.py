@@ -41,14 +41,11 @@ class FallWatch:
         self._slot = np.full(model.ngeom + 1, len(self.feet), dtype=np.intp)  # geom -> foot
         self._slot[self.feet] = np.arange(len(self.feet))
         self._row = np.zeros(len(self.feet) + 1, dtype=bool)  # the last slot: not a foot
-        self._views: tuple | None = None
 
     def update(self, data: mujoco.MjData) -> None:
         """One row: after each control step."""
         k = self.k % len(self.t)
-        if self._views is None or self._views[0] is not data:
-            self._views = (data, data.xmat[self.trunk])  # a row view of MjData's own buffer
-        m = self._views[1]
+        m = data.xmat[self.trunk]
         self.t[k] = data.time
         self.rp[k] = (math.atan2(m[7], m[8]), math.asin(max(-1.0, min(1.0, -m[6]))))
         self.foot[k] = data.geom_xpos[self.feet]

@@ -265,44 +265,27 @@ class CollisionMonitor:
         best = CLEARANCE_CAP_M if self.min_clearance is None else self.min_clearance
         if bound >= best:
             return
-        if K.ENABLED:
-            self._clearance_kernel(data, trunk, best)
-            return
-        lower = self._lower_bounds(trunk, self._local)[0] - self._robot_radius
-        near = self._local[lower < best]
-        if not near.size:
-            return
-        # Per robot geom and obstacle: only pairs whose bound could beat the best so far.
+        # Robot geom i, obstacle k (index into the obstacle list), lower bound: the pairs
+        # whose bound could beat the best so far, likeliest first.
         rg = self._robot_geoms
-        pair = (self._lower_bounds(data.geom_xpos[rg, :2], near)
-                - self.model.geom_rbound[rg][:, None])
-        cand = np.argwhere(pair < best)
-        if not cand.size:
-            return
-        m, cap = self.model, min(best, CLEARANCE_CAP_M)
-        for i, k in cand[np.argsort(pair[cand[:, 0], cand[:, 1]])]:  # likeliest first
-            if pair[i, k] >= cap:
-                break
-            dist = mujoco.mj_geomDistance(m, data, int(rg[i]), int(self._obstacles[near[k]]),
-                                          cap, self._fromto)
-            cap = min(cap, dist)
-        if cap < best or (self.min_clearance is None and cap < CLEARANCE_CAP_M):
-            self.min_clearance = float(cap)
-
-    def _clearance_kernel(self, data: mujoco.MjData, trunk: np.ndarray, best: float) -> None:
-        """``_clearance``'s pair search in one compiled pass (``clearance_kernels``)."""
-        rg = self._robot_geoms
-        ii, kk, bounds = K.candidate_pairs(
-            float(trunk[0, 0]), float(trunk[0, 1]), self._local, data.geom_xpos[rg, :2],
-            self._rg_rbound, self._obs_xy, self._obs_half, self._obs_radius, self._obs_is_box,
-            self._robot_radius, best)
-        if not ii.size:
-            return
+        if K.ENABLED:  # one compiled pass (``clearance_kernels``)
+            ii, kl, bounds = K.candidate_pairs(
+                float(trunk[0, 0]), float(trunk[0, 1]), self._local, data.geom_xpos[rg, :2],
+                self._rg_rbound, self._obs_xy, self._obs_half, self._obs_radius,
+                self._obs_is_box, self._robot_radius, best)
+            kk = self._local[kl]
+        else:
+            lower = self._lower_bounds(trunk, self._local)[0] - self._robot_radius
+            near = self._local[lower < best]
+            pair = self._lower_bounds(data.geom_xpos[rg, :2], near) - self._rg_rbound[:, None]
+            cand = np.argwhere(pair < best)
+            cand = cand[np.argsort(pair[cand[:, 0], cand[:, 1]])]
+            ii, kk, bounds = cand[:, 0], near[cand[:, 1]], pair[cand[:, 0], cand[:, 1]]
         m, cap, obs = self.model, min(best, CLEARANCE_CAP_M), self._obstacles
         for i, k, b in zip(ii.tolist(), kk.tolist(), bounds.tolist(), strict=True):
             if b >= cap:
                 break
-            cap = min(cap, mujoco.mj_geomDistance(m, data, int(rg[i]), int(obs[self._local[k]]),
-                                                  cap, self._fromto))
+            cap = min(cap, mujoco.mj_geomDistance(m, data, int(rg[i]), int(obs[k]), cap,
+                                                  self._fromto))
         if cap < best or (self.min_clearance is None and cap < CLEARANCE_CAP_M):
             self.min_clearance = float(cap)
