@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from typing import Any
 
@@ -34,33 +33,37 @@ class FallWatch:
         self.names = C.FOOT_GEOMS
         n = max(3, round(WINDOW_S / control_dt_s) + 1)
         self.t = np.full(n, np.nan)
-        self.rp = np.zeros((n, 2))
+        self.zaxis = np.zeros((n, 3))  # the trunk's z axis in the world (xmat row 3)
         self.foot = np.zeros((n, len(self.feet), 3))
         self.touch = np.zeros((n, len(self.feet)), dtype=bool)
         self.k = 0
-        self._slot = np.full(model.ngeom + 1, len(self.feet), dtype=np.intp)  # geom -> foot
-        self._slot[self.feet] = np.arange(len(self.feet))
-        self._row = np.zeros(len(self.feet) + 1, dtype=bool)  # the last slot: not a foot
+        slot = np.full(model.ngeom, len(self.feet), dtype=np.intp)  # geom -> foot (n: none)
+        slot[self.feet] = np.arange(len(self.feet))
+        self._slot = slot.tolist()
 
     def update(self, data: mujoco.MjData) -> None:
         """One row: after each control step."""
         k = self.k % len(self.t)
-        m = data.xmat[self.trunk]
         self.t[k] = data.time
-        self.rp[k] = (math.atan2(m[7], m[8]), math.asin(max(-1.0, min(1.0, -m[6]))))
+        self.zaxis[k] = data.xmat[self.trunk, 6:9]  # roll and pitch from it when read
         self.foot[k] = data.geom_xpos[self.feet]
-        row = self._row
+        row = self.touch[k]
         row[:] = False
         n = data.ncon
         if n:
-            row[self._slot[data.contact.geom[:n].ravel()]] = True
-        self.touch[k] = row[:-1]
+            slot, nf = self._slot, len(self.feet)
+            for g in data.contact.geom[:n].ravel().tolist():
+                if slot[g] < nf:
+                    row[slot[g]] = True
         self.k += 1
 
     def _ordered(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         n = len(self.t)
         idx = np.arange(self.k - min(self.k, n), self.k) % n
-        return self.t[idx], self.rp[idx], self.foot[idx], self.touch[idx]
+        z = self.zaxis[idx]
+        rp = np.stack([np.arctan2(z[:, 1], z[:, 2]), np.arcsin(np.clip(-z[:, 0], -1.0, 1.0))],
+                      axis=1)
+        return self.t[idx], rp, self.foot[idx], self.touch[idx]
 
     def explain(self, time_s: float, reason: str, events: Sequence[Any], pusher: Any,
                 ) -> dict[str, Any]:

@@ -219,7 +219,7 @@ def make_robot(st: RunState, explorer: Any, rec: Recorder | None,
                         dropout=lid.dropout, quantization_m=lid.quantization_m,
                         tilt_with_body=lid.tilt_with_body, rng=rng_sensing)
     trunk = model.body(info.prefix + C.TRUNK_BODY).id
-    monitor = CollisionMonitor(model, info.obstacles.keys(), trunk_body=trunk)
+    monitor = CollisionMonitor(model, info.obstacles.keys(), trunk_body=trunk, cull_far=True)
     walker = Walker(model, data, s.locomotion, prefix=info.prefix)
     walker.physics_hooks.append(monitor)  # contacts at the physics rate near obstacles
     if arena.ground is not None and s.locomotion == "legged":  # falls relative to the ground

@@ -39,6 +39,10 @@ REFRESH_MARGIN_M = 0.5
 NEAR_M = 0.15
 """Below this lower bound on the robot-obstacle distance, contacts are sampled every physics
 step: no robot part moves 0.15 m within one control period (20-40 ms)."""
+ACTIVE_M = 0.5
+"""Obstacles whose lower bound on the distance to the robot is under this take part in
+MuJoCo's collision detection; the others have their collision bits cleared until the robot
+has moved ``ACTIVE_M / 2`` (``CollisionMonitor(cull_far=True)``)."""
 
 
 @dataclass
@@ -72,7 +76,14 @@ class CollisionMonitor:
     ``WorldInfo.obstacles``); by default every world-body geom in ``WORLD_GEOM_GROUP`` with
     the obstacle collision bit. robot_group: geom group of the robot (``ROBOT_GEOM_GROUP``).
     gap_s: sim time without contact that ends an episode. trunk_body: body whose position
-    anchors the clearance lower bound (None: no clearance tracking).
+    anchors the clearance lower bound (None: no clearance tracking). cull_far (with a trunk
+    body): obstacles that no robot part can reach before the next refresh leave MuJoCo's
+    collision detection (their ``geom_contype`` / ``geom_conaffinity`` are cleared in the
+    model, restored once the robot comes within ``ACTIVE_M``). A far obstacle yields no
+    contact either way, and MuJoCo keeps the order of the contacts it finds, so the physics
+    is bit-identical; every step pays only for the obstacles near the robot (45 cylinders
+    cost a legged step ~20 %, planar ~35 %: docs/BENCHMARKS.md). The model's bits are
+    restored by ``restore_collisions``; call ``update`` every control step, as the runner does.
     """
 
     def __init__(
@@ -82,6 +93,7 @@ class CollisionMonitor:
         robot_group: int = C.ROBOT_GEOM_GROUP,
         gap_s: float = 0.2,
         trunk_body: int | None = None,
+        cull_far: bool = False,
     ) -> None:
         self.model = model
         self.gap_s = gap_s
@@ -109,6 +121,7 @@ class CollisionMonitor:
         self._robot_geoms = np.flatnonzero(
             self.is_robot & ((model.geom_conaffinity & C.BIT_OBSTACLE) != 0))
         self._obstacles = np.flatnonzero(self.is_obstacle)
+        self._obs_set = frozenset(self._obstacles.tolist())
         # Bounding radius of the robot's collision geoms around the trunk, with the legs
         # stretched: body sizes from the model, a generous fixed 0.1 m margin for leg swing.
         self._robot_radius = 0.0
@@ -118,6 +131,10 @@ class CollisionMonitor:
         self._since_refresh = 0
         self._ref_lb = np.inf
         self._ref_xy = (0.0, 0.0)
+        self.cull_far = cull_far and trunk_body is not None
+        self._bits = (model.geom_contype[self._obstacles].copy(),
+                      model.geom_conaffinity[self._obstacles].copy())
+        self._act_xy: tuple[float, float] | None = None
 
     def _init_radius(self, data: mujoco.MjData) -> None:
         xy = data.geom_xpos[self._robot_geoms, :2] - data.xpos[self.trunk, :2]
@@ -154,6 +171,13 @@ class CollisionMonitor:
         self._near = True
         self._last_sample = -1.0
         self._local = None
+        self.restore_collisions()
+
+    def restore_collisions(self) -> None:
+        """Every obstacle back in MuJoCo's collision detection (undoes ``cull_far``)."""
+        self.model.geom_contype[self._obstacles] = self._bits[0]
+        self.model.geom_conaffinity[self._obstacles] = self._bits[1]
+        self._act_xy = None
 
     def sample(self, data: mujoco.MjData) -> None:
         """Read ``data.contact`` after a physics step: open, extend or close episodes."""
@@ -163,9 +187,11 @@ class CollisionMonitor:
         if n:
             con = data.contact
             geom = con.geom[:n]
-            g1, g2 = geom[:, 0], geom[:, 1]
-            hit = self._pair[g1, g2]  # one lookup; most steps (feet on the floor) end here
-            if hit.any():
+            # Most steps (feet on the floor) end here: no obstacle geom in any contact.
+            hit = (None if self._obs_set.isdisjoint(geom.ravel().tolist())
+                   else self._pair[geom[:, 0], geom[:, 1]])
+            if hit is not None and hit.any():
+                g1, g2 = geom[:, 0], geom[:, 1]
                 first = self.is_robot[g1] & self.is_obstacle[g2]
                 idx = np.flatnonzero(hit & (con.exclude[:n] == 0))
                 dist = con.dist[:n]
@@ -218,8 +244,29 @@ class CollisionMonitor:
             self.sample(data)
         if self.trunk is not None:
             self._clearance(data)
+            if self.cull_far:
+                self._cull(data)
         new, self._new = self._new, []
         return new
+
+    def _cull(self, data: mujoco.MjData) -> None:
+        """Refresh the obstacles in collision detection once the trunk has moved ACTIVE_M / 2
+        since the last refresh: an obstacle left out had a lower bound of at least ACTIVE_M on
+        its distance to every robot part, so it stays out of reach (>= ACTIVE_M / 2 minus one
+        control step's travel, a few cm) until the next control step refreshes."""
+        x, y = data.xpos[self.trunk, :2].tolist()
+        if self._act_xy is not None and (
+                math.hypot(x - self._act_xy[0], y - self._act_xy[1]) < 0.5 * ACTIVE_M):
+            return
+        if K.ENABLED:
+            lower = K.trunk_bounds(x, y, self._all_obs, self._obs_xy, self._obs_half,
+                                   self._obs_radius, self._obs_is_box, self._robot_radius)
+        else:
+            lower = self._lower_bounds(np.array([[x, y]]))[0] - self._robot_radius
+        far = lower >= ACTIVE_M
+        self.model.geom_contype[self._obstacles] = np.where(far, 0, self._bits[0])
+        self.model.geom_conaffinity[self._obstacles] = np.where(far, 0, self._bits[1])
+        self._act_xy = (x, y)
 
     def _lower_bounds(self, points: np.ndarray, which: np.ndarray | None = None) -> np.ndarray:
         """(len(points), n_obstacles) lower bounds on the horizontal distance from each point

@@ -197,3 +197,44 @@ def test_kernels_give_the_numpy_clearance_of_a_legged_walk(monkeypatch) -> None:
         seen[kernels] = trace
     assert len(seen[True]) > 100 and seen[True] == seen[False]
     assert 0 < min(c for c in seen[True] if c is not None) < 0.5
+
+
+def test_culling_far_obstacles_changes_no_physics_and_no_event() -> None:
+    """``cull_far``: a legged walk through a row of cylinders, brushing one (the walk ends
+    pressed against it), gives bit-identical states at every control step, the same events
+    and clearance as with every obstacle in collision detection; far ones really are out."""
+    from trailblaze.sim.go1.walker import Walker, WalkerConfig
+
+    spec = ArenaSpec(size_m=(10.0, 6.0), obstacles=Obstacles(explicit=tuple(
+        ExplicitObstacle(shape="cylinder", center_m=(2.0 + 1.5 * i, 3.0 + (0.55 if i % 2 else
+                                                                         -0.55)), radius_m=0.2)
+        for i in range(5)) + (ExplicitObstacle(shape="cylinder", center_m=(8.6, 3.0),
+                                               radius_m=0.3),)))
+    arena = build_arena(spec, np.random.default_rng(0))
+    seen = {}
+    for cull in (False, True):
+        model, data, info = build_world(arena, "legged", (1.0, 3.0), 0.0)
+        mon = CollisionMonitor(model, info.obstacles, trunk_body=model.body(C.TRUNK_BODY).id,
+                               cull_far=cull)
+        walker = Walker(model, data, "legged", WalkerConfig())
+        walker.physics_hooks.append(mon)
+        walker.reset_controller()
+        states: list = []
+        active: list = []
+
+        def step(mon=mon, data=data, model=model, states=states, active=active) -> None:
+            mon.update(data)
+            states.append(np.concatenate([data.qpos, data.qvel]))
+            active.append(int((model.geom_contype[mon._obstacles] != 0).sum()))
+
+        walker.walk_to([(9.0, 3.0)], timeout_s=25.0, on_control_step=step)
+        events = [(e.time, e.obstacle, e.bodies, e.peak_penetration_m) for e in mon.events]
+        seen[cull] = (np.array(states), events, mon.min_clearance, active)
+        mon.restore_collisions()
+        assert (model.geom_contype[mon._obstacles] != 0).all()
+    plain, culled = seen[False], seen[True]
+    assert plain[0].shape == culled[0].shape and np.array_equal(plain[0], culled[0])
+    assert plain[1] == culled[1] and len(plain[1]) >= 1  # the last cylinder is touched
+    assert plain[2] == culled[2] < 0
+    n_obs = len(info.obstacles)
+    assert max(plain[3]) == n_obs and min(culled[3]) < max(culled[3]) < n_obs
