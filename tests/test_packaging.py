@@ -4,6 +4,7 @@ dependencies, so the test needs no network and no second torch)."""
 
 from __future__ import annotations
 
+import fcntl
 import json
 import os
 import subprocess
@@ -19,8 +20,13 @@ ROOT = Path(__file__).resolve().parent.parent
 @pytest.fixture(scope="module")
 def wheel(tmp_path_factory: pytest.TempPathFactory) -> Path:
     out = tmp_path_factory.mktemp("wheel")
-    subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(out),
-                    str(ROOT)], check=True, capture_output=True)
+    # One build at a time: setuptools builds in the source tree's build/, and two xdist
+    # workers that both need the wheel would otherwise race there (a flaky error).
+    lock = tmp_path_factory.getbasetemp().parent / "trailblaze-wheel.lock"
+    with open(lock, "w") as fh:
+        fcntl.flock(fh, fcntl.LOCK_EX)
+        subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w",
+                        str(out), str(ROOT)], check=True, capture_output=True)
     (whl,) = out.glob("trailblaze-*.whl")
     return whl
 

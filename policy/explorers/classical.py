@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from trailblaze.policy.explorers import wavefront as W
 from trailblaze.policy.explorers.base import AgentView, Explorer
 from trailblaze.policy.mapping.actions import ACTIONS, DIAGONAL, N_ACTIONS, NULL_ACTION
 from trailblaze.policy.mapping.grid import FREE
@@ -106,8 +107,14 @@ def bfs_distance(
     Multi-source wavefront over free cells with the safety filter's move rules (a diagonal
     needs a free orthogonal neighbour; with ``edges``, the body-clearance paths of
     ``_move_masks``); the rules are symmetric, so this is also the distance from a cell to the
-    goals. Stops early once ``stop_at`` is reached.
+    goals. Stops early once ``stop_at`` is reached. Runs ``wavefront.wavefront`` (compiled;
+    the same array) unless ``wavefront.ENABLED`` is False.
     """
+    if W.ENABLED:
+        si, sj = (-1, -1) if stop_at is None else (int(stop_at[0]), int(stop_at[1]))
+        if edges is None:
+            return W.wavefront(free, goal, si, sj, False, free, free)
+        return W.wavefront(free, goal, si, sj, True, ~edges[0], ~edges[1])
     dist = np.full(free.shape, -1, dtype=np.int32)
     front = goal & free
     dist[front] = 0
