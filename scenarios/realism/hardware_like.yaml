@@ -65,7 +65,7 @@ randomize:
   lidar_offset_m: 0.01
   push: {interval_s: [4.0, 8.0], force_n: [10.0, 30.0], duration_s: 0.1}
 start: random
-explorer: {name: sga, greedy: false}
+explorer: {name: utility}
 locomotion: legged
 limits:
   target_coverage: 0.98

@@ -106,9 +106,10 @@ class Robot(StrictModel):
 class Explorer(StrictModel):
     """Which explorer picks the waypoints (always behind the safety filter)."""
 
-    name: str = "sga"
-    """sga (shipped policy), sga-paper (the paper's networks), frontier, utility, mmpf,
-    random, or a plugin explorer package.module:attr / path/to/file.py:attr (a relative path:
+    name: str = "utility"
+    """utility (the default: the best explorer of record, docs/RESULTS.md "Classical
+    baselines of record"), sga (the shipped learned policy), sga-paper (the paper's
+    networks), frontier, mmpf, random, or a plugin explorer package.module:attr / path/to/file.py:attr (a relative path:
     from the scenario file's folder, else the working directory; docs/PLUGINS.md)."""
     checkpoint: str | None = None
     """GNN checkpoint path (sga / sga-paper only): absolute, or relative to the working

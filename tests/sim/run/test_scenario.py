@@ -24,7 +24,8 @@ def test_shipped_scenarios_load_and_are_documented() -> None:
     for path in SCENARIOS:
         s = load_scenario(path)
         assert s.name == path.stem
-        assert s.explorer.name == "sga", "shipped scenarios default to the shipped policy"
+        # The best explorer of record (issue 15: the learned policy does not beat it).
+        assert s.explorer.name == "utility", "shipped scenarios default to utility"
         assert path.read_text().startswith("# "), f"{path.name} needs a header comment"
 
 

@@ -88,7 +88,7 @@ def test_legged_seed_600_walks_back_out_of_the_cell_that_trapped_it() -> None:
     trap was found with (0.40 m long; the default grew to 0.45 m after, which takes this seed
     another way)."""
     sc = override(load_scenario(resolve_scenario("nominal")), {
-        "seed": 600, "locomotion": "legged", "limits.max_decisions": 40,
+        "seed": 600, "locomotion": "legged", "limits.max_decisions": 40, "explorer.name": "sga",
         "limits.stuck_decisions": 5, "robot.footprint_m": [0.40, 0.22]})
     s = run_scenario(sc, handle_signals=False).summary
     assert s["status"] == "budget_spent" and s["stuck"] is None, s["reason"]
