@@ -109,8 +109,9 @@ class Explorer(StrictModel):
     name: str = "utility"
     """utility (the default: the best explorer of record, docs/RESULTS.md "Classical
     baselines of record"), sga (the shipped learned policy), sga-paper (the paper's
-    networks), frontier, mmpf, random, or a plugin explorer package.module:attr / path/to/file.py:attr (a relative path:
-    from the scenario file's folder, else the working directory; docs/PLUGINS.md)."""
+    networks), frontier, mmpf, random, or a plugin explorer package.module:attr /
+    path/to/file.py:attr (a relative path: from the scenario file's folder, else the working
+    directory; docs/PLUGINS.md)."""
     checkpoint: str | None = None
     """GNN checkpoint path (sga / sga-paper only): absolute, or relative to the working
     directory, else to the scenario file's folder; default: the shipped checkpoint."""
