@@ -18,14 +18,17 @@ DECISIONS = {"legged": 30, "planar": 300}
 """Decisions per whole run and mode (``quick``: a third)."""
 
 
-def whole_run(locomotion: str, decisions: int, record: bool, seed: int = SEED
-              ) -> dict[str, float]:
-    """One nominal run: ``rtf`` (sim seconds per wall second, the summary's), ``rtf_cpu``
+def whole_run(locomotion: str, decisions: int, record: bool, seed: int = SEED,
+              explorer: str | None = None) -> dict[str, float]:
+    """One nominal run (``explorer``: the scenario's, ``utility`` since 590e89b, unless
+    named): ``rtf`` (sim seconds per wall second, the summary's), ``rtf_cpu``
     (per CPU second of this process, all its threads: steadier on a shared machine),
     ``wall_s``, ``cpu_s``, ``sim_s``."""
-    scenario = override(load_scenario(resolve_scenario("nominal")),
-                        {"seed": seed, "locomotion": locomotion,
-                         "limits.max_decisions": decisions})
+    fields: dict[str, object] = {"seed": seed, "locomotion": locomotion,
+                                 "limits.max_decisions": decisions}
+    if explorer is not None:
+        fields["explorer.name"] = explorer
+    scenario = override(load_scenario(resolve_scenario("nominal")), fields)
     with tempfile.TemporaryDirectory(prefix="trailblaze-bench-") as tmp:
         rrd = Path(tmp) / "run.rrd" if record else None
         cpu0 = time.process_time()
@@ -79,14 +82,18 @@ def main() -> None:
                         help="decisions of the legged runs (0: none)")
     parser.add_argument("--planar", type=int, default=DECISIONS["planar"], metavar="N",
                         help="decisions of the planar runs (0: none)")
+    parser.add_argument("--explorer", default=None, metavar="E",
+                        help="explorer of the runs (default: the nominal scenario's; runs "
+                             "measured before 590e89b used sga)")
     args = parser.parse_args()
     os.environ.setdefault("OMP_NUM_THREADS", "1")
-    whole_run("planar", 1, record=False)  # imports and caches warm
-    whole_run("planar", 1, record=True)
+    whole_run("planar", 1, record=False, explorer=args.explorer)  # imports and caches warm
+    whole_run("planar", 1, record=True, explorer=args.explorer)
     for mode, n in (("legged", args.legged), ("planar", args.planar)):
         for record in (False, True) if n > 0 else ():
-            r = whole_run(mode, n, record)
-            print(json.dumps({"mode": mode, "decisions": n, "recorded": record, **r}), flush=True)
+            r = whole_run(mode, n, record, explorer=args.explorer)
+            print(json.dumps({"mode": mode, "decisions": n, "recorded": record,
+                              "explorer": args.explorer, **r}), flush=True)
 
 
 if __name__ == "__main__":
