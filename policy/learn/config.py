@@ -93,7 +93,11 @@ class TrainConfig:
     imitation_epochs: int = 6
     """Epochs of behaviour cloning over the demonstrations."""
     critic_warmup: int = 0
-    """PPO updates with the actor held still (use after imitation)."""
+    """PPO updates with the actor held still (use after imitation or init_from)."""
+    init_from: str = ""
+    """Start PPO from this checkpoint's actor-critic (a policy.pt of trailblaze train or of
+    scripts/clone_utility.py; its observation must be this run's) instead of a fresh one
+    ("": fresh); imitation_steps, if any, then clone on top of it."""
     max_frontiers: int = 256
     """Frontier nodes kept in the padded observation."""
     max_minutes: float = 0.0

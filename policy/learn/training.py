@@ -24,7 +24,12 @@ from stable_baselines3.common.callbacks import CallbackList
 
 from trailblaze.console import logger
 from trailblaze.policy.graph.builders import make_graph_builder
-from trailblaze.policy.learn.checkpoints import CHECKPOINT_FORMAT, save_checkpoint
+from trailblaze.policy.learn.checkpoints import (
+    CHECKPOINT_FORMAT,
+    CheckpointError,
+    load_checkpoint,
+    save_checkpoint,
+)
 from trailblaze.policy.learn.config import ConfigError, TrainConfig
 from trailblaze.policy.learn.held_out import HeldOutEval
 from trailblaze.policy.learn.imitation import collect_demonstrations, imitate
@@ -110,12 +115,39 @@ def _model(config: TrainConfig, venv, net: NetConfig, device: str = "cpu",
     )
 
 
+def init_checkpoint(config: TrainConfig) -> tuple[object, dict]:
+    """The actor-critic and metadata of ``config.init_from``, checked before anything is
+    written; ``ConfigError`` naming the field when it cannot start this run."""
+    try:
+        ac, meta = load_checkpoint(config.init_from)
+    except CheckpointError as err:
+        raise ConfigError("{init_from}: {why}", "init_from", why=err) from None
+    if meta.get("observation") != config.observation:
+        raise ConfigError("{init_from} was trained with observation {got!r}, this run uses "
+                          "{want!r} (set --observation)", "init_from",
+                          got=meta.get("observation"), want=config.observation)
+    return ac, meta
+
+
+def start_from(model, config: TrainConfig, init: tuple[object, dict]) -> None:
+    """Load the checked ``init_from`` actor-critic into the PPO model."""
+    ac, meta = init
+    try:
+        model.policy.ac.load_state_dict(ac.state_dict())  # type: ignore[attr-defined]
+    except RuntimeError as err:
+        raise ConfigError("{init_from}: its network does not fit this run's ({why})",
+                          "init_from", why=str(err).splitlines()[0]) from None
+    log.info("starting from %s (%s)", config.init_from, meta.get("train", {}).get(
+        "method", f"{meta.get('timesteps', '?')} steps"))
+
+
 def train(config: TrainConfig) -> Path:
     """Train (or with ``resume`` continue), then write checkpoint, metadata, logs and curve
     into ``config.out``."""
     config.validate()
     out = Path(config.out)
     state = load_state(config) if config.resume else None
+    init = init_checkpoint(config) if config.init_from and not state else None
     device = resolve_device(config)
     if config.tensorboard:
         check_tensorboard()  # before anything is written
@@ -135,7 +167,9 @@ def train(config: TrainConfig) -> Path:
         restore(model, state)
         log.info("resuming at step %d of %d (%d updates done)", model.num_timesteps,
                  config.timesteps, updates)
-    elif config.imitation_steps:
+    elif init is not None:
+        start_from(model, config, init)
+    if not state and config.imitation_steps:
         obs, acts = collect_demonstrations(config, config.imitation_steps)
         rng = np.random.default_rng(config.seed)
         bc_losses = imitate(model.policy, obs, acts, config.imitation_epochs, 256, 1e-3, rng)

@@ -152,3 +152,28 @@ def test_interrupted_or_killed_training_resumes(tmp_path, how):
     meta = json.loads(path.with_suffix(".json").read_text())
     assert meta["resumed_from"] == stopped and meta["timesteps"] == stopped + ROLLOUT
     assert _adam_steps(out) == (stopped // ROLLOUT + 1) * 2 * 4
+
+
+def test_init_from_starts_ppo_at_a_checkpoint(tmp_path) -> None:
+    """--init-from: PPO starts from the checkpoint's weights (an update with a vanishing
+    learning rate leaves them there; a fresh start does not have them); a checkpoint of
+    another observation, or none, is a ConfigError naming the field before anything is
+    written."""
+    first = train(TrainConfig(out=tmp_path / "a", timesteps=ROLLOUT, **TINY))
+    want, _ = load_checkpoint(first)
+    cont = train(TrainConfig(out=tmp_path / "b", timesteps=ROLLOUT, init_from=str(first),
+                             learning_rate=1e-12, **{**TINY, "seed": 4}))
+    fresh = train(TrainConfig(out=tmp_path / "c", timesteps=ROLLOUT, learning_rate=1e-12,
+                              **{**TINY, "seed": 4}))
+    got, meta = load_checkpoint(cont)
+    new, _ = load_checkpoint(fresh)
+    w, g, n = want.state_dict(), got.state_dict(), new.state_dict()
+    assert all(torch.allclose(w[k], g[k], atol=1e-6) for k in w)
+    assert not all(torch.allclose(w[k], n[k], atol=1e-6) for k in w)
+    assert json.loads(cont.with_suffix(".json").read_text())["train"]["init_from"] == str(first)
+    with pytest.raises(ConfigError, match="init_from was trained with observation 'paper'"):
+        train(TrainConfig(out=tmp_path / "d", observation="trailblaze", init_from=str(first),
+                          **TINY))
+    with pytest.raises(ConfigError, match="init_from: .*no such checkpoint"):
+        train(TrainConfig(out=tmp_path / "e", init_from=str(tmp_path / "none.pt"), **TINY))
+    assert not (tmp_path / "d").exists() and not (tmp_path / "e").exists()
