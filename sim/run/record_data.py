@@ -14,6 +14,7 @@ one record per decision, the trunk pose at the body pose rate, and the run's eve
 
 from __future__ import annotations
 
+import time
 from collections.abc import Sequence
 
 import mujoco
@@ -123,9 +124,25 @@ class ScalarColumns:
         self.rows = {}
 
 
-FLUSH_DECISIONS = 10
+FLUSH_DECISIONS = 50
 """The recorder sends its buffered columns (poses, overlays, metrics) every this many
-decisions, and on close."""
+decisions, at least every ``FLUSH_WALL_S`` of wall time, and on close (10 decisions cost a
+planar run ~10 % more CPU: each ``send_columns`` has a fixed cost, docs/BENCHMARKS.md)."""
+FLUSH_WALL_S = 1.0
+"""Most wall time between two sends: a live viewer (``--spawn``) lags at most this much."""
+
+
+class FlushClock:
+    """When the recorder's buffers are due: every FLUSH_DECISIONS decisions or FLUSH_WALL_S."""
+
+    def __init__(self) -> None:
+        self.reset()
+
+    def reset(self) -> None:
+        self._at = time.monotonic() + FLUSH_WALL_S
+
+    def due(self, decision: int) -> bool:
+        return decision % FLUSH_DECISIONS == 0 or time.monotonic() >= self._at
 
 
 def quat_xyzw(mat9: np.ndarray) -> np.ndarray:

@@ -52,7 +52,7 @@ _ROBOT_RGB = (60, 90, 160)
 _GRAPH_Z = 0.15  # m: height at which the map overlays are drawn
 # Segmentation classes of the map image.
 _CLS_UNKNOWN, _CLS_FREE, _CLS_OCCUPIED, _CLS_FRONTIER, _CLS_AGENT = range(5)
-_rgb, _quat_xyzw, FLUSH_DECISIONS = rd.rgb, rd.quat_xyzw, rd.FLUSH_DECISIONS
+_rgb, _quat_xyzw = rd.rgb, rd.quat_xyzw
 
 
 class RobotGeoms:
@@ -85,14 +85,13 @@ class Recorder:
         else:
             self.rec.set_sinks(rr.FileSink(str(self.path)), rr.GrpcSink(live),
                                default_blueprint=blueprint())
-        self._decision, self._sim_time, self._synced = 0, 0.0, False
+        self._decision, self._sim_time, self._synced, self._closed = 0, 0.0, False, False
         self._occ_key: bytes | None = None
         self._trail, self._scalars = rd.Trail(), rd.ScalarColumns()
-        self._cols = rd.ArchetypeColumns()
+        self._cols, self._flush = rd.ArchetypeColumns(), rd.FlushClock()
         self._geoms: RobotGeoms | None = None
         self._poses: list[tuple[float, int, np.ndarray, np.ndarray]] = []
         self._trunk: list[tuple[float, int, np.ndarray, np.ndarray]] = []
-        self._closed = False
 
     def _add(self, entity: str, arch: type, **fields: object) -> None:
         self._cols.add(entity, arch, self._sim_time, self._decision, **fields)
@@ -221,6 +220,7 @@ class Recorder:
 
     def flush_robot(self) -> None:
         """Send the buffered metrics, overlays, body and trunk poses as columns."""
+        self._flush.reset()
         self._scalars.send(self.rec)
         self._cols.send(self.rec)
         if self._trunk:
@@ -364,7 +364,7 @@ class Recorder:
                       radii=np.array([0.015]))
         if probs is not None:
             self._add("policy/probs", rd.BarChartRows, values=np.asarray(probs, float)[None])
-        if self._decision % FLUSH_DECISIONS == 0:
+        if self._flush.due(self._decision):
             self.flush_robot()
 
     def log_collisions(self, points_xyz: np.ndarray) -> None:

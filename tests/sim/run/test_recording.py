@@ -180,3 +180,19 @@ def test_bar_chart_columns_read_back_as_the_logged_charts(tmp_path: Path) -> Non
         assert values == b.rows["policy/probs"][column], column
     assert len(b.column("policy/probs", next(c for c in b.rows["policy/probs"]
                                               if "values" in c))) == 7
+
+
+def test_the_recorder_flushes_every_so_many_decisions_or_every_second(monkeypatch) -> None:
+    """``record_data.FlushClock``: due at multiples of FLUSH_DECISIONS, and once FLUSH_WALL_S
+    of wall time passed since the last send (a live viewer lags at most that)."""
+    from trailblaze.sim.run import record_data as rd
+
+    now = [100.0]
+    monkeypatch.setattr(rd.time, "monotonic", lambda: now[0])
+    clock = rd.FlushClock()
+    assert clock.due(rd.FLUSH_DECISIONS) and clock.due(0)
+    assert not any(clock.due(d) for d in range(1, rd.FLUSH_DECISIONS))
+    now[0] += rd.FLUSH_WALL_S
+    assert clock.due(7)
+    clock.reset()
+    assert not clock.due(7)
