@@ -63,6 +63,59 @@ def send_trunk(stream: rr.RecordingStream, indexes: list[rr.TimeColumn], pos: np
         translation=pos, quaternion=quat_xyzw))
 
 
+class RobotGeoms:
+    """The robot's visual geoms by primitive type (ids looked up once from the model).
+    ``rigid``: every one is welded to ``trunk`` (no joint between them: the planar robot),
+    so the trunk's pose places them all."""
+
+    def __init__(self, model: mujoco.MjModel, group: int, trunk: int | None = None) -> None:
+        gid = np.flatnonzero(model.geom_group == group)
+        t = model.geom_type[gid]
+        self.boxes = gid[t == mujoco.mjtGeom.mjGEOM_BOX]
+        self.capsules = gid[t == mujoco.mjtGeom.mjGEOM_CAPSULE]
+        self.spheres = gid[t == mujoco.mjtGeom.mjGEOM_SPHERE]
+        self.cylinders = gid[t == mujoco.mjtGeom.mjGEOM_CYLINDER]
+        self.all = np.sort(np.concatenate([self.boxes, self.capsules, self.spheres,
+                                           self.cylinders]))
+        self.size = np.array(model.geom_size)
+        self.trunk = trunk
+        self.rigid = trunk is not None and all(
+            _welded(model, int(b), trunk) for b in np.unique(model.geom_bodyid[self.all]))
+
+
+def _welded(model: mujoco.MjModel, body: int, trunk: int) -> bool:
+    """No joint on the chain from ``body`` up to ``trunk`` (which it descends from)."""
+    while body != trunk:
+        if body == 0 or model.body_jntnum[body] > 0:
+            return False
+        body = int(model.body_parentid[body])
+    return True
+
+
+def trunk_frame_poses(geoms: RobotGeoms, data: mujoco.MjData) -> dict[str, dict[str, object]]:
+    """For a rigid robot, each primitive kind's poses in the trunk frame as ``from_fields``
+    keywords (capsules from their start, Rerun's convention); {} otherwise."""
+    if not geoms.rigid:
+        return {}
+    rot = data.xmat[geoms.trunk].reshape(3, 3)
+    out: dict[str, dict[str, object]] = {}
+    for name, g in (("boxes", geoms.boxes), ("spheres", geoms.spheres),
+                    ("cylinders", geoms.cylinders), ("capsules", geoms.capsules)):
+        if not len(g):
+            continue
+        pos = (data.geom_xpos[g] - data.xpos[geoms.trunk]) @ rot  # R^T (p - p_trunk)
+        local = np.einsum("ji,njk->nik", rot, data.geom_xmat[g].reshape(-1, 3, 3))
+        quat = quat_xyzw(local.reshape(-1, 9))
+        if name == "capsules":  # MuJoCo's capsules are centred, Rerun's start at the origin
+            out[name] = {"translations": pos - local[..., 2] * geoms.size[g, 1:2],
+                         "quaternions": quat}
+        elif name == "spheres":
+            out[name] = {"centers": pos}
+        else:
+            out[name] = {"centers": pos, "quaternions": quat}
+    return out
+
+
 def sim_time_column(seconds: Sequence[float]) -> rr.TimeColumn:
     """The ``sim_time`` index of buffered rows: the nanoseconds ``set_time(duration=s)``
     gives each (``round(1e9 * s)``, half to even as ``np.rint``), converted in one numpy call

@@ -5,7 +5,8 @@ Entity paths follow the frame tree (world frame: x east, y north, z up, metres):
 
 * ``world/arena/floor|walls|cylinders|boxes``: static geometry.
 * ``world/robot/bodies/boxes|capsules|spheres|cylinders``: the robot's MuJoCo geoms at their
-  world poses, logged at the scenario's body pose rate on ``sim_time``.
+  world poses, logged at the scenario's body pose rate on ``sim_time``; a rigid robot
+  (planar) has them once, static, in the trunk's frame at ``world/robot/trunk/bodies/...``.
 * ``world/robot/lidar``: hit points of each scan; ``world/robot/trajectory``: the trunk path.
 * ``decisions``, ``world/robot/trunk``, ``events``: data for reading back (``record_data``).
 * ``world/map``: known-occupied cells (boxes); ``world/frontiers``: frontier cell centres.
@@ -39,7 +40,7 @@ from trailblaze.policy.mapping.grid import FREE, OCCUPIED, GridSpec
 from trailblaze.sim.run import record_data as rd
 from trailblaze.sim.run.blueprint import APPLICATION_ID, SCENARIO_ENTITY, SUMMARY_ENTITY, blueprint
 from trailblaze.sim.run.readback import read_summary
-from trailblaze.sim.run.record_data import log_event, send_trunk, thin
+from trailblaze.sim.run.record_data import RobotGeoms, log_event, send_trunk, thin
 
 __all__ = ["APPLICATION_ID", "SCENARIO_ENTITY", "SUMMARY_ENTITY", "Recorder",
            "RobotGeoms", "blueprint", "read_summary"]
@@ -53,21 +54,6 @@ _GRAPH_Z = 0.15  # m: height at which the map overlays are drawn
 # Segmentation classes of the map image.
 _CLS_UNKNOWN, _CLS_FREE, _CLS_OCCUPIED, _CLS_FRONTIER, _CLS_AGENT = range(5)
 _rgb, _quat_xyzw = rd.rgb, rd.quat_xyzw
-
-
-class RobotGeoms:
-    """The robot's visual geoms by primitive type (ids looked up once from the model)."""
-
-    def __init__(self, model: mujoco.MjModel, group: int) -> None:
-        gid = np.flatnonzero(model.geom_group == group)
-        t = model.geom_type[gid]
-        self.boxes = gid[t == mujoco.mjtGeom.mjGEOM_BOX]
-        self.capsules = gid[t == mujoco.mjtGeom.mjGEOM_CAPSULE]
-        self.spheres = gid[t == mujoco.mjtGeom.mjGEOM_SPHERE]
-        self.cylinders = gid[t == mujoco.mjtGeom.mjGEOM_CYLINDER]
-        self.all = np.sort(np.concatenate([self.boxes, self.capsules, self.spheres,
-                                           self.cylinders]))
-        self.size = np.array(model.geom_size)
 
 
 class Recorder:
@@ -192,31 +178,37 @@ class Recorder:
         FLUSH_DECISIONS decisions, on close)."""
         if self._geoms is None:
             self._geoms = geoms
-            self._log_robot_static(geoms)
+            self._log_robot_static(geoms, data)
+        if geoms.rigid:  # drawn once in the trunk's frame: the trunk poses move them
+            return
         g = geoms.all  # quaternions and capsule starts: per flush, over all poses at once
         self._poses.append((self._sim_time, self._decision, data.geom_xpos[g],
                             data.geom_xmat[g]))
 
-    def _log_robot_static(self, geoms: RobotGeoms) -> None:
+    def _log_robot_static(self, geoms: RobotGeoms, data: mujoco.MjData) -> None:
         size, rec = geoms.size, self.rec
+        base, at = "world/robot/bodies", rd.trunk_frame_poses(geoms, data)
+        if geoms.rigid:  # every geom welded to the trunk (planar): under its transform
+            base = rd.TRUNK_ENTITY + "/bodies"
         if len(geoms.boxes):
-            rec.log("world/robot/bodies/boxes", rr.Boxes3D.from_fields(
-                half_sizes=size[geoms.boxes], colors=[_ROBOT_RGB], fill_mode="solid"),
-                static=True)
+            rec.log(f"{base}/boxes", rr.Boxes3D.from_fields(
+                half_sizes=size[geoms.boxes], colors=[_ROBOT_RGB], fill_mode="solid",
+                **at.get("boxes", {})), static=True)
         if len(geoms.capsules):
             g = geoms.capsules
-            rec.log("world/robot/bodies/capsules", rr.Capsules3D.from_fields(
-                lengths=2 * size[g, 1], radii=size[g, 0], colors=[_ROBOT_RGB]), static=True)
+            rec.log(f"{base}/capsules", rr.Capsules3D.from_fields(
+                lengths=2 * size[g, 1], radii=size[g, 0], colors=[_ROBOT_RGB],
+                **at.get("capsules", {})), static=True)
         if len(geoms.spheres):
             g = geoms.spheres
-            rec.log("world/robot/bodies/spheres", rr.Ellipsoids3D.from_fields(
+            rec.log(f"{base}/spheres", rr.Ellipsoids3D.from_fields(
                 half_sizes=np.repeat(size[g, :1], 3, axis=1), colors=[(40, 40, 40)],
-                fill_mode="solid"), static=True)
+                fill_mode="solid", **at.get("spheres", {})), static=True)
         if len(geoms.cylinders):
             g = geoms.cylinders
-            rec.log("world/robot/bodies/cylinders", rr.Cylinders3D.from_fields(
+            rec.log(f"{base}/cylinders", rr.Cylinders3D.from_fields(
                 lengths=2 * size[g, 1], radii=size[g, 0], colors=[_ROBOT_RGB],
-                fill_mode="solid"), static=True)
+                fill_mode="solid", **at.get("cylinders", {})), static=True)
 
     def flush_robot(self) -> None:
         """Send the buffered metrics, overlays, body and trunk poses as columns."""

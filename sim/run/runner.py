@@ -250,7 +250,7 @@ def make_robot(st: RunState, explorer: Any, rec: Recorder | None,
             walker.pose_source = estimator.pose
     return RobotPlatform(arena=arena, model=model, data=data, site=site, lidar=lidar,
                          monitor=monitor, walker=walker,
-                         geoms=RobotGeoms(model, C.ROBOT_GEOM_GROUP), trunk=trunk,
+                         geoms=RobotGeoms(model, C.ROBOT_GEOM_GROUP, trunk), trunk=trunk,
                          explorer=explorer, state=st, rec=rec, estimator=estimator,
                          latency_s=s.robot.latency_s)
 

@@ -7,6 +7,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 from rerun.chunk import RrdReader
 
@@ -54,7 +55,8 @@ def test_entities_follow_the_frame_tree(run_dir: Path) -> None:
         paths.add(chunk.entity_path.strip("/"))
         timelines.update(chunk.timeline_names)
     for p in ("world/arena/floor", "world/arena/cylinders", "world/arena/walls",
-              "world/robot/bodies/boxes", "world/robot/bodies/spheres", "world/robot/lidar",
+              "world/robot/trunk", "world/robot/trunk/bodies/boxes",  # planar: rigid
+              "world/robot/trunk/bodies/spheres", "world/robot/lidar",
               "world/map", "world/frontiers", "world/graph/edges", "world/path",
               "world/decision/a_pi", "world/decision/a_sigma", "map/occupancy",
               "metrics/coverage", "metrics/interventions", "metrics/collisions",
@@ -64,9 +66,10 @@ def test_entities_follow_the_frame_tree(run_dir: Path) -> None:
 
 
 def test_body_poses_at_the_configured_rate(run_dir: Path) -> None:
+    """The trunk's poses (which carry the planar robot's bodies) at the body pose rate."""
     summary = json.loads((run_dir / "summary.json").read_text())
     rows = sum(len(c) for c in RrdReader(str(run_dir / "run.rrd")).stream()
-               if c.entity_path.strip("/") == "world/robot/bodies/boxes")
+               if c.entity_path.strip("/") == "world/robot/trunk")
     expected = summary["sim_time_s"] * 25.0  # quick.yaml: body_pose_rate_hz 25
     assert 0.9 * expected <= rows <= 1.1 * expected + 2
 
@@ -196,3 +199,53 @@ def test_the_recorder_flushes_every_so_many_decisions_or_every_second(monkeypatc
     assert clock.due(7)
     clock.reset()
     assert not clock.due(7)
+
+
+def test_a_rigid_robot_is_drawn_once_in_the_trunk_frame(tmp_path: Path) -> None:
+    """Planar: every geom is welded to the trunk, so the bodies are logged once, static,
+    under ``world/robot/trunk`` in its frame, and no pose per sample; composed with the
+    trunk's recorded pose they sit where MuJoCo has them (checked at a second, turned pose).
+    Legged robots keep their per-pose bodies (``test_body_poses_at_the_configured_rate``)."""
+    import mujoco
+
+    from trailblaze.sim.go1 import constants as C
+    from trailblaze.sim.run.readback import read_recording
+    from trailblaze.sim.run.recording import Recorder, RobotGeoms
+    from trailblaze.sim.world.arena import build_arena, build_world
+    from trailblaze.sim.world.spec import ArenaSpec
+
+    arena = build_arena(ArenaSpec(size_m=(6.0, 6.0)), np.random.default_rng(0))
+    model, data, _ = build_world(arena, "planar", (2.5, 2.5), 0.3)
+    trunk = model.body(C.TRUNK_BODY).id
+    geoms = RobotGeoms(model, C.ROBOT_GEOM_GROUP, trunk)
+    assert geoms.rigid and not RobotGeoms(model, C.ROBOT_GEOM_GROUP).rigid
+    legged, ldata, _ = build_world(arena, "legged", (2.5, 2.5), 0.0)
+    lg = RobotGeoms(legged, C.ROBOT_GEOM_GROUP, legged.body(C.TRUNK_BODY).id)
+    assert not lg.rigid
+    lrec = Recorder(tmp_path / "legged.rrd")
+    for t in range(3):  # jointed legs: the bodies' world poses at every sample
+        lrec.set_time(float(t), t)
+        lrec.log_robot(ldata, lg)
+    lrec.close()
+    boxes = read_recording(tmp_path / "legged.rrd", ("world/robot/bodies/boxes",))
+    assert len(boxes.column("world/robot/bodies/boxes", "Boxes3D:centers")) >= 3
+    rec = Recorder(tmp_path / "r.rrd")
+    joints = [model.joint(n).qposadr[0] for n in ("planar_x", "planar_y", "planar_yaw")]
+    for t, (dx, dy, yaw) in enumerate([(0.0, 0.0, 0.0), (0.7, -0.4, 1.1)]):
+        data.qpos[joints] = (dx, dy, yaw)
+        mujoco.mj_forward(model, data)
+        rec.set_time(float(t), t)
+        rec.log_robot(data, geoms)
+        rec.add_trail_point(data.xpos[trunk], data.xquat[trunk])
+    rec.close()
+    ents = ("world/robot/trunk/bodies/boxes", "world/robot/trunk", "world/robot/bodies/boxes")
+    got = read_recording(tmp_path / "r.rrd", ents)
+    assert ents[2] not in got.rows
+    local = np.asarray(got.column(ents[0], "Boxes3D:centers")[-1])
+    pos = np.asarray(got.column(ents[1], "Transform3D:translation")[-1]).reshape(3)
+    x, y, z, w = np.asarray(got.column(ents[1], "Transform3D:quaternion")[-1]).reshape(4)
+    rot = np.zeros(9)
+    mujoco.mju_quat2Mat(rot, np.array([w, x, y, z]))
+    assert len(local) == len(geoms.boxes) > 1
+    world = local @ rot.reshape(3, 3).T + pos
+    assert np.allclose(world, data.geom_xpos[geoms.boxes], atol=1e-5)
