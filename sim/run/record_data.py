@@ -252,14 +252,49 @@ class ArchetypeColumns:
             columns = []
             for name in rows[0][2]:
                 batches = [r[2][name] for r in rows]
+                lengths = [len(b) for b in batches]  # type: ignore[arg-type]
+                if name == "strips" and arch is rr.LineStrips3D:  # the SDK loops per strip
+                    columns.append(strips_column(batches).partition(lengths))
+                    continue
                 if isinstance(batches[0], np.ndarray):
                     value: object = np.concatenate(batches)
                 else:
                     value = [item for b in batches for item in b]  # type: ignore[attr-defined]
-                lengths = [len(b) for b in batches]  # type: ignore[arg-type]
                 columns += [c.partition(lengths) for c in arch.columns(**{name: value})]
             stream.send_columns(entity, indexes=indexes, columns=columns)
         self.rows = {}
+
+
+_STRIPS: dict[str, object] = {}
+
+
+def strips_column(batches: Sequence[object]) -> rr.ComponentColumn:
+    """``LineStrips3D:strips`` of buffered rows as one arrow array, built in numpy: each
+    batch a (E, k, 3) array (E strips of k points: the graph's edges) or a list of (n, 3)
+    strips; float32 as the SDK converts them (``tests/sim/run/test_recording.py`` reads a
+    ``log`` of each back equal). The SDK's own conversion loops over the strips in Python."""
+    if not _STRIPS:
+        probe = next(iter(rr.LineStrips3D.columns(strips=[np.zeros((2, 3))])))
+        _STRIPS["descriptor"] = probe.descriptor
+        _STRIPS["type"] = rr.components.LineStrip3DBatch([np.zeros((2, 3))]).as_arrow_array().type
+    pts: list[np.ndarray] = []
+    counts: list[np.ndarray] = []
+    for b in batches:
+        if isinstance(b, np.ndarray):
+            pts.append(b.reshape(-1, 3))
+            counts.append(np.full(b.shape[0], b.shape[1] if b.ndim == 3 else 0))
+        else:
+            for strip in b:  # type: ignore[attr-defined]
+                p = np.asarray(strip, dtype=np.float64).reshape(-1, 3)
+                pts.append(p)
+                counts.append(np.array([len(p)]))
+    flat = (np.concatenate(pts) if pts else np.zeros((0, 3))).astype(np.float32)
+    offsets = np.concatenate([[0], np.cumsum(np.concatenate(counts) if counts else [])])
+    kind: pa.ListType = _STRIPS["type"]  # type: ignore[assignment]
+    values = pa.FixedSizeListArray.from_arrays(pa.array(flat.ravel(), pa.float32()),
+                                               type=kind.value_type)
+    array = pa.ListArray.from_arrays(pa.array(offsets.astype(np.int32)), values, type=kind)
+    return rr.ComponentColumn(_STRIPS["descriptor"], _ArrowBatch(array, _STRIPS["descriptor"]))
 
 
 class BarChartRows:

@@ -219,7 +219,7 @@ class Recorder:
             tr, self._trunk = self._trunk, []
             send_trunk(self.rec, [rd.sim_time_column([p[0] for p in tr]),
                                   rr.TimeColumn("decision", sequence=[p[1] for p in tr])],
-                       np.stack([p[2] for p in tr]), np.stack([p[3] for p in tr]))
+                       np.array([p[2] for p in tr]), np.array([p[3] for p in tr]))
         if not self._poses or self._geoms is None:
             return
         geoms, poses = self._geoms, self._poses
@@ -257,10 +257,9 @@ class Recorder:
     def add_trail_point(self, xyz: np.ndarray, quat_wxyz: np.ndarray) -> None:
         """Remember a trunk pose: the trajectory strip (logged with each decision), the trunk
         pose columns (sent with the body poses)."""
-        self._trail.append(xyz)
-        q = quat_wxyz
-        self._trunk.append((self._sim_time, self._decision, np.array(xyz, dtype=float),
-                            np.array([q[1], q[2], q[3], q[0]], dtype=float)))
+        p, (w, x, y, z) = np.asarray(xyz, float).tolist(), np.asarray(quat_wxyz, float).tolist()
+        self._trail.append(p)  # plain floats: copies of MuJoCo's rows, stacked at the flush
+        self._trunk.append((self._sim_time, self._decision, p, [x, y, z, w]))
 
     def log_event(self, kind: str, text: str, **fields: object) -> None:
         """An event at the current time (``record_data.log_event``; kinds: EVENT_LEVELS)."""

@@ -249,3 +249,19 @@ def test_a_rigid_robot_is_drawn_once_in_the_trunk_frame(tmp_path: Path) -> None:
     assert len(local) == len(geoms.boxes) > 1
     world = local @ rot.reshape(3, 3).T + pos
     assert np.allclose(world, data.geom_xpos[geoms.boxes], atol=1e-5)
+
+
+def test_strips_built_in_numpy_equal_the_sdk_s_conversion() -> None:
+    """``record_data.strips_column``: the graph's (E, 2, 3) edge arrays and lists of (n, 3)
+    strips, empty ones too, as the same arrow array as ``LineStrips3D.columns`` makes."""
+    import rerun as rr
+
+    from trailblaze.sim.run import record_data as rd
+
+    rng = np.random.default_rng(0)
+    batches = [rng.normal(size=(5, 2, 3)), [rng.normal(size=(7, 3))], rng.normal(size=(0, 2, 3)),
+               [rng.normal(size=(1, 3)), rng.normal(size=(4, 3))]]
+    flat = [s for b in batches for s in b]
+    want = next(iter(rr.LineStrips3D.columns(strips=flat))).as_arrow_array()
+    got = rd.strips_column(batches).as_arrow_array()
+    assert got.equals(want) and len(got) == 5 + 1 + 0 + 2
