@@ -244,7 +244,7 @@ class Walker:
     def fall_reason(self) -> str | None:
         """None while upright; otherwise why the robot counts as fallen / diverged."""
         d = self.data
-        if not (math.isfinite(float(d.qpos.sum())) and math.isfinite(float(d.qvel.sum()))):
+        if not (math.isfinite(sum(d.qpos.tolist())) and math.isfinite(sum(d.qvel.tolist()))):
             return "physics diverged"
         if self._bad_warnings() > self._warn0:
             return "physics diverged"
@@ -336,8 +336,10 @@ class Walker:
         status: MoveStatus = "timeout"
         reason = f"not within {cfg.arrive_tol_m} m after {timeout_s} s"
         cmd = self.cmd
+        known = None  # the true pose read after the last step, when it is also the nav pose
         while True:
-            x, y, yaw = nav()
+            x, y, yaw = known if known is not None else nav()
+            known = None
             tx, ty = targets[idx]
             ex, ey = tx - x, ty - y
             final = idx == len(targets) - 1
@@ -378,7 +380,10 @@ class Walker:
             self.control_step(cmd)
             if on_control_step is not None:
                 on_control_step()
-            x, y, _ = self.pose()
+            pose = self.pose()
+            x, y = pose[0], pose[1]
+            if self.pose_source is None:
+                known = pose
             dist += math.hypot(x - last_x, y - last_y)
             last_x, last_y = x, y
             fell = self.fall_reason()

@@ -243,18 +243,17 @@ class CollisionMonitor:
         if data.time != self._last_sample:
             self.sample(data)
         if self.trunk is not None:
-            self._clearance(data)
+            x, y = self._clearance(data)
             if self.cull_far:
-                self._cull(data)
+                self._cull(x, y)
         new, self._new = self._new, []
         return new
 
-    def _cull(self, data: mujoco.MjData) -> None:
+    def _cull(self, x: float, y: float) -> None:
         """Refresh the obstacles in collision detection once the trunk has moved ACTIVE_M / 2
         since the last refresh: an obstacle left out had a lower bound of at least ACTIVE_M on
         its distance to every robot part, so it stays out of reach (>= ACTIVE_M / 2 minus one
         control step's travel, a few cm) until the next control step refreshes."""
-        x, y = data.xpos[self.trunk, :2].tolist()
         if self._act_xy is not None and (
                 math.hypot(x - self._act_xy[0], y - self._act_xy[1]) < 0.5 * ACTIVE_M):
             return
@@ -278,7 +277,8 @@ class CollisionMonitor:
         out = np.hypot(d[..., 0], d[..., 1]) - self._obs_radius[None, sel]
         return np.where(self._obs_is_box[None, sel], np.hypot(box[..., 0], box[..., 1]), out)
 
-    def _clearance(self, data: mujoco.MjData) -> None:
+    def _clearance(self, data: mujoco.MjData) -> tuple[float, float]:
+        """Update ``min_clearance``; returns the trunk's (x, y)."""
         if not self._robot_radius:
             self._init_radius(data)
             m, obs = self.model, self._obstacles
@@ -291,6 +291,7 @@ class CollisionMonitor:
             self._all_obs = np.arange(len(obs), dtype=np.int64)
             self._rg_rbound = m.geom_rbound[self._robot_geoms].copy()
         trunk = data.xpos[self.trunk, None, :2]
+        tx, ty = trunk[0].tolist()
         self._since_refresh += 1
         if self._since_refresh >= REFRESH_STEPS or self._local is None:
             # Obstacles that could come within the cap before the next refresh, and the
@@ -306,12 +307,12 @@ class CollisionMonitor:
             self._ref_xy = (float(trunk[0, 0]), float(trunk[0, 1]))
             self._since_refresh = 0
         # Since the refresh the trunk moved by moved: no obstacle got closer than that.
-        moved = math.hypot(trunk[0, 0] - self._ref_xy[0], trunk[0, 1] - self._ref_xy[1])
+        moved = math.hypot(tx - self._ref_xy[0], ty - self._ref_xy[1])
         bound = self._ref_lb - moved
         self._near = bound < NEAR_M  # decides the contact sampling rate
         best = CLEARANCE_CAP_M if self.min_clearance is None else self.min_clearance
         if bound >= best:
-            return
+            return tx, ty
         # Robot geom i, obstacle k (index into the obstacle list), lower bound: the pairs
         # whose bound could beat the best so far, likeliest first.
         rg = self._robot_geoms
@@ -336,3 +337,4 @@ class CollisionMonitor:
                                                   self._fromto))
         if cap < best or (self.min_clearance is None and cap < CLEARANCE_CAP_M):
             self.min_clearance = float(cap)
+        return tx, ty
