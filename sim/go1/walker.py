@@ -338,8 +338,7 @@ class Walker:
         cmd = self.cmd
         known = None  # the true pose read after the last step, when it is also the nav pose
         while True:
-            x, y, yaw = known if known is not None else nav()
-            known = None
+            (x, y, yaw), known = known or nav(), None
             tx, ty = targets[idx]
             ex, ey = tx - x, ty - y
             final = idx == len(targets) - 1
@@ -380,10 +379,8 @@ class Walker:
             self.control_step(cmd)
             if on_control_step is not None:
                 on_control_step()
-            pose = self.pose()
-            x, y = pose[0], pose[1]
-            if self.pose_source is None:
-                known = pose
+            x, y, yaw = pose = self.pose()
+            known = pose if self.pose_source is None else None
             dist += math.hypot(x - last_x, y - last_y)
             last_x, last_y = x, y
             fell = self.fall_reason()

@@ -82,7 +82,7 @@ class CollisionMonitor:
     model, restored once the robot comes within ``ACTIVE_M``). A far obstacle yields no
     contact either way, and MuJoCo keeps the order of the contacts it finds, so the physics
     is bit-identical; every step pays only for the obstacles near the robot (45 cylinders
-    cost a legged step ~20 %, planar ~35 %: docs/BENCHMARKS.md). The model's bits are
+    make a legged step ~18 % dearer: ``python -m scripts.collision_cost``). The model's bits are
     restored by ``restore_collisions``; call ``update`` every control step, as the runner does.
     """
 

@@ -25,13 +25,14 @@ RERUN = Path(sys.executable).parent / "rerun"
 
 def _long(tmp_path: Path, name: str = "long") -> Path:
     """The quick scenario made big enough that a run lasts far longer than the test waits (a
-    24 x 24 m arena was explored fully within the wait once recorded planar runs got faster)."""
+    24 x 24 m arena was explored fully within the wait once recorded planar runs got faster;
+    the sweeps walk legged since planar runs of 40 x 40 m got as fast)."""
     p = tmp_path / f"{name}.yaml"
     p.write_text(QUICK.read_text().replace("name: quick", f"name: {name}")
                  .replace("size_m: [8.0, 8.0]", "size_m: [40.0, 40.0]")
                  .replace("target_coverage: 0.9", "target_coverage: 1.0")
                  .replace("max_decisions: 60", "max_decisions: 3000")
-                 .replace("name: sga", "name: frontier"))
+                 .replace("explorer: {name: utility}", "explorer: {name: frontier}"))
     return p
 
 
@@ -104,14 +105,14 @@ def test_ctrl_c_sweep_is_resumable(tmp_path: Path) -> None:
     scen = _long(tmp_path, "big")
     out = tmp_path / "sweep"
     args = ["sweep", str(scen), "--seeds", "0:3", "--workers", "2", "--out", str(out),
-            "--locomotion", "planar", "--recordings", "--no-progress"]
+            "--locomotion", "legged", "--recordings", "--no-progress"]
     _interrupt_two_runs(args, out, tmp_path, start_timeout=120.0)
     assert not (out / "recordings" / "big" / "2.rrd").exists()
     summary = json.loads((out / "summary.json").read_text())
     assert summary["interrupted"] and summary["not_run"] == 1
     assert summary["scenarios"]["big"]["coverage"]["median"] is None, "no finished run"
     # A resumed sweep (the same command) runs all three again: none counts as finished.
-    specs = plan([scen], range(3), field_overrides(locomotion="planar"), out, recordings=True)
+    specs = plan([scen], range(3), field_overrides(locomotion="legged"), out, recordings=True)
     todo, done = pending(specs, out)
     assert [s.seed for s in todo] == [0, 1, 2] and done == []
 
@@ -122,7 +123,7 @@ def test_killed_worker_is_not_a_finished_run(tmp_path: Path) -> None:
     psutil = pytest.importorskip("psutil")
     scen = _long(tmp_path, "kill")
     out = tmp_path / "k"
-    specs = plan([scen], range(1), field_overrides(locomotion="planar"), out, recordings=True)
+    specs = plan([scen], range(1), field_overrides(locomotion="legged"), out, recordings=True)
     got: dict = {}
     t = threading.Thread(target=lambda: got.update(o=run_sweep(
         specs, out, workers=1, progress=False, handle_signals=False)))
@@ -152,8 +153,8 @@ def test_ctrl_c_ray_sweep_is_resumable(tmp_path: Path) -> None:
     scen = _long(tmp_path, "big")
     out = tmp_path / "sweep"
     args = ["sweep", str(scen), "--seeds", "0:2", "--workers", "2", "--out", str(out),
-            "--locomotion", "planar", "--recordings", "--no-progress", "--backend", "ray"]
+            "--locomotion", "legged", "--recordings", "--no-progress", "--backend", "ray"]
     _interrupt_two_runs(args, out, tmp_path, start_timeout=240.0)
-    specs = plan([scen], range(2), field_overrides(locomotion="planar"), out, recordings=True)
+    specs = plan([scen], range(2), field_overrides(locomotion="legged"), out, recordings=True)
     todo, done = pending(specs, out)
     assert [s.seed for s in todo] == [0, 1] and done == []

@@ -94,7 +94,7 @@ def test_signal_mid_run_is_clean(sig: signal.Signals, tmp_path: Path) -> None:
     rrd, out = tmp_path / "run.rrd", tmp_path / "summary.json"
     proc = subprocess.Popen(
         [sys.executable, "-m", "sim", "run", str(scen), "--explorer", "frontier", "--locomotion",
-         "planar", "--rrd",
+         "legged", "--rrd",  # planar runs of this arena now end within the wait
          str(rrd), "--summary", str(out), "--no-progress"],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=tmp_path,
         env={**os.environ, "PYTHONPATH": str(ROOT)},
