@@ -55,11 +55,10 @@ def main(argv: list[str]) -> None:
                 ax.annotate(f"{s['never']} never", (x, s["q3"]), textcoords="offset points",
                             xytext=(0, 3), ha="center", fontsize=6)
         ax.bar(xs, med, width, yerr=[lo, hi], capsize=2, label=name)
-    for i, (c, _) in enumerate(conds):
-        if c in PAPER_90:
-            ax.plot([i - 0.45, i + 0.45], [PAPER_90[c]] * 2, "k--", lw=1)
-            ax.annotate(f"paper ~{PAPER_90[c]}", (i - 0.45, PAPER_90[c]), fontsize=7,
-                        textcoords="offset points", xytext=(0, -10))
+    marked = [(i, PAPER_90[c]) for i, (c, _) in enumerate(conds) if c in PAPER_90]
+    for n, (i, v) in enumerate(marked):
+        ax.plot([i - 0.45, i + 0.45], [v, v], "k--", lw=1,
+                label="the paper's policy (~831, ~1,405)" if n == 0 else None)
     ax.set_xticks(range(len(conds)), [label for _, label in conds])
     ax.set_ylabel("steps to 90 % coverage (median, quartiles)")
     ax.set_title("Robustness: map size and obstacle density, 100 worlds per condition")
