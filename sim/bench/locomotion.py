@@ -139,11 +139,19 @@ def _physics_steps_per_s(seconds_sim: float = 10.0) -> float:
     return n * walker.n_sub / wall
 
 
+PLANAR_SETS = 5
+"""Sets of 40 planar moves whose median real-time factor is the planar figure."""
+
+
 def locomotion_benchmarks(full: bool = False) -> dict[str, float]:
     """Benchmark figures (one thread). full=True adds the 300-move no-fall run (minutes)."""
     rng = np.random.default_rng(12345)
     legged = _random_moves("legged", 40, rng, scan=True)
-    planar = _random_moves("planar", 40, rng, scan=True)
+    # 40 planar moves take ~0.1 s: the median of five such sets (fresh worlds, each its own
+    # moves) so that one slow tenth of a second on a shared machine does not make the figure.
+    sets = [_random_moves("planar", 40, np.random.default_rng(rng.integers(2**32)), scan=True)
+            for _ in range(PLANAR_SETS)]
+    planar = {k: float(np.median([p[k] for p in sets])) for k in ("rtf", "rtf_cpu")}
     out = {
         "physics_steps_per_s": _physics_steps_per_s(),
         "real_time_factor_legged": legged["rtf"],
