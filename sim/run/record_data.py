@@ -281,8 +281,10 @@ def strips_column(batches: Sequence[object]) -> rr.ComponentColumn:
     counts: list[np.ndarray] = []
     for b in batches:
         if isinstance(b, np.ndarray):
+            if b.ndim != 3:
+                raise ValueError(f"strips as an array must be (E, k, 3), got {b.shape}")
             pts.append(b.reshape(-1, 3))
-            counts.append(np.full(b.shape[0], b.shape[1] if b.ndim == 3 else 0))
+            counts.append(np.full(b.shape[0], b.shape[1]))
         else:
             for strip in b:  # type: ignore[attr-defined]
                 p = np.asarray(strip, dtype=np.float64).reshape(-1, 3)

@@ -297,14 +297,14 @@ class CollisionMonitor:
             # Obstacles that could come within the cap before the next refresh, and the
             # whole robot's distance bound to them (trunk distance minus the robot's reach).
             if K.ENABLED:
-                lower = K.trunk_bounds(float(trunk[0, 0]), float(trunk[0, 1]), self._all_obs,
+                lower = K.trunk_bounds(tx, ty, self._all_obs,
                                        self._obs_xy, self._obs_half, self._obs_radius,
                                        self._obs_is_box, self._robot_radius)
             else:
                 lower = self._lower_bounds(trunk)[0] - self._robot_radius
             self._local = np.flatnonzero(lower < CLEARANCE_CAP_M + REFRESH_MARGIN_M)
             self._ref_lb = float(lower[self._local].min()) if self._local.size else np.inf
-            self._ref_xy = (float(trunk[0, 0]), float(trunk[0, 1]))
+            self._ref_xy = (tx, ty)
             self._since_refresh = 0
         # Since the refresh the trunk moved by moved: no obstacle got closer than that.
         moved = math.hypot(tx - self._ref_xy[0], ty - self._ref_xy[1])
@@ -318,7 +318,7 @@ class CollisionMonitor:
         rg = self._robot_geoms
         if K.ENABLED:  # one compiled pass (``clearance_kernels``)
             ii, kl, bounds = K.candidate_pairs(
-                float(trunk[0, 0]), float(trunk[0, 1]), self._local, data.geom_xpos[rg, :2],
+                tx, ty, self._local, data.geom_xpos[rg, :2],
                 self._rg_rbound, self._obs_xy, self._obs_half, self._obs_radius,
                 self._obs_is_box, self._robot_radius, best)
             kk = self._local[kl]

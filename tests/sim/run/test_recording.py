@@ -265,3 +265,5 @@ def test_strips_built_in_numpy_equal_the_sdk_s_conversion() -> None:
     want = next(iter(rr.LineStrips3D.columns(strips=flat))).as_arrow_array()
     got = rd.strips_column(batches).as_arrow_array()
     assert got.equals(want) and len(got) == 5 + 1 + 0 + 2
+    with pytest.raises(ValueError, match=r"\(E, k, 3\)"):
+        rd.strips_column([rng.normal(size=(4, 3))])  # one strip or four? say which
