@@ -130,6 +130,9 @@ class RunSummary(_RunSummaryRequired, total=False):
     """Error of the pose estimates the scans were mapped with (``robot.localization``)."""
     false_free_cells: int
     """Cells the final map calls free that are occupied in the ground truth."""
+    false_occupied_cells: int
+    """Cells the final map calls occupied that are free in the ground truth (phantom
+    obstacles)."""
 
 
 # ---- grid-world evaluation: ``trailblaze eval --out DIR`` -> ``DIR/metrics.json``

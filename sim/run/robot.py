@@ -34,6 +34,7 @@ from trailblaze.policy.mapping.frontiers import coverage, frontier_mask
 from trailblaze.sim.run.estimator import DelayLine, PoseEstimator, Sensed, reframe
 from trailblaze.sim.run.recording import Recorder, RobotGeoms
 from trailblaze.sim.run.summary import RunState
+from trailblaze.sim.world.terrain import SupportPlane
 
 
 class RobotPlatform:
@@ -42,7 +43,8 @@ class RobotPlatform:
     def __init__(self, *, arena: Any, model: mujoco.MjModel, data: mujoco.MjData, site: int,
                  lidar: Any, monitor: Any, walker: Any, geoms: RobotGeoms, trunk: int,
                  explorer: Any, state: RunState, rec: Recorder | None,
-                 estimator: PoseEstimator | None = None, latency_s: float = 0.0) -> None:
+                 estimator: PoseEstimator | None = None, latency_s: float = 0.0,
+                 support: SupportPlane | None = None) -> None:
         self.grid = arena.grid
         self.gt = arena.world.occupied
         self.model, self.data, self.site, self.trunk = model, data, site, trunk
@@ -54,6 +56,8 @@ class RobotPlatform:
         self.next_pose = 0.0
         self.builder = GraphBuilder()
         self.estimator = estimator
+        self.support = support
+        """The feet's ground plane the LiDAR's floor filter measures from (uneven ground)."""
         self.delay = DelayLine(latency_s) if latency_s > 0 else None
         self.path: list[tuple[int, int]] = []
         """Cells the agent was in at each decision, then after each move (drawn each decision)."""
@@ -62,6 +66,8 @@ class RobotPlatform:
     def on_step(self) -> None:
         """Collisions, and the body poses at the recording's rate."""
         st, data, rec = self.st, self.data, self.rec
+        if self.support is not None:
+            self.support.update(data)
         if self.estimator is not None:
             self.estimator.update()
         if self.delay is not None:

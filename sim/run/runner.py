@@ -68,7 +68,7 @@ from trailblaze.sim.world.arena import (
 )
 from trailblaze.sim.world.collisions import CollisionMonitor
 from trailblaze.sim.world.lidar import MujocoLidar
-from trailblaze.sim.world.terrain import GroundContactMonitor, ground_below
+from trailblaze.sim.world.terrain import GroundContactMonitor, SupportPlane, ground_below
 
 __all__ = ["EXIT_CODES", "MAX_EVENTS", "STATUSES", "Progress", "RunResult", "effective_scenario",
            "run_scenario"]
@@ -222,8 +222,12 @@ def make_robot(st: RunState, explorer: Any, rec: Recorder | None,
     monitor = CollisionMonitor(model, info.obstacles.keys(), trunk_body=trunk, cull_far=True)
     walker = Walker(model, data, s.locomotion, prefix=info.prefix)
     walker.physics_hooks.append(monitor)  # contacts at the physics rate near obstacles
+    support = None
     if arena.ground is not None and s.locomotion == "legged":  # falls relative to the ground
         walker.ground_height = lambda p: ground_below(model, data, p)
+        if lid.tilt_with_body:  # the floor filter measures from the ground under the feet
+            support = SupportPlane(model, lambda: walker.gait.stance, info.prefix)
+            lidar.ground = support.height
     if arena.spec.terrain.bodies_touch_ground and s.locomotion == "legged":
         st.ground = GroundContactMonitor(model, info.prefix)
         walker.physics_hooks.append(st.ground)
@@ -252,7 +256,7 @@ def make_robot(st: RunState, explorer: Any, rec: Recorder | None,
                          monitor=monitor, walker=walker,
                          geoms=RobotGeoms(model, C.ROBOT_GEOM_GROUP, trunk), trunk=trunk,
                          explorer=explorer, state=st, rec=rec, estimator=estimator,
-                         latency_s=s.robot.latency_s)
+                         latency_s=s.robot.latency_s, support=support)
 
 
 def log_setting(rec: Recorder, st: RunState, spec: ArenaSpec, text: str) -> None:

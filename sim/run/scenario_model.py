@@ -199,6 +199,12 @@ class Scenario(StrictModel):
                 f"robot.lidar.range_m: {self.robot.lidar.range_m} m is {reach:.0f} cells of "
                 f"{self.arena.cell_size_m} m; at most {MAX_RANGE_CELLS} cells (memory per scan)"
             )
+        kind = self.arena.terrain.kind
+        if self.locomotion == "planar" and kind != "flat":
+            raise ValueError(
+                f"arena.terrain.kind: {kind!r} needs locomotion legged (the planar body keeps "
+                "its height over z = 0 and would pass through the ground); planar allows flat"
+            )
         if self.start != "random":
             rows, cols = self.arena.shape
             i, j = self.start

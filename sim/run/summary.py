@@ -12,7 +12,7 @@ import numpy as np
 from trailblaze.contracts import RunSummary
 from trailblaze.policy.explorers.episode import Episode
 from trailblaze.policy.explorers.registry import LEARNED
-from trailblaze.policy.mapping.grid import FREE
+from trailblaze.policy.mapping.grid import FREE, OCCUPIED
 from trailblaze.sim.run.provenance import checkpoint_identity, versions
 from trailblaze.sim.run.scenario import Scenario
 from trailblaze.sim.run.setup import resolve_checkpoint
@@ -161,6 +161,7 @@ def build_summary(s: Scenario, file: str, sha: str, explorer: Any, base: Path | 
                             else round(st.min_clearance_m, 6)),
         "pose_error_m": _pose_error(st),
         "false_free_cells": _false_free(st),
+        "false_occupied_cells": _false_occupied(st),
         "ground_contacts": 0 if st.ground is None else st.ground.count,
         "terrain": s.arena.terrain.kind,
         "randomized": ({**st.randomized, "pushes": st.pusher.count} if st.pusher is not None
@@ -186,6 +187,14 @@ def _false_free(st: RunState) -> int:
     if st.episode is None or st.episode.map is None:
         return 0
     return int(np.count_nonzero((st.episode.map.state == FREE) & st.arena.world.occupied))
+
+
+def _false_occupied(st: RunState) -> int:
+    """Cells the final map calls occupied that are free in the ground truth (phantom
+    obstacles: a floor return taken for a hit, a return mapped from a wrong pose)."""
+    if st.episode is None or st.episode.map is None:
+        return 0
+    return int(np.count_nonzero((st.episode.map.state == OCCUPIED) & ~st.arena.world.occupied))
 
 
 def _checkpoint(s: Scenario, explorer: Any, base: Path | None) -> dict[str, str] | None:

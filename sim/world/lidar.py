@@ -29,9 +29,10 @@ Gaussian range noise and quantization on every return, beam dropout (range NaN: 
 read as unknown by ``OccupancyMap.integrate``), and ``tilt_with_body``: the beams keep the
 site's roll and pitch and also test the floor's group, like a real trunk-mounted LiDAR. The
 robot-side floor filter then drops every return whose hit point lies below ``floor_filter_m``
-above the ground (z = 0; on the robot: from the IMU attitude and the leg kinematics' body
-height, both known on board; the hit geom is not). A dropped floor return keeps its range
-as free space but is no hit (``Scan.returned``). Noise comes from the ``rng`` passed in.
+above the ground the robot believes in: ``ground`` (``terrain.SupportPlane``: the plane
+through the feet, from leg kinematics and the IMU attitude, both known on board; the hit geom
+is not), or the plane z = 0 on flat ground. A dropped floor return keeps its range as free
+space but is no hit (``Scan.returned``). Noise comes from the ``rng`` passed in.
 
 Both methods use the kinematics currently in ``data`` (``site_xpos``/``geom_xpos``): after
 ``mj_step`` these are from the start of the step (one timestep behind ``qpos``); call
@@ -41,6 +42,7 @@ Both methods use the kinematics currently in ``data`` (``site_xpos``/``geom_xpos
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import Literal
 
 import mujoco
@@ -132,7 +134,9 @@ class MujocoLidar:
     max_range; site: full name of the LiDAR site; method: "multiray" or "rangefinder" (the
     model must have been built with a ring of exactly ``beams`` rangefinders, e.g.
     ``build_world(..., rangefinder_beams=beams)``); geomgroups: geom groups the multiray
-    beams test; floor_clearance: rangefinder beams ending below this height [m] are misses.
+    beams test; floor_clearance: rangefinder beams ending below this height [m] are misses;
+    ground: the robot's ground height at world (x, y) arrays that floor_clearance is measured
+    from (None: z = 0).
     """
 
     def __init__(
@@ -150,6 +154,7 @@ class MujocoLidar:
         quantization_m: float = 0.0,
         tilt_with_body: bool = False,
         rng: np.random.Generator | None = None,
+        ground: Callable[[np.ndarray, np.ndarray], np.ndarray] | None = None,
     ) -> None:
         if beams < 1:
             raise ValueError(f"lidar beams must be >= 1, got {beams}")
@@ -175,6 +180,7 @@ class MujocoLidar:
         self.noise_std_m, self.dropout = float(noise_std_m), float(dropout)
         self.quantization_m, self.tilt_with_body = float(quantization_m), bool(tilt_with_body)
         self.rng = rng if rng is not None else np.random.default_rng(0)
+        self.ground = ground
         self._groups = np.zeros(6, dtype=np.uint8)
         self._groups[list(geomgroups)] = 1
         if method == "rangefinder":
@@ -243,7 +249,8 @@ class MujocoLidar:
         angles += 2 * np.pi * np.round((heading - angles[0]) / (2 * np.pi))
         returned = np.ones(self.beams, dtype=bool)
         if self.tilt_with_body:
-            end_z = origin[2] + np.where(hit, ranges, 0.0) * vec[:, 2]
+            reach = np.where(hit, ranges, 0.0)
+            end_z = origin[2] + reach * vec[:, 2] - self._ground(origin, reach, vec)
             returned = ~(hit & (end_z < self.floor_clearance))
             ranges = np.where(hit, ranges * horiz, ranges)
         if self.dropout:
@@ -263,10 +270,17 @@ class MujocoLidar:
         hit = (dist >= 0) & (dist < self.max_range)
         horiz = np.hypot(zaxis[:, 0], zaxis[:, 1])
         ranges = np.where(hit, dist * horiz, self.max_range)
-        end_z = origin[2] + np.where(hit, dist, 0.0) * zaxis[:, 2]
+        reach = np.where(hit, dist, 0.0)
+        end_z = origin[2] + reach * zaxis[:, 2] - self._ground(origin, reach, zaxis)
         ranges[hit & (end_z < self.floor_clearance)] = self.max_range
         ranges[ranges >= self.max_range] = self.max_range
         # Unwrapped, starting at the site heading, so a level ring is exactly uniform.
         angles = np.unwrap(np.arctan2(zaxis[:, 1], zaxis[:, 0]))
         angles += 2 * np.pi * np.round((self.heading(data) - angles[0]) / (2 * np.pi))
         return Scan(origin[:2], angles, ranges, self.max_range)
+
+    def _ground(self, origin: np.ndarray, reach: np.ndarray, vec: np.ndarray) -> np.ndarray | float:
+        """The robot's ground height under each beam's end point (0: the plane z = 0)."""
+        if self.ground is None:
+            return 0.0
+        return self.ground(origin[0] + reach * vec[:, 0], origin[1] + reach * vec[:, 1])

@@ -9,6 +9,7 @@ ground, so a slope or a step is not an obstacle on the map. Frames as in ``arena
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import mujoco
@@ -201,3 +202,40 @@ class GroundContactMonitor:
     def fall_reason(self) -> str | None:
         """The first trunk / hip / thigh ground contact, None before one."""
         return self.fall
+
+
+class SupportPlane:
+    """The robot's own estimate of the ground it stands on, for the LiDAR's floor filter: the
+    least-squares plane through the feet's soles where each last stood (``update`` every
+    control step with the gait's stance flags). A real Go1 has the same from its joint encoders,
+    the IMU's attitude and the foot contact switches; it does not know the ground's height
+    anywhere else (the ground truth ``Ground.height_at`` stays the harness's). Before three
+    feet have stood it is the level plane through the lowest sole seen (or z = 0)."""
+
+    def __init__(self, model: mujoco.MjModel, stance: Callable[[], Sequence[bool]],
+                 prefix: str = "") -> None:
+        self.stance = stance
+        self.geoms = np.array([model.geom(prefix + n).id for n in C.FOOT_GEOMS])
+        self.soles = np.full((len(self.geoms), 3), np.nan)
+        """Each foot's sole point when it last stood, world frame, metres (NaN: not yet)."""
+
+    def update(self, data: mujoco.MjData) -> None:
+        """Record the soles of the feet now in stance."""
+        down = np.flatnonzero(np.asarray(self.stance(), dtype=bool))
+        if down.size:
+            self.soles[down] = data.geom_xpos[self.geoms[down]]
+            self.soles[down, 2] -= C.FOOT_RADIUS
+
+    def coefficients(self) -> tuple[float, float, float]:
+        """(a, b, c) of the plane z = a + b x + c y."""
+        known = self.soles[~np.isnan(self.soles[:, 0])]
+        if len(known) < 3:
+            return (float(known[:, 2].min()) if len(known) else 0.0), 0.0, 0.0
+        a = np.column_stack([np.ones(len(known)), known[:, 0], known[:, 1]])
+        coef, *_ = np.linalg.lstsq(a, known[:, 2], rcond=None)
+        return float(coef[0]), float(coef[1]), float(coef[2])
+
+    def height(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """The plane's height [m] at world points (x, y)."""
+        a, b, c = self.coefficients()
+        return a + b * np.asarray(x) + c * np.asarray(y)

@@ -96,14 +96,15 @@ def test_the_realism_stream_leaves_the_others_alone() -> None:
 
 
 def test_terrain_does_not_move_the_obstacle_draw(quick_scenario) -> None:
-    flat = build_setting(quick_scenario(seed=5, arena__obstacles__cylinders__count=3))
-    rough = build_setting(quick_scenario(seed=5, arena__obstacles__cylinders__count=3,
-                                         arena__terrain__kind="rough"))
+    def setting(seed: int, **more: object):
+        return build_setting(quick_scenario(seed=seed, locomotion="legged", **more))
+
+    flat = setting(5, arena__obstacles__cylinders__count=3)
+    rough = setting(5, arena__obstacles__cylinders__count=3, arena__terrain__kind="rough")
     assert np.array_equal(flat[0].world.circles, rough[0].world.circles)
     assert flat[1] == rough[1]
-    z1 = build_setting(quick_scenario(seed=5, arena__terrain__kind="rough"))[0].ground.heights
-    z2 = build_setting(quick_scenario(seed=6, arena__terrain__kind="rough"))[0].ground.heights
-    z1b = build_setting(quick_scenario(seed=5, arena__terrain__kind="rough"))[0].ground.heights
+    z1, z2, z1b = (setting(seed, arena__terrain__kind="rough")[0].ground.heights
+                   for seed in (5, 6, 5))
     assert np.array_equal(z1, z1b) and not np.array_equal(z1, z2)
 
 
@@ -118,3 +119,11 @@ def test_a_bad_terrain_value_exits_2_naming_the_field(
     monkeypatch.chdir(tmp_path)
     assert main(["run", "quick", "--set", field]) == 2
     one_line(needle)
+
+
+def test_uneven_ground_with_the_planar_body_exits_2(tmp_path: Path, one_line,
+                                                     monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.chdir(tmp_path)
+    assert main(["run", "quick", "--locomotion", "planar", "--set",
+                 "arena.terrain.kind=slope"]) == 2
+    one_line("arena.terrain.kind: 'slope' needs locomotion legged")
