@@ -46,6 +46,8 @@ def test_wheel_claims_one_import_name_and_carries_its_data(wheel: Path) -> None:
                     + ".dist-info"}
     for data in ("trailblaze/assets/go1/go1.xml", "trailblaze/scenarios/quick.yaml",
                  "trailblaze/scenarios/suites/default.yaml",
+                 "trailblaze/scenarios/suites/hardware.yaml",
+                 "trailblaze/scenarios/realism/rough_forest.yaml",
                  "trailblaze/scenarios/realism/quick_noisy.yaml",
                  "trailblaze/scenarios/realism/rough.yaml",
                  "trailblaze/scenarios/realism/hardware_like.yaml",

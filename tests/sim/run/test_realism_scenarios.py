@@ -21,7 +21,8 @@ from trailblaze.sim.world.spec import ArenaSpec
 
 NOISY = {"realism/lab_4x5_noisy": "lab_4x5", "realism/lab_6x5_noisy": "lab_6x5",
          "realism/nominal_noisy": "nominal"}
-KEPT = {"realism/rough", "realism/low_obstacles", "realism/quick_noisy", "realism/hardware_like"}
+KEPT = {"realism/rough", "realism/low_obstacles", "realism/quick_noisy", "realism/hardware_like",
+        "realism/rough_forest"}
 
 
 def test_the_realism_scenarios_are_shipped_and_load() -> None:
@@ -46,6 +47,15 @@ def test_a_noisy_variant_is_its_base_plus_the_sensing(name: str) -> None:
     assert r.model_dump(exclude=sensing) == base.robot.model_dump(exclude=sensing)
     same = noisy.model_dump(exclude={"name", "robot"})
     assert same == base.model_dump(exclude={"name", "robot"})
+
+
+def test_the_rough_forest_is_the_nominal_forest_on_rough_ground() -> None:
+    shipped = shipped_scenarios()
+    rough, base = load_scenario(shipped["realism/rough_forest"]), load_scenario(shipped["nominal"])
+    assert rough.arena.terrain.kind == "rough" and rough.arena.terrain.amplitude_m > 0
+    assert rough.locomotion == "legged"
+    assert rough.arena.model_dump(exclude={"terrain"}) == base.arena.model_dump(exclude={"terrain"})
+    assert rough.model_dump(exclude={"name", "arena"}) == base.model_dump(exclude={"name", "arena"})
 
 
 def test_hardware_like_sets_every_realism_knob() -> None:

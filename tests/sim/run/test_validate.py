@@ -43,6 +43,17 @@ def test_default_suite_is_shipped_and_no_scenario() -> None:
     assert all(e.criteria.max_collisions_per_run == 0 for e in suite.entries)
 
 
+def test_the_hardware_suite_is_shipped_legged_and_realistic() -> None:
+    suite = load_suite("hardware", FRONTIER)
+    assert {e.label for e in suite.entries} == {"hardware_like", "lab_4x5_noisy",
+                                                 "lab_6x5_noisy", "rough", "slope", "step"}
+    assert all(e.overrides.get("locomotion") == "legged" for e in suite.entries)
+    kinds = {e.label: e.overrides.get("arena.terrain.kind") for e in suite.entries}
+    assert (kinds["slope"], kinds["step"]) == ("slope", "steps")
+    c = suite.model.criteria
+    assert (c.max_collisions_per_run, c.max_falls, c.max_error_runs) == (0, 0, 0)
+
+
 @pytest.mark.parametrize(("text", "needles"), [
     ("name: s\nruns: [{scenario: quick, seeds: '0:2', speed: 3}]\ncriteria: {max_falls: 0}\n",
      ["runs[0].speed", "unknown key", "allowed: scenario, seeds"]),
