@@ -1,6 +1,6 @@
 """The robustness study's report: ``DIR/study.md`` (one table per axis) and one figure per axis
-(coverage, collision events and pose error against the level; one line per explorer with its
-interquartile band), drawn with matplotlib's Agg backend from ``study.json``."""
+(coverage, collision events, falls when the study walks legged or any run fell, and pose
+error against the level; one line per explorer with its interquartile band), drawn with matplotlib's Agg backend from ``study.json``."""
 
 from __future__ import annotations
 
@@ -11,6 +11,8 @@ PANELS = (("coverage", "final coverage"), ("collision_events", "collision events
           ("pose_error_m", "pose error, run median (m)"))
 """Metric and title of each panel; ``collision_events`` is a total (no band): with a few
 seeds the quartiles of a rare event are all 0."""
+FALLS_PANEL = ("falls", "falls, all seeds")
+"""Added before the pose error when the runs walk legged or any run fell (a total)."""
 AXIS_TITLES = {"lidar": "LiDAR range noise std (m), dropout = std / 2 per m",
                "localization": "localization: noisy drift (m per m walked) / odometry"}
 
@@ -66,8 +68,12 @@ def plot_axis(data: dict[str, Any], axis: str, path: Path) -> Path:
 
     levels = data["axes"][axis]
     xs = list(range(len(levels)))
-    fig, panels = plt.subplots(1, len(PANELS), figsize=(4.2 * len(PANELS), 3.4))
-    for ax, (metric, title) in zip(panels, PANELS, strict=True):
+    chosen = list(PANELS)
+    fell = any(c["falls"] for cond in data["conditions"].values() for c in cond.values())
+    if fell or data.get("changes", {}).get("locomotion") == "legged":
+        chosen.insert(2, FALLS_PANEL)
+    fig, panels = plt.subplots(1, len(chosen), figsize=(4.2 * len(chosen), 3.4))
+    for ax, (metric, title) in zip(panels, chosen, strict=True):
         for e in data["explorers"]:
             qs = [data["conditions"][lv["condition"]][e][metric] for lv in levels]
             if isinstance(qs[0], int):  # a total: a line without a band

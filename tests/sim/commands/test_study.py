@@ -101,3 +101,18 @@ def test_bad_option_exits_2_with_one_line(one_line, tmp_path: Path, option: str,
                  "--out", str(out)]) == 2
     one_line(*needles)
     assert not out.exists()
+
+
+def _png_width(path: Path) -> int:
+    return int.from_bytes(path.read_bytes()[16:20], "big")
+
+
+def test_a_legged_study_plots_its_falls(tiny: tuple[Path, list[str]], tmp_path: Path) -> None:
+    from trailblaze.sim.run.study_report import plot_axis
+
+    out, _ = tiny
+    data = json.loads((out / "study.json").read_text())
+    planar = _png_width(plot_axis(data, "lidar", tmp_path / "planar.png"))
+    data["changes"] = {**data.get("changes", {}), "locomotion": "legged"}
+    legged = _png_width(plot_axis(data, "lidar", tmp_path / "legged.png"))
+    assert legged == pytest.approx(planar * 4 / 3, rel=0.02)  # a fourth panel: falls
