@@ -4,7 +4,10 @@
 
 * ``ground_truth``: the trunk's simulated pose.
 * ``noisy``: the true pose plus a bias that random-walks with the distance walked
-  (``drift_m_per_m`` std per metre, per axis) plus white Gaussian noise on every read.
+  (``drift_m_per_m`` std per square-root metre, per axis) plus white Gaussian noise on every
+  read. The walk takes one step per ``DRIFT_KNOT_M`` walked and the bias moves linearly from
+  one knot to the next, so it drifts smoothly, as an estimator's error does (a fresh step every
+  control step would make the estimate jitter at the control rate).
 * ``odometry``: dead reckoning from simulated sensors only. Yaw integrates the IMU gyro
   (``imu_gyro``, trunk frame, levelled with the trunk attitude the IMU's framequat gives) plus a
   constant bias and white noise; x, y integrate the trunk velocimeter (``imu_vel``: the body
@@ -38,6 +41,10 @@ def _wrap(a: float) -> float:
     return (a + math.pi) % (2 * math.pi) - math.pi
 
 
+DRIFT_KNOT_M = 0.25
+"""Distance walked between two steps of the ``noisy`` drift's random walk, metres."""
+
+
 class PoseEstimator:
     """The trunk pose the robot believes (``pose()``) next to the simulator's (``truth()``)."""
 
@@ -47,6 +54,8 @@ class PoseEstimator:
         self.t = float(data.time)
         self.est = np.array(self.truth(), dtype=float)
         self.bias = np.zeros(2)
+        self._knots = np.zeros((2, 2))  # the drift walk's last and next knot
+        self._since = -1.0  # metres walked since the last knot; < 0: no knot drawn yet
         self._last_xy = self.est[:2].copy()
         self.gyro_bias = float(rng.normal(0.0, cfg.gyro_bias_std_rad_s))
         self.scale = 1.0 + rng.normal(0.0, cfg.velocity_scale_std, 2)
@@ -74,7 +83,7 @@ class PoseEstimator:
             walked = math.hypot(x - self._last_xy[0], y - self._last_xy[1])
             self._last_xy[:] = (x, y)
             if walked > 0 and cfg.drift_m_per_m > 0:
-                self.bias += rng.normal(0.0, cfg.drift_m_per_m * math.sqrt(walked), 2)
+                self._drift(walked)
             return
         rot = np.asarray(self.data.xmat[self.trunk]).reshape(3, 3)  # attitude (IMU framequat)
         wz = float((rot @ sd[self._gyro : self._gyro + 3])[2])
@@ -89,6 +98,20 @@ class PoseEstimator:
         self.est[0] += (ce * v_head[0] - se * v_head[1]) * dt
         self.est[1] += (se * v_head[0] + ce * v_head[1]) * dt
         self.est[2] = _wrap(self.est[2] + wz * dt)
+
+    def _drift(self, walked: float) -> None:
+        """Advance the drift by ``walked`` metres: a random-walk step per knot, linear between."""
+        step = self.cfg.drift_m_per_m * math.sqrt(DRIFT_KNOT_M)
+        if self._since < 0:
+            self._since = 0.0
+            self._knots[1] = self.rng.normal(0.0, step, 2)
+        self._since += walked
+        while self._since >= DRIFT_KNOT_M:
+            self._since -= DRIFT_KNOT_M
+            self._knots[0] = self._knots[1]
+            self._knots[1] = self._knots[0] + self.rng.normal(0.0, step, 2)
+        f = self._since / DRIFT_KNOT_M
+        self.bias = (1.0 - f) * self._knots[0] + f * self._knots[1]
 
     def pose(self) -> Pose:
         """The estimate now (``noisy``: a fresh noise draw on every read)."""

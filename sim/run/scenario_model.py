@@ -60,7 +60,9 @@ class Localization(StrictModel):
     yaw_noise_std_rad: Annotated[float, Field(ge=0, le=1)] = 0.01
     """noisy: Gaussian noise on the yaw of every estimate, radians."""
     drift_m_per_m: Annotated[float, Field(ge=0, le=1)] = 0.02
-    """noisy: the bias random-walks by this standard deviation per metre walked (x and y)."""
+    """noisy: the bias random-walks by this standard deviation per square-root metre walked
+    (x and y: std 0.1 m after 1 m, 0.2 m after 4 m at 0.1), smoothly: a step per 0.25 m
+    walked, linear in between."""
     gyro_noise_std_rad_s: Annotated[float, Field(ge=0, le=1)] = 0.005
     """odometry: white noise on the gyro's yaw rate, rad/s per control step."""
     gyro_bias_std_rad_s: Annotated[float, Field(ge=0, le=0.1)] = 0.002

@@ -100,3 +100,23 @@ def test_noisy_estimate_has_the_configured_noise() -> None:
     err = np.array([est.pose() for _ in range(4000)]) - truth
     np.testing.assert_allclose(err.std(axis=0), [0.05, 0.05, 0.01], rtol=0.05)
     np.testing.assert_allclose(err.mean(axis=0), 0.0, atol=0.003)  # no drift without walking
+
+
+def test_noisy_drift_grows_with_distance_and_moves_smoothly() -> None:
+    arena = build_arena(ArenaSpec(size_m=(8.0, 8.0)), np.random.default_rng(0))
+    model, data, info = build_world(arena, "planar", (3.5, 3.5), 0.0)
+    trunk = model.body(info.prefix + "trunk").id
+    cfg = Localization(mode="noisy", drift_m_per_m=0.1)
+    ends, biggest = [], 0.0
+    for seed in range(300):
+        est = PoseEstimator(cfg, model, data, trunk, info.prefix, np.random.default_rng(seed))
+        prev = est.bias.copy()
+        for _ in range(4000):  # 4 m in 1 mm control steps (0.5 m/s at 500 Hz)
+            est._drift(0.001)
+            biggest = max(biggest, float(np.abs(est.bias - prev).max()))
+            prev = est.bias.copy()
+        ends.append(est.bias.copy())
+    # the random walk's spread after 4 m: 0.1 m per square-root metre -> 0.2 m per axis
+    np.testing.assert_allclose(np.std(ends, axis=0), 0.2, rtol=0.12)
+    # smooth: a 1 mm step moves the bias by 1/250 of a knot step (a fresh draw per step: ~3 mm)
+    assert biggest < 0.1 * math.sqrt(0.25) * 5 * 0.001 / 0.25  # 5 sigma of a knot step, 1 mm
