@@ -1,6 +1,7 @@
 """The robustness study's report: ``DIR/study.md`` (one table per axis) and one figure per axis
 (coverage, collision events, falls when the study walks legged or any run fell, and pose
-error against the level; one line per explorer with its interquartile band), drawn with matplotlib's Agg backend from ``study.json``."""
+error against the level; one line per explorer with its interquartile band), drawn with
+matplotlib's Agg backend from ``study.json``."""
 
 from __future__ import annotations
 
