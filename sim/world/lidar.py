@@ -250,8 +250,8 @@ class MujocoLidar:
         returned = np.ones(self.beams, dtype=bool)
         if self.tilt_with_body:
             reach = np.where(hit, ranges, 0.0)
-            end_z = origin[2] + reach * vec[:, 2] - self._ground(origin, reach, vec)
-            returned = ~(hit & (end_z < self.floor_clearance))
+            above = origin[2] + reach * vec[:, 2] - self._ground(origin, reach, vec)
+            returned = ~(hit & (above < self.floor_clearance))
             ranges = np.where(hit, ranges * horiz, ranges)
         if self.dropout:
             ranges[self.rng.random(self.beams) < self.dropout] = np.nan
@@ -271,8 +271,8 @@ class MujocoLidar:
         horiz = np.hypot(zaxis[:, 0], zaxis[:, 1])
         ranges = np.where(hit, dist * horiz, self.max_range)
         reach = np.where(hit, dist, 0.0)
-        end_z = origin[2] + reach * zaxis[:, 2] - self._ground(origin, reach, zaxis)
-        ranges[hit & (end_z < self.floor_clearance)] = self.max_range
+        above = origin[2] + reach * zaxis[:, 2] - self._ground(origin, reach, zaxis)
+        ranges[hit & (above < self.floor_clearance)] = self.max_range
         ranges[ranges >= self.max_range] = self.max_range
         # Unwrapped, starting at the site heading, so a level ring is exactly uniform.
         angles = np.unwrap(np.arctan2(zaxis[:, 1], zaxis[:, 0]))
