@@ -23,8 +23,9 @@ reference (exact LiDAR, ground-truth pose; its runs are shared):
 
   lidar         range noise std in metres (--lidar-levels), with beam dropout of half the
                 std per metre (0.02 m -> 1 %, 0.1 m -> 5 %)
-  localization  `noisy` pose (0.02 m noise) with a drift rate in metres per metre walked
-                (--localization-levels), and `odometry` (dead reckoning, drifting)
+  localization  `noisy` pose (0.02 m noise) with a drift rate in metres per square-root
+                metre walked (--localization-levels; 0.1: 0.2 m after 4 m), and
+                `odometry` (dead reckoning, drifting)
 
 Per condition and explorer, medians and quartiles over seeds of coverage, decisions,
 collision events, pose error (each run's median), minimum clearance, and the falls. Writes
@@ -70,7 +71,8 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument("--lidar-levels", default=DEFAULT_LIDAR_LEVELS, metavar="X,X",
                    help=f"LiDAR noise std levels, m, in [0, 1] (default {DEFAULT_LIDAR_LEVELS})")
     p.add_argument("--localization-levels", default=DEFAULT_LOCALIZATION_LEVELS,
-                   metavar="X,X", help="noisy drift levels, m per m, in [0, 1], and/or "
+                   metavar="X,X", help="noisy drift levels, m per square-root m walked, "
+                   "in [0, 1], and/or "
                    f"odometry (default {DEFAULT_LOCALIZATION_LEVELS})")
     p.add_argument("--locomotion", choices=LOCOMOTION_CHOICES, default="planar",
                    help="locomotion of every run (default planar)")

@@ -15,7 +15,8 @@ seeds the quartiles of a rare event are all 0."""
 FALLS_PANEL = ("falls", "falls, all seeds")
 """Added before the pose error when the runs walk legged or any run fell (a total)."""
 AXIS_TITLES = {"lidar": "LiDAR range noise std (m), dropout = std / 2 per m",
-               "localization": "localization: noisy drift (m per m walked) / odometry"}
+               "localization": "localization: noisy drift (m per square-root m walked) / "
+                               "odometry"}
 
 
 def _q(c: dict[str, Any], m: str, digits: int) -> str:
