@@ -19,31 +19,23 @@ import json
 import numpy as np
 
 import trailblaze.policy.explorers.utility as U
-from trailblaze.policy.explorers.registry import make_explorer
-from trailblaze.policy.learn.env import GridEnvConfig, GridExploreEnv
+from scripts import tune_baselines as tune
+from trailblaze.policy.learn.env import GridExploreEnv
 
 
 def steps_to_95(seeds: list[int], lam: float | None, oracle: bool, steps: int) -> np.ndarray:
     """Decisions to 95 % coverage per world (inf: never within ``steps``)."""
     shipped = U.unknown_within
-    out = np.full(len(seeds), np.inf)
+
+    def privileged(env: GridExploreEnv) -> None:  # the gain counts only truly free cells
+        free = ~env.world.occupied
+        U.unknown_within = lambda unknown, radius: shipped(unknown & free, radius)
+
     try:
-        for k, s in enumerate(seeds):
-            env = GridExploreEnv(GridEnvConfig(terminate_on_coverage=False, max_steps=steps))
-            env.reset(seed=s)
-            free = ~env.world.occupied
-            if oracle:  # the gain counts only the unknown cells that are truly free
-                U.unknown_within = lambda unknown, radius, f=free: shipped(unknown & f, radius)
-            ex = make_explorer("utility", **({} if lam is None else {"lam": lam}))
-            ex.reset(np.random.default_rng([s, 7]))
-            for t in range(steps):
-                _, _, _, _, info = env.step(ex.act(env.view()))
-                if info["coverage"] >= 0.95:
-                    out[k] = t + 1
-                    break
+        return tune.steps_to_95("utility", {} if lam is None else {"lam": lam}, seeds, steps,
+                                on_reset=privileged if oracle else None)
     finally:
         U.unknown_within = shipped
-    return out
 
 
 def main() -> None:

@@ -16,6 +16,7 @@ import argparse
 import itertools
 import json
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -30,12 +31,16 @@ GRID: dict[str, dict[str, list]] = {
 HELD_OUT = range(777000, 777100)
 
 
-def steps_to_95(name: str, params: dict, seeds: list[int], steps: int) -> np.ndarray:
-    """(worlds,) decisions to 95 % coverage per world (inf where never within ``steps``)."""
+def steps_to_95(name: str, params: dict, seeds: list[int], steps: int,
+                on_reset: Callable[[GridExploreEnv], None] | None = None) -> np.ndarray:
+    """(worlds,) decisions to 95 % coverage per world (inf where never within ``steps``);
+    ``on_reset`` sees each world's environment after its reset, before the first move."""
     out = np.full(len(seeds), np.inf)
     for e, s in enumerate(seeds):
         env = GridExploreEnv(GridEnvConfig(terminate_on_coverage=False, max_steps=steps))
         env.reset(seed=s)
+        if on_reset is not None:
+            on_reset(env)
         ex = make_explorer(name, **params)
         ex.reset(np.random.default_rng([s, 7]))
         for t in range(steps):
