@@ -111,7 +111,7 @@ def test_noisy_drift_grows_with_distance_and_moves_smoothly() -> None:
     for seed in range(300):
         est = PoseEstimator(cfg, model, data, trunk, info.prefix, np.random.default_rng(seed))
         prev = est.bias.copy()
-        for _ in range(4000):  # 4 m in 1 mm control steps (0.5 m/s at 500 Hz)
+        for _ in range(4000):  # 4 m in 1 mm steps (a control step walks ~1 cm at 50 Hz)
             est._drift(0.001)
             biggest = max(biggest, float(np.abs(est.bias - prev).max()))
             prev = est.bias.copy()
