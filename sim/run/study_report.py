@@ -67,6 +67,7 @@ def plot_axis(data: dict[str, Any], axis: str, path: Path) -> Path:
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.ticker import MaxNLocator
 
     levels = data["axes"][axis]
     xs = list(range(len(levels)))
@@ -87,6 +88,15 @@ def plot_axis(data: dict[str, Any], axis: str, path: Path) -> Path:
             line, = ax.plot(x, [p[1]["median"] for p in pts], marker="o", label=e)
             ax.fill_between(x, [p[1]["q1"] for p in pts], [p[1]["q3"] for p in pts],
                             color=line.get_color(), alpha=0.15, linewidth=0)
+        totals = [c[metric] for lv in levels
+                  for c in data["conditions"][lv["condition"]].values()]
+        if totals and all(isinstance(t, int) for t in totals):  # counts: from 0, whole
+            top = max(1, *totals)
+            ax.set_ylim(-0.05 * top, 1.08 * top)
+            ax.yaxis.set_major_locator(MaxNLocator(integer=True))
+        elif metric == "pose_error_m":  # metres from 0 (all zero: ground truth, exact)
+            top = max(ax.get_ylim()[1], 0.05)
+            ax.set_ylim(-0.03 * top, top)
         ax.set_xticks(xs, [lv["level"] for lv in levels], fontsize=8)
         ax.set_title(title, fontsize=10)
         ax.grid(alpha=0.3)
