@@ -3,7 +3,8 @@
 
 Entity paths follow the frame tree (world frame: x east, y north, z up, metres):
 
-* ``world/arena/floor|walls|cylinders|boxes``: static geometry.
+* ``world/arena/floor|walls|cylinders|boxes``: static geometry as built (the ground's mesh on
+  uneven terrain).
 * ``world/robot/bodies/boxes|capsules|spheres|cylinders``: the robot's MuJoCo geoms at their
   world poses, logged at the scenario's body pose rate on ``sim_time``; a rigid robot
   (planar) has them once, static, in the trunk's frame at ``world/robot/trunk/bodies/...``.
@@ -102,58 +103,36 @@ class Recorder:
         media = rr.MediaType.MARKDOWN if markdown else rr.MediaType.TEXT
         self.rec.log(entity, rr.TextDocument(text, media_type=media), static=True)
 
-    def log_arena(
-        self,
-        size_m: tuple[float, float],
-        circles: np.ndarray,
-        cylinder_height_m: float,
-        boxes: np.ndarray,
-        box_height_m: float,
-        walls: np.ndarray | None,
-    ) -> None:
-        """Floor, obstacles and walls (walls: (4, 6) centre xyz + half sizes), all static."""
+    def log_arena(self, size_m: tuple[float, float], cylinders: np.ndarray, boxes: np.ndarray,
+                  walls: np.ndarray | None, ground: Any = None) -> None:
+        """Floor (``ground``: a ``terrain.Ground`` drawn as its mesh; None: the plane z = 0),
+        obstacles and walls where they stand (``Arena.placed``: cylinders (n, 5) x, y, radius,
+        centre z, half height; boxes and walls centre xyz + half sizes), all static."""
         w, h = size_m
         rec = self.rec
         rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
-        rec.log(
-            "world/arena/floor",
-            rr.Boxes3D(centers=[[w / 2, h / 2, -0.005]], half_sizes=[[w / 2, h / 2, 0.005]],
-                       colors=[_FLOOR_RGB], fill_mode="solid"),
-            static=True,
-        )
-        if len(circles):
-            c = np.asarray(circles, dtype=float)
-            rec.log(
-                "world/arena/cylinders",
-                rr.Cylinders3D(
-                    lengths=np.full(len(c), cylinder_height_m),
-                    radii=c[:, 2],
-                    centers=np.column_stack([c[:, :2], np.full(len(c), cylinder_height_m / 2)]),
-                    colors=[_OBSTACLE_RGB],
-                    fill_mode="solid",
-                ),
-                static=True,
-            )
-        if len(boxes):
-            b = np.asarray(boxes, dtype=float)
-            rec.log(
-                "world/arena/boxes",
-                rr.Boxes3D(
-                    centers=np.column_stack([b[:, :2], np.full(len(b), box_height_m / 2)]),
-                    half_sizes=np.column_stack([b[:, 2:4], np.full(len(b), box_height_m / 2)]),
-                    colors=[_OBSTACLE_RGB],
-                    fill_mode="solid",
-                ),
-                static=True,
-            )
-        if walls is not None and len(walls):
-            wl = np.asarray(walls, dtype=float)
-            rec.log(
-                "world/arena/walls",
-                rr.Boxes3D(centers=wl[:, :3], half_sizes=wl[:, 3:6], colors=[_WALL_RGB],
-                           fill_mode="solid"),
-                static=True,
-            )
+        if ground is None or ground.kind == "flat":
+            floor: Any = rr.Boxes3D(centers=[[w / 2, h / 2, -0.005]],
+                                    half_sizes=[[w / 2, h / 2, 0.005]], colors=[_FLOOR_RGB],
+                                    fill_mode="solid")
+        else:  # shaded by height, so relief shows without lighting
+            verts, tris = ground.surface()
+            z = verts[:, 2]
+            shade = 0.75 + 0.25 * (z - z.min()) / max(float(np.ptp(z)), 1e-9)
+            floor = rr.Mesh3D(vertex_positions=verts, triangle_indices=tris,
+                              vertex_colors=(np.outer(shade, _FLOOR_RGB)).astype(np.uint8))
+        rec.log("world/arena/floor", floor, static=True)
+        if len(cylinders):
+            c = np.asarray(cylinders, dtype=float)
+            rec.log("world/arena/cylinders",
+                    rr.Cylinders3D(lengths=2 * c[:, 4], radii=c[:, 2], centers=c[:, [0, 1, 3]],
+                                   colors=[_OBSTACLE_RGB], fill_mode="solid"), static=True)
+        for path, b, rgb in (("world/arena/boxes", boxes, _OBSTACLE_RGB),
+                             ("world/arena/walls", walls, _WALL_RGB)):
+            if b is not None and len(b):
+                b = np.asarray(b, dtype=float)
+                rec.log(path, rr.Boxes3D(centers=b[:, :3], half_sizes=b[:, 3:6], colors=[rgb],
+                                         fill_mode="solid"), static=True)
 
     def log_map_legend(self) -> None:
         """Class colours of the map image (static)."""

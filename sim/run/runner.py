@@ -64,7 +64,6 @@ from trailblaze.sim.world.arena import (
     ArenaSpec,
     build_arena,
     build_world,
-    wall_boxes,
 )
 from trailblaze.sim.world.collisions import CollisionMonitor
 from trailblaze.sim.world.lidar import MujocoLidar
@@ -266,9 +265,7 @@ def log_setting(rec: Recorder, st: RunState, spec: ArenaSpec, text: str) -> None
     rec.log_text("scenario", (text.rstrip() + "\n\n" if text else "") +
                  "# ---- as run (after command-line / sweep overrides, defaults filled in)\n"
                  + "\n".join("# " + line if line else "#" for line in effective.splitlines()))
-    world = st.arena.world
-    rec.log_arena(spec.size_m, world.circles, spec.obstacles.cylinders.height_m, world.boxes,
-                  spec.obstacles.boxes.height_m, wall_boxes(spec))
+    rec.log_arena(spec.size_m, *st.arena.placed(), ground=st.arena.ground)
     rec.log_map_legend()
 
 

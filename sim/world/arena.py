@@ -122,46 +122,49 @@ class Arena:
                 condim=3,
                 rgba=list(FLOOR_RGBA),
             )
-        hc = s.obstacles.cylinders.height_m
-        for k, (cx, cy, r) in enumerate(self.world.circles):
-            _obstacle(
-                spec,
-                f"cylinder_{k}",
-                mujoco.mjtGeom.mjGEOM_CYLINDER,
-                *self._on_ground(cx, cy, hc, [r]),
-                OBSTACLE_RGBA,
-            )
-        hb = s.obstacles.boxes.height_m
-        for k, (cx, cy, hx, hy) in enumerate(self.world.boxes):
-            _obstacle(
-                spec,
-                f"box_{k}",
-                mujoco.mjtGeom.mjGEOM_BOX,
-                *self._on_ground(cx, cy, hb, [hx, hy]),
-                OBSTACLE_RGBA,
-            )
-        walls = wall_boxes(s)
+        cyls, boxes, walls = self.placed()
+        for k, (cx, cy, r, cz, hz) in enumerate(cyls.tolist()):
+            _obstacle(spec, f"cylinder_{k}", mujoco.mjtGeom.mjGEOM_CYLINDER, [cx, cy, cz],
+                      [r, hz, 0.0], OBSTACLE_RGBA)
+        for k, box in enumerate(boxes.tolist()):
+            _obstacle(spec, f"box_{k}", mujoco.mjtGeom.mjGEOM_BOX, box[:3], box[3:],
+                      OBSTACLE_RGBA)
         if walls is not None:
-            lo, top = self.ground.z_range() if self.ground is not None else (0.0, 0.0)
             for name, box in zip(WALL_NAMES, walls, strict=True):
-                if lo or top:  # the wall stands from the lowest ground to its height above the top
-                    box = box.copy()
-                    box[2], box[5] = (lo + top + box[5] * 2) / 2, (top - lo + box[5] * 2) / 2
                 _obstacle(spec, name, mujoco.mjtGeom.mjGEOM_BOX, box[:3], box[3:], WALL_RGBA)
         return spec
 
-    def _on_ground(self, cx: float, cy: float, height: float, half: list[float],
-                   ) -> tuple[list[float], list[float]]:
-        """(pos, size) of an obstacle of ``height`` standing on the ground at (cx, cy): its
-        base reaches down to the lowest ground, its top is ``height`` above the ground there."""
+    def placed(self) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+        """Where the obstacles and walls stand, as the model builds them (and the recording
+        draws them): cylinders (n, 5) x, y, radius, centre z, half height; boxes (n, 6) and
+        walls (4, 6) or None: centre xyz + half sizes. On uneven ground an obstacle reaches
+        down to the lowest ground and its top is its height above the ground under its centre;
+        a wall stands from the lowest ground to its height above the highest."""
+        s = self.spec
+        hc, hb = s.obstacles.cylinders.height_m, s.obstacles.boxes.height_m
+        cyls = np.array([[cx, cy, r, *self._on_ground(cx, cy, hc)]
+                         for cx, cy, r in self.world.circles], dtype=float).reshape(-1, 5)
+        boxes = np.array([[cx, cy, 0.0, hx, hy, 0.0] for cx, cy, hx, hy in self.world.boxes],
+                         dtype=float).reshape(-1, 6)
+        for b in boxes:
+            b[2], b[5] = self._on_ground(b[0], b[1], hb)
+        walls = wall_boxes(s)
+        if walls is not None:
+            lo, top = self.ground.z_range() if self.ground is not None else (0.0, 0.0)
+            if lo or top:  # the wall stands from the lowest ground to its height above the top
+                walls[:, 2], walls[:, 5] = ((lo + top + walls[:, 5] * 2) / 2,
+                                            (top - lo + walls[:, 5] * 2) / 2)
+        return cyls, boxes, walls
+
+    def _on_ground(self, cx: float, cy: float, height: float) -> tuple[float, float]:
+        """(centre z, half height) of an obstacle of ``height`` standing on the ground at
+        (cx, cy): its base reaches down to the lowest ground, its top is ``height`` above the
+        ground there."""
         if self.ground is None or self.ground.kind == "flat":
-            pos, hz = [cx, cy, height / 2], height / 2
-        else:
-            lo = self.ground.z_range()[0]
-            top = self.ground.height_at(cx, cy) + height
-            pos, hz = [cx, cy, (lo + top) / 2], (top - lo) / 2
-        size = [half[0], hz, 0.0] if len(half) == 1 else [half[0], half[1], hz]
-        return pos, size
+            return height / 2, height / 2
+        lo = self.ground.z_range()[0]
+        top = self.ground.height_at(cx, cy) + height
+        return (lo + top) / 2, (top - lo) / 2
 
 
 def _obstacle(

@@ -88,6 +88,28 @@ class Ground:
             return float(self.heights.min()), float(self.heights.max())
         return 0.0, 0.0
 
+    def surface(self, max_cells: int = 250) -> tuple[np.ndarray, np.ndarray]:
+        """A triangle mesh of the ground over the arena (for drawing, not physics): vertices
+        (n, 3) on a grid of a third of the bumps' spacing, at most ``max_cells`` cells per
+        axis (slope: one cell; steps: the slab's edges kept sharp), and triangles (m, 3) as
+        vertex indices."""
+        w, h = self.size_m
+        fine = math.ceil(max(w, h) / (self.terrain.feature_m / 3))
+        cells = 1 if self.kind in ("flat", "slope") else min(max_cells, fine)
+        xs, ys = np.linspace(0.0, w, cells + 1), np.linspace(0.0, h, cells + 1)
+        if self.kind == "steps":
+            x0, x1 = self.step_x()
+            edges = [x0 - 1e-3, x0, x1, x1 + 1e-3]
+            xs, ys = np.unique(np.clip(np.concatenate([xs, edges]), 0.0, w)), ys[[0, -1]]
+        z = np.array([[self.height_at(float(x), float(y)) for x in xs] for y in ys])
+        gx, gy = np.meshgrid(xs, ys)
+        verts = np.column_stack([gx.ravel(), gy.ravel(), z.ravel()])
+        nx = len(xs)
+        v = (np.arange(len(ys) - 1)[:, None] * nx + np.arange(nx - 1)[None, :]).ravel()
+        tris = np.concatenate([np.column_stack([v, v + 1, v + nx + 1]),
+                               np.column_stack([v, v + nx + 1, v + nx])])
+        return verts, tris
+
     def add_to(self, spec: mujoco.MjSpec, friction: tuple[float, float, float],
                rgba: tuple[float, float, float, float]) -> None:
         """Add the ground's geoms (``floor``, ``floor_*``) to a world spec."""

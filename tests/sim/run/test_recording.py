@@ -267,3 +267,37 @@ def test_strips_built_in_numpy_equal_the_sdk_s_conversion() -> None:
     assert got.equals(want) and len(got) == 5 + 1 + 0 + 2
     with pytest.raises(ValueError, match=r"\(E, k, 3\)"):
         rd.strips_column([rng.normal(size=(4, 3))])  # one strip or four? say which
+
+
+@pytest.mark.parametrize("kind", ["slope", "steps", "rough"])
+def test_uneven_ground_is_drawn_and_obstacles_stand_on_it(tmp_path: Path, kind: str) -> None:
+    """The recording draws the ground the physics has, and each obstacle where the model puts
+    it (``Arena.placed``): a flat floor under a slope would show blocks floating or sunk."""
+    from trailblaze.resources import shipped_scenarios
+    from trailblaze.sim.run.readback import read_recording
+    from trailblaze.sim.run.runner import build_setting
+    from trailblaze.sim.run.scenario import load_scenario, override
+
+    path = shipped_scenarios()["realism/rough"]
+    rrd = tmp_path / "run.rrd"
+    assert main(["run", str(path), "--set", f"arena.terrain.kind={kind}", "--max-decisions",
+                 "1", "--rrd", str(rrd), "--no-progress"]) == 0
+    arena = build_setting(override(load_scenario(path), {"arena.terrain.kind": kind}))[0]
+    ents = ("world/arena/floor", "world/arena/boxes", "world/arena/cylinders")
+    rec = read_recording(rrd, ents)
+    verts = np.array(rec.column(ents[0], "Mesh3D:vertex_positions")[-1])
+    for x, y, z in verts[:: max(1, len(verts) // 50)]:
+        assert z == pytest.approx(arena.ground.height_at(x, y), abs=2e-6)  # float32
+    lo, hi = arena.ground.z_range()
+    assert verts[:, 2].max() > 0.5 * hi + 0.5 * lo  # not flat
+    cyls, boxes, _ = arena.placed()
+    close = {"rtol": 1e-6, "atol": 2e-6}  # the recording stores float32
+    np.testing.assert_allclose(rec.column(ents[1], "Boxes3D:centers")[-1], boxes[:, :3], **close)
+    np.testing.assert_allclose(rec.column(ents[1], "Boxes3D:half_sizes")[-1], boxes[:, 3:],
+                               **close)
+    np.testing.assert_allclose(rec.column(ents[2], "Cylinders3D:centers")[-1],
+                               cyls[:, [0, 1, 3]], **close)
+    tops = boxes[:, 2] + boxes[:, 5]
+    for (x, y), top in zip(boxes[:, :2], tops, strict=True):  # the block's top over its ground
+        assert top == pytest.approx(arena.ground.height_at(x, y)
+                                    + arena.spec.obstacles.boxes.height_m)
