@@ -12,7 +12,9 @@ are commanded in the trunk frame, level; ground contact turns a trunk height or 
 error into a restoring push (plus attitude_gain extra). This was chosen over a stance-force QP
 for speed: the controller is a handful of numpy ops and can run at 50 Hz, physics at 250 Hz.
 State comes from the IMU site sensors (framequat, gyro, velocimeter) and the trunk height.
-Planar mode ("not legged physics"): the same Walker API drives the planar velocity servos."""
+
+Planar mode ("not legged physics"): the same Walker API drives the planar velocity servos.
+"""
 
 from __future__ import annotations
 
@@ -83,9 +85,9 @@ class Walker:
         self.ground_height: Callable[[np.ndarray], float | None] | None = None
         """Ground height [m] below a world point (uneven terrain); None: the plane z = 0."""
         self.fall_checks: list[Callable[[], str | None]] = []
-        """Extra fall causes (a body-ground contact), checked after the built-in ones."""
         self.sensor_noise: Callable[[mujoco.MjData], tuple[np.ndarray, np.ndarray]] | None = None
         """(sensordata, qpos) the legged controller reads (IMU / encoder noise); None: true."""
+        """Extra fall causes (a body-ground contact), checked after the built-in ones."""
         self.cmd = np.zeros(3)
         self.yaw_ref: float | None = None
         self._warn0 = self._bad_warnings()
@@ -335,7 +337,6 @@ class Walker:
         reason = f"not within {cfg.arrive_tol_m} m after {timeout_s} s"
         cmd = self.cmd
         known = None  # the true pose read after the last step, when it is also the nav pose
-        tol = cfg.arrive_tol_m  # widened by hold_margin_m once the trot stopped at the target
         while True:
             (x, y, yaw), known = known or nav(), None
             tx, ty = targets[idx]
@@ -345,12 +346,11 @@ class Walker:
             if not final and e_norm < cfg.pass_tol_m:
                 idx += 1
                 continue
-            if final and e_norm < tol:
+            if final and e_norm < cfg.arrive_tol_m:
                 settled = self.planar_speed() < cfg.settle_speed_mps
                 if legged:
                     if e_norm < cfg.stop_radius_m:
                         self.gait.request_stop()
-                        tol = cfg.arrive_tol_m + cfg.hold_margin_m
                     settled = settled and not self.gait.walking
                 if settled:
                     status, reason = "arrived", f"within {e_norm:.3f} m"

@@ -38,11 +38,7 @@ class WalkerConfig:
     (the heading at the start of a move is held; moves are walked sideways / diagonally).
     arrive_tol_m: final-target tolerance; settle_speed_mps: trunk speed below which the robot
     counts as settled; pass_tol_m: distance at which an intermediate target counts as passed;
-    stop_radius_m: distance to the final target at which the trot stops (feet down);
-    hold_margin_m: once stopped there, the tolerance widens by this much, so a robot that
-    steers by a drifting estimate holds still instead of stopping and restarting the trot in
-    small steps as the estimate moves under it (which tipped it over at 0.1 m per square-root
-    metre of drift); with ground truth nothing changed in 22 legged runs (labs, quick, forest).
+    stop_radius_m: distance to the final target at which the trot stops (feet down).
     attitude_gain: extra stance-height correction per rad of roll/pitch error [m/(m rad)].
     velocity_ki [1/s], velocity_int_limit [m/s; x2.5 in rad/s for yaw]: integral correction of
     the stance sweep so the measured body twist (velocimeter, gyro) matches the command.
@@ -68,7 +64,6 @@ class WalkerConfig:
     settle_speed_mps: float = 0.1
     pass_tol_m: float = 0.2
     stop_radius_m: float = 0.04
-    hold_margin_m: float = 0.1
     attitude_gain: float = 1.0
     velocity_ki: float = 3.0
     velocity_int_limit: float = 0.2

@@ -222,28 +222,3 @@ def test_no_fall_in_runner_like_moves_with_corners_reversals_and_pauses() -> Non
     # Margin, not just "did not fall": the fall threshold is 0.8 rad.
     assert max(t for _, _, t, _ in moves) < 0.4
     assert max(e for _, _, _, e in moves) <= 0.10
-
-
-@pytest.mark.parametrize("margin", [0.1, 0.0])
-def test_a_noisy_estimate_does_not_restart_the_trot_once_stopped(margin: float) -> None:
-    """The pose the walker steers by carries 3 cm of white noise (a noisy estimate); once the
-    trot stopped at the target, the widened tolerance holds it still."""
-    _, data, walker = _setup()
-    walker.cfg = WalkerConfig(hold_margin_m=margin)
-    rng = np.random.default_rng(0)
-
-    def noisy() -> tuple[float, float, float]:
-        x, y, yaw = walker.pose()
-        n = rng.normal(0.0, 0.03, 2)
-        return x + n[0], y + n[1], yaw
-
-    walker.pose_source = noisy
-    starts = []
-    start = walker.gait.start
-    walker.gait.start = lambda: (starts.append(data.time), start())[1]
-    res = walker.walk_to([(1.0, 0.0)], timeout_s=8.0)
-    assert res.status == "arrived", res
-    if margin > 0:
-        assert len(starts) == 1  # stopped once, held
-    else:  # the noise pulls it out of tolerance while it stops: the trot restarts
-        assert len(starts) >= 3
