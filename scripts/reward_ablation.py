@@ -4,19 +4,25 @@ Every reward is trained with the paper's observation, networks and PPO settings 
 reward changes), ``--parallel`` trainings at a time, each on one torch thread and under the
 same wall-time cap, so the comparison is at equal compute. Then each policy is evaluated on
 the same worlds with ``trailblaze eval`` and Fig. sim (a)-(c) is drawn over all of them.
-Resumable: a reward whose ``policy.pt`` exists is not trained again, an evaluation whose
-``metrics.json`` exists is not run again.
+Each reward is evaluated as soon as its training ends (in the same slot, one process), so
+the cores stay busy. Resumable: a reward whose ``policy.pt`` exists is not trained again, an
+evaluation whose ``metrics.json`` exists is not run again. ``--reuse R=CHECKPOINT`` takes an
+existing training of reward R (its settings must match this ablation's) instead of training
+it again.
 
     python -m scripts.reward_ablation --minutes 15 --episodes 100 --out runs/ablation
+    # the paper's full budget, the printed sign, the shipped sga-paper as the sga row:
+    python -m scripts.reward_ablation --minutes 0 --literal-potential \
+        --reuse sga=policy/checkpoints/sga-paper.pt --out runs/ablation-full
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import shutil
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 from trailblaze.policy.learn.rewards import REWARDS
@@ -28,29 +34,67 @@ def _train_cmd(reward: str, out: Path, args: argparse.Namespace) -> list[str]:
         "--timesteps", str(args.timesteps), "--max-minutes", str(args.minutes),
         "--n-envs", str(args.n_envs), "--threads", "1", "--seed", str(args.seed),
         "--out", str(out), "--no-progress",
-    ]
+    ] + (["--literal-potential"] if args.literal_potential else [])
 
 
-def _run_pool(cmds: list[tuple[str, list[str], Path]], parallel: int) -> None:
-    pending, running = list(cmds), []
-    while pending or running:
-        while pending and len(running) < parallel:
-            name, cmd, log = pending.pop(0)
-            log.parent.mkdir(parents=True, exist_ok=True)
-            fh = open(log, "w")  # noqa: SIM115 - closed when the process ends
-            print(f"[ablation] start {name}: {' '.join(cmd[2:])}", flush=True)
-            running.append((name, subprocess.Popen(cmd, stdout=fh, stderr=subprocess.STDOUT), fh))
-        time.sleep(2.0)
-        for item in list(running):
-            name, proc, fh = item
-            if proc.poll() is not None:
-                fh.close()
-                running.remove(item)
-                status = "done" if proc.returncode == 0 else f"FAILED (exit {proc.returncode})"
-                print(f"[ablation] {name}: {status}", flush=True)
+def _eval_cmd(ckpt: Path, dest: Path, args: argparse.Namespace, workers: int) -> list[str]:
+    return [sys.executable, "-m", "trailblaze.sim.cli", "eval", "--explorer", str(ckpt),
+            "--episodes", str(args.episodes), "--steps", str(args.steps),
+            "--workers", str(workers), "--out", str(dest), "--quiet"]
 
 
-def main(argv: list[str] | None = None) -> int:
+def _reuse(spec: str, args: argparse.Namespace) -> tuple[str, Path]:
+    """``R=CHECKPOINT`` -> (R, path), refusing a checkpoint trained otherwise than asked."""
+    reward, sep, path = spec.partition("=")
+    ckpt = Path(path)
+    if not sep or reward not in REWARDS:
+        raise SystemExit(f"--reuse {spec}: expected REWARD=CHECKPOINT, REWARD one of "
+                         f"{', '.join(REWARDS)}")
+    meta_path = ckpt.with_suffix(".json")
+    if not ckpt.is_file() or not meta_path.is_file():
+        raise SystemExit(f"--reuse {spec}: {ckpt} or its {meta_path.name} does not exist")
+    meta = json.loads(meta_path.read_text())
+    want = {"reward": reward, "observation": "paper", "seed": args.seed,
+            "literal_potential": args.literal_potential}
+    for key, value in want.items():
+        if meta.get(key) != value:
+            raise SystemExit(f"--reuse {spec}: {meta_path} has {key}={meta.get(key)!r}, "
+                             f"this ablation trains with {value!r}")
+    if meta.get("timesteps", 0) < args.timesteps:
+        raise SystemExit(f"--reuse {spec}: {meta_path} has timesteps={meta.get('timesteps')}, "
+                         f"fewer than --timesteps {args.timesteps}")
+    return reward, ckpt
+
+
+def _job(reward: str, args: argparse.Namespace, eval_workers: int) -> str:
+    """Train ``reward`` unless done, then evaluate it unless done; returns a status line."""
+    out = args.out / "train" / reward
+    log = args.out / "logs" / f"{reward}.log"
+    log.parent.mkdir(parents=True, exist_ok=True)
+    if not (out / "policy.pt").is_file():
+        cmd = _train_cmd(reward, out, args)
+        print(f"[ablation] start {reward}: {' '.join(cmd[2:])}", flush=True)
+        with open(log, "w") as fh:
+            rc = subprocess.run(cmd, stdout=fh, stderr=subprocess.STDOUT).returncode
+        if rc != 0 or not (out / "policy.pt").is_file():
+            return f"{reward}: training FAILED (exit {rc}, log {log})"
+    # Named after the reward, so tables and legends say which is which.
+    ckpt = args.out / "checkpoints" / f"{reward}.pt"
+    ckpt.parent.mkdir(parents=True, exist_ok=True)
+    shutil.copyfile(out / "policy.pt", ckpt)
+    shutil.copyfile(out / "policy.json", ckpt.with_suffix(".json"))
+    dest = args.out / "eval" / reward
+    if not (dest / "metrics.json").is_file():
+        print(f"[ablation] eval {reward}", flush=True)
+        with open(args.out / "logs" / f"{reward}.eval.log", "w") as fh:
+            rc = subprocess.run(_eval_cmd(ckpt, dest, args, eval_workers), stdout=fh,
+                                stderr=subprocess.STDOUT).returncode
+        if rc != 0:
+            return f"{reward}: evaluation FAILED (exit {rc})"
+    return f"{reward}: done"
+
+
+def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--rewards", default=",".join(REWARDS),
@@ -66,39 +110,39 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--steps", type=int, default=2500, help="steps per episode (default 2500)")
     p.add_argument("--workers", type=int, default=2, help="evaluation processes (default 2)")
     p.add_argument("--out", type=Path, default=Path("runs/ablation"))
+    p.add_argument("--literal-potential", action="store_true",
+                   help="train the potential rewards (sga, fa) with the sign as printed "
+                        "(the shipped sga-paper's reading)")
+    p.add_argument("--reuse", action="append", default=[], metavar="R=CHECKPOINT",
+                   help="take reward R's training from CHECKPOINT (with its .json) instead "
+                        "of training it; repeatable")
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = build_parser()
     args = p.parse_args(argv)
     rewards = [r.strip() for r in args.rewards.split(",") if r.strip()]
     bad = [r for r in rewards if r not in REWARDS]
     if bad:
         p.error(f"--rewards: unknown {', '.join(bad)}; allowed: {', '.join(REWARDS)}")
 
-    todo = []
-    for r in rewards:
-        out = args.out / "train" / r
+    for spec in args.reuse:
+        reward, ckpt = _reuse(spec, args)
+        out = args.out / "train" / reward
         if not (out / "policy.pt").is_file():
-            todo.append((f"train {r}", _train_cmd(r, out, args), args.out / "logs" / f"{r}.log"))
-    _run_pool(todo, args.parallel)
+            out.mkdir(parents=True, exist_ok=True)
+            shutil.copyfile(ckpt, out / "policy.pt")
+            shutil.copyfile(ckpt.with_suffix(".json"), out / "policy.json")
+            print(f"[ablation] {reward}: reusing {ckpt}", flush=True)
 
-    evals = []
-    for r in rewards:
-        trained = args.out / "train" / r / "policy.pt"
-        dest = args.out / "eval" / r
-        if not trained.is_file():
-            print(f"[ablation] {r}: no checkpoint, skipped", flush=True)
-            continue
-        # Named after the reward, so tables and legends say which is which.
-        ckpt = args.out / "checkpoints" / f"{r}.pt"
-        ckpt.parent.mkdir(parents=True, exist_ok=True)
-        shutil.copyfile(trained, ckpt)
-        shutil.copyfile(trained.with_suffix(".json"), ckpt.with_suffix(".json"))
-        if not (dest / "metrics.json").is_file():
-            evals.append((r, dest, ckpt))
-    for r, dest, ckpt in evals:
-        cmd = [sys.executable, "-m", "trailblaze.sim.cli", "eval", "--explorer", str(ckpt),
-               "--episodes", str(args.episodes), "--steps", str(args.steps),
-               "--workers", str(args.workers), "--out", str(dest), "--quiet"]
-        print(f"[ablation] eval {r}", flush=True)
-        subprocess.run(cmd, check=True)
+    # One slot per core: a slot trains a reward and then evaluates it on one process; when
+    # fewer rewards than slots are left, the evaluations take the spare cores.
+    from concurrent.futures import ThreadPoolExecutor
+    eval_workers = max(1, args.workers // max(1, min(args.parallel, len(rewards))))
+    with ThreadPoolExecutor(max_workers=args.parallel) as pool:
+        for status in pool.map(lambda r: _job(r, args, eval_workers), rewards):
+            print(f"[ablation] {status}", flush=True)
     table = results_table(rewards, args.out)
     (args.out / "table.md").write_text(table + "\n")
     print(table, flush=True)
