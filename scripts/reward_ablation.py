@@ -143,6 +143,8 @@ def main(argv: list[str] | None = None) -> int:
     with ThreadPoolExecutor(max_workers=args.parallel) as pool:
         for status in pool.map(lambda r: _job(r, args, eval_workers), rewards):
             print(f"[ablation] {status}", flush=True)
+    if learning_curves(rewards, args.out, args.out / "learning_curves.png"):
+        print(f"[ablation] learning curves: {args.out / 'learning_curves.png'}", flush=True)
     table = results_table(rewards, args.out)
     (args.out / "table.md").write_text(table + "\n")
     print(table, flush=True)
@@ -152,6 +154,61 @@ def main(argv: list[str] | None = None) -> int:
                         "--out", str(args.out / "fig")], check=True)
         print(f"[ablation] Fig. sim: {args.out / 'fig'}", flush=True)
     return 0
+
+
+def learning_curves(rewards: list[str], out: Path, dest: Path,
+                    bin_steps: int = 20_000) -> list[str]:
+    """Training episodes against PPO steps, one line per reward whose training log is here (a
+    ``--reuse``d reward brings only its checkpoint): (a) coverage at the episode's end, (b) its
+    length (an episode ends at the coverage target or after 2,500 steps), each the mean over
+    the episodes ending in each ``bin_steps`` of training. Returns the rewards drawn."""
+    import csv
+
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    fig, (ax_c, ax_l) = plt.subplots(1, 2, figsize=(11, 4.0))
+    drawn = []
+    for r in rewards:
+        log = out / "train" / r / "progress.csv"
+        if not log.is_file():
+            continue
+        with open(log) as fh:
+            rows = [(int(row["timestep"]), float(row["coverage"]), int(row["length"]))
+                    for row in csv.DictReader(fh)]
+        if len(rows) < 2:
+            continue
+        steps, cov, length = np.array(rows, dtype=float).T
+        idx = (steps // bin_steps).astype(int)
+        bins = np.unique(idx)
+        if len(bins) > 1 and (bins[-1] + 1) * bin_steps > steps[-1] + bin_steps / 2:
+            bins = bins[:-1]  # the last, partial bin holds a few episodes cut by the budget
+        x = (bins + 0.5) * bin_steps
+        ax_c.plot(x, [cov[idx == i].mean() for i in bins], marker=".", label=r)
+        ax_l.plot(x, [length[idx == i].mean() for i in bins], marker=".", label=r)
+        drawn.append(r)
+    ax_c.set_ylabel("coverage at the episode's end")
+    ax_c.set_ylim(0, 1.02)
+    ax_l.set_ylabel("episode length (steps)")
+    ax_l.set_ylim(bottom=0)
+    for ax, name in ((ax_c, "(a) coverage"), (ax_l, "(b) episode length")):
+        ax.set_xlabel(f"PPO steps, thousands (mean per {bin_steps // 1000} k)")
+        ax.xaxis.set_major_formatter(lambda v, _pos: f"{v / 1000:.0f}")
+        ax.grid(alpha=0.3)
+        ax.set_title(name, fontsize=10)
+    ax_c.legend(loc="lower right", fontsize=8, ncol=2)
+    missing = [r for r in rewards if r not in drawn]
+    title = "Reward ablation: training episodes"
+    if missing:
+        title += f" (no training log here for {', '.join(missing)})"
+    fig.suptitle(title, fontsize=11)
+    fig.tight_layout()
+    dest.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(dest, dpi=120)
+    plt.close(fig)
+    return drawn
 
 
 def _steps(m: dict, level: str) -> str:
@@ -165,7 +222,7 @@ def results_table(rewards: list[str], out: Path) -> str:
     """Markdown table: training steps reached, then the evaluation figures per reward."""
     import json
 
-    head = ("| reward | PPO steps in the cap | steps to 80 % | to 90 % | to 95 % | coverage @250 "
+    head = ("| reward | PPO steps trained | steps to 80 % | to 90 % | to 95 % | coverage @250 "
             "| @500 | @1000 | @2500 | interventions / decision (median) |")
     lines = [head, "|" + "---|" * 10]
     for r in rewards:
