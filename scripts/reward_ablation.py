@@ -44,24 +44,24 @@ def _eval_cmd(ckpt: Path, dest: Path, args: argparse.Namespace, workers: int) ->
 
 
 def _reuse(spec: str, args: argparse.Namespace) -> tuple[str, Path]:
-    """``R=CHECKPOINT`` -> (R, path), refusing a checkpoint trained otherwise than asked."""
+    """``R=CHECKPOINT`` -> (R, path); ValueError for a checkpoint trained otherwise than asked."""
     reward, sep, path = spec.partition("=")
     ckpt = Path(path)
     if not sep or reward not in REWARDS:
-        raise SystemExit(f"--reuse {spec}: expected REWARD=CHECKPOINT, REWARD one of "
+        raise ValueError(f"--reuse {spec}: expected REWARD=CHECKPOINT, REWARD one of "
                          f"{', '.join(REWARDS)}")
     meta_path = ckpt.with_suffix(".json")
     if not ckpt.is_file() or not meta_path.is_file():
-        raise SystemExit(f"--reuse {spec}: {ckpt} or its {meta_path.name} does not exist")
+        raise ValueError(f"--reuse {spec}: {ckpt} or its {meta_path.name} does not exist")
     meta = json.loads(meta_path.read_text())
     want = {"reward": reward, "observation": "paper", "seed": args.seed,
             "literal_potential": args.literal_potential}
     for key, value in want.items():
         if meta.get(key) != value:
-            raise SystemExit(f"--reuse {spec}: {meta_path} has {key}={meta.get(key)!r}, "
+            raise ValueError(f"--reuse {spec}: {meta_path} has {key}={meta.get(key)!r}, "
                              f"this ablation trains with {value!r}")
     if meta.get("timesteps", 0) < args.timesteps:
-        raise SystemExit(f"--reuse {spec}: {meta_path} has timesteps={meta.get('timesteps')}, "
+        raise ValueError(f"--reuse {spec}: {meta_path} has timesteps={meta.get('timesteps')}, "
                          f"fewer than --timesteps {args.timesteps}")
     return reward, ckpt
 
@@ -90,7 +90,7 @@ def _job(reward: str, args: argparse.Namespace, eval_workers: int) -> str:
             rc = subprocess.run(_eval_cmd(ckpt, dest, args, eval_workers), stdout=fh,
                                 stderr=subprocess.STDOUT).returncode
         if rc != 0:
-            return f"{reward}: evaluation FAILED (exit {rc})"
+            return f"{reward}: evaluation FAILED (exit {rc}, log {fh.name})"
     return f"{reward}: done"
 
 
@@ -128,7 +128,10 @@ def main(argv: list[str] | None = None) -> int:
         p.error(f"--rewards: unknown {', '.join(bad)}; allowed: {', '.join(REWARDS)}")
 
     for spec in args.reuse:
-        reward, ckpt = _reuse(spec, args)
+        try:
+            reward, ckpt = _reuse(spec, args)
+        except ValueError as err:
+            p.error(str(err))
         out = args.out / "train" / reward
         if not (out / "policy.pt").is_file():
             out.mkdir(parents=True, exist_ok=True)
@@ -136,8 +139,8 @@ def main(argv: list[str] | None = None) -> int:
             shutil.copyfile(ckpt.with_suffix(".json"), out / "policy.json")
             print(f"[ablation] {reward}: reusing {ckpt}", flush=True)
 
-    # One slot per core: a slot trains a reward and then evaluates it on one process; when
-    # fewer rewards than slots are left, the evaluations take the spare cores.
+    # One slot per core: a slot trains a reward and then evaluates it, each evaluation on its
+    # slot's share of --workers.
     from concurrent.futures import ThreadPoolExecutor
     eval_workers = max(1, args.workers // max(1, min(args.parallel, len(rewards))))
     with ThreadPoolExecutor(max_workers=args.parallel) as pool:
@@ -220,8 +223,6 @@ def _steps(m: dict, level: str) -> str:
 
 def results_table(rewards: list[str], out: Path) -> str:
     """Markdown table: training steps reached, then the evaluation figures per reward."""
-    import json
-
     head = ("| reward | PPO steps trained | steps to 80 % | to 90 % | to 95 % | coverage @250 "
             "| @500 | @1000 | @2500 | interventions / decision (median) |")
     lines = [head, "|" + "---|" * 10]

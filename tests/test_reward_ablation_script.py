@@ -41,7 +41,7 @@ def test_reuse_refuses_a_checkpoint_trained_otherwise(tmp_path: Path, spec_rewar
                                                        extra: tuple[str, ...],
                                                        field: str) -> None:
     args = _args(*extra, out=tmp_path)
-    with pytest.raises(SystemExit, match=field):
+    with pytest.raises(ValueError, match=field):
         ra._reuse(f"{spec_reward}={SHIPPED}", args)
 
 
@@ -51,9 +51,18 @@ def test_reuse_refuses_a_shorter_training_and_bad_specs(tmp_path: Path) -> None:
     shutil.copyfile(SHIPPED, short)
     meta = json.loads(SHIPPED.with_suffix(".json").read_text())
     short.with_suffix(".json").write_text(json.dumps(dict(meta, timesteps=98_308)))
-    with pytest.raises(SystemExit, match="timesteps=98308"):
+    with pytest.raises(ValueError, match="timesteps=98308"):
         ra._reuse(f"sga={short}", args)
-    with pytest.raises(SystemExit, match="REWARD one of"):
+    with pytest.raises(ValueError, match="REWARD one of"):
         ra._reuse("nonsense", args)
-    with pytest.raises(SystemExit, match="does not exist"):
+    with pytest.raises(ValueError, match="does not exist"):
         ra._reuse(f"sga={tmp_path / 'missing.pt'}", args)
+
+
+def test_a_refused_reuse_exits_2_naming_the_field(tmp_path: Path,
+                                                  capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit) as exit_info:
+        ra.main(["--reuse", f"sga={SHIPPED}", "--out", str(tmp_path)])
+    assert exit_info.value.code == 2
+    assert "literal_potential=True" in capsys.readouterr().err
+    assert not (tmp_path / "train").exists()  # nothing trained or copied
