@@ -16,11 +16,11 @@ import torch
 from scripts.quick_eval import evaluate_explorer
 from trailblaze.policy.explorers.gnn import GNNExplorer
 from trailblaze.policy.graph.extended import ExtendedGraphBuilder
+from trailblaze.policy.gridworld.env import GridExploreEnv
 from trailblaze.policy.learn.config import TrainConfig
-from trailblaze.policy.learn.env import GridExploreEnv
 from trailblaze.policy.learn.imitation import collect_demonstrations, imitate
-from trailblaze.policy.learn.networks import ActorCritic, trailblaze_net
 from trailblaze.policy.learn.ppo import GraphActorCriticPolicy
+from trailblaze.policy.model.networks import ActorCritic, trailblaze_net
 
 VARIANTS = {
     "full": ([], []),

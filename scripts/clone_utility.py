@@ -22,11 +22,11 @@ import torch
 from scripts.quick_eval import evaluate
 from trailblaze.console import logger
 from trailblaze.policy.explorers.utility import UtilityFrontierExplorer
-from trailblaze.policy.learn.checkpoints import CHECKPOINT_FORMAT, save_checkpoint
 from trailblaze.policy.learn.config import TrainConfig
 from trailblaze.policy.learn.dagger import dagger
 from trailblaze.policy.learn.training import _git_commit, _model, net_config_for
 from trailblaze.policy.learn.vec_env import make_vec_env
+from trailblaze.policy.model.checkpoints import CHECKPOINT_FORMAT, save_checkpoint
 
 log = logger(__name__)
 

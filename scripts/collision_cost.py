@@ -20,10 +20,10 @@ import mujoco
 import numpy as np
 
 from trailblaze.sim.bench.locomotion import _world
+from trailblaze.sim.episode.runner import build_setting
 from trailblaze.sim.go1.model import place_robot
 from trailblaze.sim.go1.walker import Walker
-from trailblaze.sim.run.runner import build_setting
-from trailblaze.sim.run.scenario import load_scenario, override, resolve_scenario
+from trailblaze.sim.scenario.loading import load_scenario, override, resolve_scenario
 from trailblaze.sim.world.arena import build_world
 
 

@@ -17,8 +17,8 @@ import json
 import numpy as np
 
 from trailblaze.resources import shipped_scenarios
-from trailblaze.sim.run.runner import run_scenario
-from trailblaze.sim.run.scenario import load_scenario, override
+from trailblaze.sim.episode.runner import run_scenario
+from trailblaze.sim.scenario.loading import load_scenario, override
 from trailblaze.sim.world import terrain
 
 

@@ -14,10 +14,10 @@ import json
 import sys
 
 from trailblaze.resources import shipped_scenarios
-from trailblaze.sim.run import runner as R
-from trailblaze.sim.run.scenario import load_scenario, override
-from trailblaze.sim.run.setup import load_explorer
-from trailblaze.sim.run.summary import RunState
+from trailblaze.sim.episode import runner as R
+from trailblaze.sim.episode.build import load_explorer
+from trailblaze.sim.episode.summary import RunState
+from trailblaze.sim.scenario.loading import load_scenario, override
 
 
 def main(name: str = "quick", seeds: int = 2, decisions: int = 12) -> None:

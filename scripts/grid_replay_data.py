@@ -1,6 +1,6 @@
 """Writes tests/data/grid_replay.npz: grid-world episodes (sampled moves) and their observations.
 
-The replay test (tests/policy/learn/test_grid_replay.py) steps a fresh env through the stored
+The replay test (tests/policy/gridworld/test_grid_replay.py) steps a fresh env through the stored
 moves and asserts that every observation is bit-identical to the stored one, so a speed-up of
 the grid world cannot change what a policy sees. Regenerate only on purpose (a deliberate change
 of the observation), never to make the test pass.
@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from trailblaze.policy.learn.env import GridEnvConfig, GridExploreEnv
+from trailblaze.policy.gridworld.env import GridEnvConfig, GridExploreEnv
 
 KINDS = ("paper", "trailblaze")
 EPISODES = 3

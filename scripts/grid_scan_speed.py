@@ -13,7 +13,7 @@ import time
 
 import numpy as np
 
-from trailblaze.policy.learn.env import GridEnvConfig, GridExploreEnv
+from trailblaze.policy.gridworld.env import GridEnvConfig, GridExploreEnv
 from trailblaze.policy.mapping.grid_scan import GridScanner
 from trailblaze.policy.mapping.occupancy import OccupancyMap
 

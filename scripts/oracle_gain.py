@@ -20,7 +20,7 @@ import numpy as np
 
 import trailblaze.policy.explorers.utility as U
 from scripts import tune_baselines as tune
-from trailblaze.policy.learn.env import GridExploreEnv
+from trailblaze.policy.gridworld.env import GridExploreEnv
 
 
 def steps_to_95(seeds: list[int], lam: float | None, oracle: bool, steps: int) -> np.ndarray:

@@ -15,7 +15,7 @@ import time
 
 import numpy as np
 
-from trailblaze.sim.run.physics_env import ExplorePhysicsEnv
+from trailblaze.sim.envs.gym_env import ExplorePhysicsEnv
 
 
 def speed(scenario: str, episodes: int, decisions: int) -> dict[str, dict[str, float]]:

@@ -11,7 +11,7 @@ import numpy as np
 from trailblaze.policy.evaluation import benchmarks as policy_benchmarks
 from trailblaze.policy.explorers.base import Explorer
 from trailblaze.policy.explorers.registry import make_explorer
-from trailblaze.policy.learn.env import GridExploreEnv
+from trailblaze.policy.gridworld.env import GridExploreEnv
 
 
 def evaluate(name: str, seeds: list[int], steps: int, greedy: bool = False) -> dict:

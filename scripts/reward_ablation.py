@@ -25,7 +25,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from trailblaze.policy.learn.rewards import REWARDS
+from trailblaze.policy.gridworld.rewards import REWARDS
 
 
 def _train_cmd(reward: str, out: Path, args: argparse.Namespace) -> list[str]:
@@ -38,7 +38,7 @@ def _train_cmd(reward: str, out: Path, args: argparse.Namespace) -> list[str]:
 
 
 def _eval_cmd(ckpt: Path, dest: Path, args: argparse.Namespace, workers: int) -> list[str]:
-    return [sys.executable, "-m", "trailblaze.sim.cli", "eval", "--explorer", str(ckpt),
+    return [sys.executable, "-m", "trailblaze", "eval", "--explorer", str(ckpt),
             "--episodes", str(args.episodes), "--steps", str(args.steps),
             "--workers", str(workers), "--out", str(dest), "--quiet"]
 
@@ -153,7 +153,7 @@ def main(argv: list[str] | None = None) -> int:
     print(table, flush=True)
     dirs = [str(args.out / "eval" / r) for r in rewards if (args.out / "eval" / r).is_dir()]
     if dirs:
-        subprocess.run([sys.executable, "-m", "trailblaze.sim.cli", "eval", "--plot", *dirs,
+        subprocess.run([sys.executable, "-m", "trailblaze", "eval", "--plot", *dirs,
                         "--out", str(args.out / "fig")], check=True)
         print(f"[ablation] Fig. sim: {args.out / 'fig'}", flush=True)
     return 0

@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from trailblaze.policy.explorers.registry import make_explorer
-from trailblaze.policy.learn.env import GridEnvConfig, GridExploreEnv
+from trailblaze.policy.gridworld.env import GridEnvConfig, GridExploreEnv
 
 GRID: dict[str, dict[str, list]] = {
     "utility": {"lam": [0.0, 0.05, 0.1, 0.15, 0.2, 0.3, 0.5, 0.75, 1.0, 1.5]},

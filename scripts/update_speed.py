@@ -10,8 +10,8 @@ import torch
 
 from trailblaze.console import logger, setup
 from trailblaze.policy.explorers.classical import RandomExplorer
-from trailblaze.policy.learn.env import GridExploreEnv
-from trailblaze.policy.learn.networks import PAPER_NET, ActorCritic, GATStack, to_batch
+from trailblaze.policy.gridworld.env import GridExploreEnv
+from trailblaze.policy.model.networks import PAPER_NET, ActorCritic, GATStack, to_batch
 
 log = logger(__name__)
 

@@ -32,7 +32,7 @@ def quick_path() -> Path:
 def quick_scenario() -> Callable[..., object]:
     """``quick_scenario(explorer, locomotion, seed, decisions, **more)``: the quick scenario
     with those fields overridden (``more``: further dotted-path overrides)."""
-    from trailblaze.sim.run.scenario import load_scenario, override
+    from trailblaze.sim.scenario.loading import load_scenario, override
 
     def make(explorer: str = "frontier", locomotion: str = "planar", seed: int = 0,
              decisions: int = 5, **more: object):

@@ -62,7 +62,7 @@ def test_checker_finds_what_breaks_a_contract() -> None:
 
 
 def test_a_real_planar_run_gives_a_run_summary(quick_scenario) -> None:
-    from trailblaze.sim.run.runner import EXIT_CODES, STATUSES, run_scenario
+    from trailblaze.sim.episode.runner import EXIT_CODES, STATUSES, run_scenario
 
     sc = quick_scenario("frontier", "planar", seed=2, decisions=3)
     summary = run_scenario(sc, scenario_path=QUICK, rrd_path=None,
@@ -99,7 +99,7 @@ def test_bench_json_emits_the_bench_keys(monkeypatch: pytest.MonkeyPatch) -> Non
 
     from trailblaze.policy.evaluation import benchmarks as grid
     from trailblaze.sim.bench import locomotion, runs, world
-    from trailblaze.sim.commands import bench
+    from trailblaze.sim.cli import bench
 
     monkeypatch.setattr(grid, "grid_env_steps_per_s", lambda *a, **k: 1.0)
     monkeypatch.setattr(grid, "random_moves_steps_per_s", lambda *a, **k: 1.0)

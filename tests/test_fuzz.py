@@ -21,7 +21,7 @@ from trailblaze.policy.mapping.grid import FREE, OCCUPIED, UNKNOWN, GridSpec
 from trailblaze.policy.mapping.occupancy import OccupancyMap, Scan
 from trailblaze.policy.mapping.worlds import rasterize
 from trailblaze.sim.errors import InputError
-from trailblaze.sim.run.scenario import Scenario, load_scenario, parse_scenario
+from trailblaze.sim.scenario.loading import Scenario, load_scenario, parse_scenario
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = {"dicts": 200, "mutations": 300, "text": 300, "grid": 200, "rasterize": 150,

@@ -11,10 +11,10 @@ import numpy as np
 import pytest
 
 from trailblaze.policy.evaluation.evaluate import EvalConfig, evaluate, metrics
-from trailblaze.policy.learn.env import GridExploreEnv
+from trailblaze.policy.gridworld.env import GridExploreEnv
 from trailblaze.resources import SCENARIOS_DIR
-from trailblaze.sim.run.runner import run_scenario
-from trailblaze.sim.run.scenario import load_scenario, override
+from trailblaze.sim.episode.runner import run_scenario
+from trailblaze.sim.scenario.loading import load_scenario, override
 
 PINNED = json.loads((Path(__file__).parent / "data" / "pinned.json").read_text())
 QUICK = SCENARIOS_DIR / "quick.yaml"

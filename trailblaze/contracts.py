@@ -61,7 +61,7 @@ class StuckAt(TypedDict):
 
 
 class FallExplained(TypedDict):
-    """What preceded a fall (``trailblaze.sim.run.falls``)."""
+    """What preceded a fall (``trailblaze.sim.realism.falls``)."""
 
     time_s: float
     cause: Literal["collision", "push", "slip", "tilt", "unknown"]
@@ -96,7 +96,7 @@ class PoseError(TypedDict):
 
 
 class RunSummary(_RunSummaryRequired, total=False):
-    """One physics run (``trailblaze.sim.run.runner.run_scenario``)."""
+    """One physics run (``trailblaze.sim.episode.runner.run_scenario``)."""
 
     reason: str
     scenario_path: str
@@ -296,7 +296,7 @@ class StudyCell(TypedDict):
 
 
 class StudyFile(TypedDict):
-    """``trailblaze.sim.run.study.collect``."""
+    """``trailblaze.sim.study.robustness.collect``."""
 
     study: str
     command: str

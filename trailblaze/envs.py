@@ -6,13 +6,13 @@ Gymnasium 1.x loads no plugins, so registration happens when ``trailblaze`` is i
 from __future__ import annotations
 
 GRID_ENV_ID = "Trailblaze/GridExplore-v0"
-"""The paper's grid world (``trailblaze.policy.learn.env.GridExploreEnv``)."""
+"""The paper's grid world (``trailblaze.policy.gridworld.env.GridExploreEnv``)."""
 
 PHYSICS_ENV_ID = "Trailblaze/ExplorePhysics-v0"
-"""One decision of the MuJoCo robot per step (``trailblaze.sim.run.physics_env``)."""
+"""One decision of the MuJoCo robot per step (``trailblaze.sim.envs.gym_env``)."""
 
-ENTRY_POINTS = {GRID_ENV_ID: "trailblaze.policy.learn.env:GridExploreEnv",
-                PHYSICS_ENV_ID: "trailblaze.sim.run.physics_env:ExplorePhysicsEnv"}
+ENTRY_POINTS = {GRID_ENV_ID: "trailblaze.policy.gridworld.env:GridExploreEnv",
+                PHYSICS_ENV_ID: "trailblaze.sim.envs.gym_env:ExplorePhysicsEnv"}
 
 
 def register_envs() -> None:

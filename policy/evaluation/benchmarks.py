@@ -10,7 +10,7 @@ import time
 import numpy as np
 
 from trailblaze.policy.explorers.classical import FrontierExplorer
-from trailblaze.policy.learn.env import GridEnvConfig, GridExploreEnv
+from trailblaze.policy.gridworld.env import GridEnvConfig, GridExploreEnv
 from trailblaze.policy.mapping.actions import NULL_ACTION
 
 

@@ -24,7 +24,7 @@ from trailblaze.contracts import EvalMetrics
 from trailblaze.policy.evaluation.stats import quartiles
 from trailblaze.policy.explorers.base import Explorer
 from trailblaze.policy.explorers.registry import make_explorer
-from trailblaze.policy.learn.env import GridEnvConfig, GridExploreEnv
+from trailblaze.policy.gridworld.env import GridEnvConfig, GridExploreEnv
 from trailblaze.policy.mapping.worlds import WorldConfig
 
 THRESHOLDS = (0.8, 0.9, 0.95)

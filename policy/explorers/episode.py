@@ -1,8 +1,8 @@
 """One decision step, the same on every platform: the explorer's view, the safety filter, the
 move, the scan from where the agent ended up, the map context of the next decision.
 
-The grid world (``trailblaze.policy.learn.env``) and the physics runner
-(``trailblaze.sim.run.runner``) both run their episodes through ``Episode``; only the
+The grid world (``trailblaze.policy.gridworld.env``) and the physics runner
+(``trailblaze.sim.episode.runner``) both run their episodes through ``Episode``; only the
 platform differs, injected as a ``Platform`` (how to scan, how to move, what to do between
 the filter and the move), in the spirit of dm_control's task hooks. The explorer itself is
 called by the caller (``explorer.act(episode.view())``) so that a Gymnasium agent, a batched

@@ -10,9 +10,9 @@ import torch
 from trailblaze.policy.explorers.base import AgentView, GraphPolicyExplorer
 from trailblaze.policy.graph.builders import builder_for
 from trailblaze.policy.graph.paper import ExplorationGraph
-from trailblaze.policy.learn.checkpoints import load_checkpoint
-from trailblaze.policy.learn.infer import CompactGraph, NumpyPolicy, softmax
-from trailblaze.policy.learn.networks import ActorCritic, to_batch
+from trailblaze.policy.model.checkpoints import load_checkpoint
+from trailblaze.policy.model.infer import CompactGraph, NumpyPolicy, softmax
+from trailblaze.policy.model.networks import ActorCritic, to_batch
 from trailblaze.resources import CHECKPOINT_DIR
 
 

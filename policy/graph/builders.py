@@ -8,8 +8,8 @@ from typing import Protocol
 
 from trailblaze.policy.graph import OBSERVATIONS
 from trailblaze.policy.graph.extended import ExtendedGraphBuilder
+from trailblaze.policy.graph.gain_clusters import UtilityGraphBuilder
 from trailblaze.policy.graph.paper import GraphBuilder
-from trailblaze.policy.graph.utility import UtilityGraphBuilder
 
 
 class ObservationSpec(Protocol):

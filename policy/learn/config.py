@@ -1,7 +1,7 @@
 """One training run's settings (``TrainConfig``) and their checks; imports nothing heavy.
 
 Every field has an attribute docstring: ``trailblaze train`` turns each field into one option
-and its docstring into that option's help (``trailblaze.sim.commands.train``). A field that
+and its docstring into that option's help (``trailblaze.sim.cli.train``). A field that
 only takes some values says so in its metadata (``choices``), read by both ``validate`` and
 the command line. ``validate`` raises ``ConfigError``, which names the fields involved, so
 the command can name its options instead.
@@ -14,7 +14,7 @@ from dataclasses import dataclass, field, fields
 from pathlib import Path
 
 from trailblaze.policy.graph import OBSERVATIONS
-from trailblaze.policy.learn.rewards import REWARDS
+from trailblaze.policy.gridworld.rewards import REWARDS
 
 VEC_ENVS = ("dummy", "subproc")
 DEVICES = ("auto", "cpu", "cuda")

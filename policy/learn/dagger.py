@@ -7,12 +7,12 @@ import torch
 
 from trailblaze.console import logger, progress
 from trailblaze.policy.explorers.base import Explorer
+from trailblaze.policy.gridworld.env import GridExploreEnv
 from trailblaze.policy.learn.config import TrainConfig
-from trailblaze.policy.learn.env import GridExploreEnv
 from trailblaze.policy.learn.imitation import DEMO_SEED_OFFSET, imitate
-from trailblaze.policy.learn.networks import PolicyNet, move_mask, to_batch
 from trailblaze.policy.learn.ppo import GraphActorCriticPolicy
 from trailblaze.policy.learn.vec_env import env_config
+from trailblaze.policy.model.networks import PolicyNet, move_mask, to_batch
 
 log = logger(__name__)
 

@@ -11,11 +11,11 @@ import torch
 from stable_baselines3.common.callbacks import BaseCallback
 
 from trailblaze.console import logger
-from trailblaze.policy.learn.checkpoints import save_checkpoint
+from trailblaze.policy.gridworld.env import GridExploreEnv
 from trailblaze.policy.learn.config import TrainConfig
-from trailblaze.policy.learn.env import GridExploreEnv
-from trailblaze.policy.learn.networks import ActorCritic, to_batch
 from trailblaze.policy.learn.vec_env import env_config
+from trailblaze.policy.model.checkpoints import save_checkpoint
+from trailblaze.policy.model.networks import ActorCritic, to_batch
 
 log = logger(__name__)
 

@@ -9,11 +9,11 @@ import numpy as np
 import torch
 
 from trailblaze.policy.explorers.classical import FrontierExplorer
+from trailblaze.policy.gridworld.env import GridExploreEnv
 from trailblaze.policy.learn.config import TrainConfig
-from trailblaze.policy.learn.env import GridExploreEnv
-from trailblaze.policy.learn.networks import move_mask, to_batch
 from trailblaze.policy.learn.ppo import GraphActorCriticPolicy
 from trailblaze.policy.learn.vec_env import env_config
+from trailblaze.policy.model.networks import move_mask, to_batch
 
 DEMO_SEED_OFFSET = 1_000_003
 """Demonstration worlds are seeded ``seed + DEMO_SEED_OFFSET + episode``: apart from PPO's."""

@@ -15,7 +15,7 @@ from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.logger import CSVOutputFormat, KVWriter, Logger
 
 from trailblaze.console import progress
-from trailblaze.policy.learn.checkpoints import save_checkpoint
+from trailblaze.policy.model.checkpoints import save_checkpoint
 
 COLUMNS = ("timestep", "episode_reward", "length", "coverage", "interventions", "wall_s")
 """Columns of ``progress.csv`` (rewards raw, not normalized)."""

@@ -18,7 +18,7 @@ from stable_baselines3.common.distributions import CategoricalDistribution
 from stable_baselines3.common.policies import ActorCriticPolicy
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 
-from trailblaze.policy.learn.networks import ActorCritic, NetConfig, to_batch
+from trailblaze.policy.model.networks import ActorCritic, NetConfig, to_batch
 
 
 class _NoFeatures(BaseFeaturesExtractor):

@@ -5,7 +5,7 @@ Writes into ``out``: ``policy.pt`` (plain state-dict tensors) and ``policy.json`
 ``training_curve.png`` (``policy.learn.logs``), ``resume.pt`` (``policy.learn.resume``),
 ``eval.csv`` and ``best.pt`` with ``eval_every`` (``policy.learn.held_out``), ``snapshots/``
 with ``save_every`` or imitation. The command line is ``trailblaze train``
-(``trailblaze.sim.commands.train``, generated from ``TrainConfig``).
+(``trailblaze.sim.cli.train``, generated from ``TrainConfig``).
 """
 
 from __future__ import annotations
@@ -24,20 +24,20 @@ from stable_baselines3.common.callbacks import CallbackList
 
 from trailblaze.console import logger
 from trailblaze.policy.graph.builders import make_graph_builder
-from trailblaze.policy.learn.checkpoints import (
+from trailblaze.policy.learn.config import ConfigError, TrainConfig
+from trailblaze.policy.learn.held_out import HeldOutEval
+from trailblaze.policy.learn.imitation import collect_demonstrations, imitate
+from trailblaze.policy.learn.logs import TrainingLog, check_tensorboard, plot_curve, sb3_logger
+from trailblaze.policy.learn.ppo import GraphActorCriticPolicy, GraphPPO
+from trailblaze.policy.learn.resume import ResumeState, load_state, restore
+from trailblaze.policy.learn.vec_env import env_config, make_vec_env
+from trailblaze.policy.model.checkpoints import (
     CHECKPOINT_FORMAT,
     CheckpointError,
     load_checkpoint,
     save_checkpoint,
 )
-from trailblaze.policy.learn.config import ConfigError, TrainConfig
-from trailblaze.policy.learn.held_out import HeldOutEval
-from trailblaze.policy.learn.imitation import collect_demonstrations, imitate
-from trailblaze.policy.learn.logs import TrainingLog, check_tensorboard, plot_curve, sb3_logger
-from trailblaze.policy.learn.networks import PAPER_NET, NetConfig, trailblaze_net
-from trailblaze.policy.learn.ppo import GraphActorCriticPolicy, GraphPPO
-from trailblaze.policy.learn.resume import ResumeState, load_state, restore
-from trailblaze.policy.learn.vec_env import env_config, make_vec_env
+from trailblaze.policy.model.networks import PAPER_NET, NetConfig, trailblaze_net
 
 log = logger(__name__)
 

@@ -7,8 +7,8 @@ from collections.abc import Callable
 from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecEnv, VecNormalize
 
+from trailblaze.policy.gridworld.env import GridEnvConfig, GridExploreEnv
 from trailblaze.policy.learn.config import TrainConfig
-from trailblaze.policy.learn.env import GridEnvConfig, GridExploreEnv
 
 
 def env_config(cfg: TrainConfig) -> GridEnvConfig:

@@ -9,8 +9,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from trailblaze.sim.run.runner import run_scenario
-from trailblaze.sim.run.scenario import load_scenario, override, resolve_scenario
+from trailblaze.sim.episode.runner import run_scenario
+from trailblaze.sim.scenario.loading import load_scenario, override, resolve_scenario
 
 SEED = 4242
 """The nominal world of the issue's whole-run measurements."""

@@ -9,8 +9,8 @@ import warnings
 from pathlib import Path
 from typing import Any
 
-from trailblaze.sim.run.blueprint import SUMMARY_ENTITY
-from trailblaze.sim.run.readback import RrdReader, read_recording
+from trailblaze.sim.recording.blueprint import SUMMARY_ENTITY
+from trailblaze.sim.recording.reader import RrdReader, read_recording
 
 IGNORED = ("RecordingInfo:start_time",)
 """Columns that differ between any two runs (when the recording was started)."""

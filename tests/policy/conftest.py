@@ -6,8 +6,8 @@ from pathlib import Path
 
 import pytest
 
-from trailblaze.policy.learn.checkpoints import load_checkpoint
-from trailblaze.policy.learn.export import export_onnx
+from trailblaze.policy.model.checkpoints import load_checkpoint
+from trailblaze.policy.model.onnx_export import export_onnx
 from trailblaze.resources import CHECKPOINT_DIR
 
 

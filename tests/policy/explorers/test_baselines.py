@@ -11,7 +11,7 @@ from trailblaze.policy.explorers.classical import FrontierExplorer, bfs_distance
 from trailblaze.policy.explorers.mmpf import MMPFExplorer, cluster_centres, clusters
 from trailblaze.policy.explorers.registry import BASELINES, EXPLORER_NAMES, make_explorer
 from trailblaze.policy.explorers.utility import UtilityFrontierExplorer, unknown_within
-from trailblaze.policy.learn.env import GridEnvConfig, GridExploreEnv
+from trailblaze.policy.gridworld.env import GridEnvConfig, GridExploreEnv
 from trailblaze.policy.mapping.grid import FREE
 from trailblaze.policy.mapping.worlds import WorldConfig, generate_world
 

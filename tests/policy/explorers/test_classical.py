@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 
 from trailblaze.policy.explorers.classical import FrontierExplorer, RandomExplorer, bfs_distance
 from trailblaze.policy.explorers.registry import make_explorer
-from trailblaze.policy.learn.env import GridEnvConfig, GridExploreEnv
+from trailblaze.policy.gridworld.env import GridEnvConfig, GridExploreEnv
 from trailblaze.policy.mapping.actions import ACTIONS, NULL_ACTION
 from trailblaze.policy.mapping.grid import GridSpec
 from trailblaze.policy.mapping.safety_filter import feasible_actions

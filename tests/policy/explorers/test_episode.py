@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from trailblaze.policy.explorers.episode import Episode
-from trailblaze.policy.learn.env import GridExploreEnv
+from trailblaze.policy.gridworld.env import GridExploreEnv
 from trailblaze.policy.mapping.actions import ACTIONS, NULL_ACTION, action_index
 from trailblaze.policy.mapping.clearance import clear_moves, route
 from trailblaze.policy.mapping.grid import OCCUPIED, GridSpec

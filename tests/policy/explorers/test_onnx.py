@@ -12,7 +12,7 @@ import torch
 from trailblaze.policy.explorers.gnn import load_gnn_explorer
 from trailblaze.policy.explorers.onnx import OnnxExplorer, OnnxModelError
 from trailblaze.policy.explorers.registry import make_explorer
-from trailblaze.policy.learn.env import GridExploreEnv
+from trailblaze.policy.gridworld.env import GridExploreEnv
 
 torch.set_num_threads(1)
 

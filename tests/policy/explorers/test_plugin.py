@@ -21,7 +21,7 @@ from trailblaze.policy.explorers.plugin import (
     resolve_spec,
 )
 from trailblaze.policy.explorers.registry import make_explorer
-from trailblaze.policy.learn.env import GridExploreEnv
+from trailblaze.policy.gridworld.env import GridExploreEnv
 from trailblaze.policy.mapping.worlds import WorldConfig
 
 ROOT = Path(__file__).resolve().parents[3]

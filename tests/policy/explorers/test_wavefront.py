@@ -37,7 +37,7 @@ def test_the_kernel_equals_the_numpy_wavefront_along_an_episode(monkeypatch) -> 
     """The maps and goals a planner really meets: a utility episode of the nominal grid
     world, every frontier mask and the agent's cell as the stop."""
     from trailblaze.policy.explorers.utility import UtilityFrontierExplorer
-    from trailblaze.policy.learn.env import GridEnvConfig, GridExploreEnv
+    from trailblaze.policy.gridworld.env import GridEnvConfig, GridExploreEnv
     from trailblaze.policy.mapping.grid import FREE
 
     env = GridExploreEnv(GridEnvConfig())

@@ -11,8 +11,8 @@ from trailblaze.policy.explorers.utility import UtilityFrontierExplorer
 from trailblaze.policy.graph.builders import graph_builder
 from trailblaze.policy.graph.extended import N_FEATURES as V1
 from trailblaze.policy.graph.extended import free_graph
-from trailblaze.policy.graph.utility import N_FEATURES, utility_field
-from trailblaze.policy.learn.env import GridExploreEnv
+from trailblaze.policy.graph.gain_clusters import N_FEATURES, utility_field
+from trailblaze.policy.gridworld.env import GridExploreEnv
 from trailblaze.policy.mapping.grid import FREE, OCCUPIED, UNKNOWN
 
 

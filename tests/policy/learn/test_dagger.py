@@ -6,10 +6,10 @@ import numpy as np
 import torch
 
 from trailblaze.policy.explorers.utility import UtilityFrontierExplorer
-from trailblaze.policy.graph.utility import N_FEATURES
+from trailblaze.policy.graph.gain_clusters import N_FEATURES
 from trailblaze.policy.learn.config import TrainConfig
 from trailblaze.policy.learn.dagger import collect
-from trailblaze.policy.learn.networks import PolicyNet, trailblaze_net
+from trailblaze.policy.model.networks import PolicyNet, trailblaze_net
 
 
 def test_learner_rollouts_are_labelled_with_the_teachers_moves() -> None:

@@ -10,11 +10,11 @@ import torch
 from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
+from trailblaze.policy.gridworld.env import GridEnvConfig, GridExploreEnv
 from trailblaze.policy.learn.config import TrainConfig
-from trailblaze.policy.learn.env import GridEnvConfig, GridExploreEnv
-from trailblaze.policy.learn.networks import ActorCritic, to_batch
 from trailblaze.policy.learn.training import _model, net_config_for
 from trailblaze.policy.mapping.worlds import WorldConfig
+from trailblaze.policy.model.networks import ActorCritic, to_batch
 
 SMALL = GridEnvConfig(world=WorldConfig(rows=12, cols=12, circles=4), lidar_range=2.0,
                       max_steps=60, observation="trailblaze", reward="sga", max_frontiers=32)

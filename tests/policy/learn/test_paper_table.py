@@ -6,11 +6,11 @@ from __future__ import annotations
 
 import pytest
 
+from trailblaze.policy.gridworld.env import GridEnvConfig
+from trailblaze.policy.gridworld.rewards import RewardConfig
 from trailblaze.policy.learn.config import TrainConfig
-from trailblaze.policy.learn.env import GridEnvConfig
-from trailblaze.policy.learn.networks import PAPER_NET, ActorCritic
-from trailblaze.policy.learn.rewards import RewardConfig
 from trailblaze.policy.learn.vec_env import env_config
+from trailblaze.policy.model.networks import PAPER_NET, ActorCritic
 
 ENVIRONMENT = {"h": 50, "w": 50, "n_o": 45, "r_min_max_m": (1.0, 3.0), "l": 5.0,
                "rho_star": 0.98, "n_s_star": 2500, "k": 3, "r_g_m": 1.0}
@@ -70,7 +70,7 @@ def test_paper_network_is_the_gatv2_table() -> None:
 @pytest.mark.parametrize("field", ["n_steps", "mini_batches", "learning_rate", "n_epochs",
                                    "gamma", "timesteps", "clip_range"])
 def test_every_training_value_is_a_cli_default(field: str) -> None:
-    from trailblaze.sim.commands.train import options_table
+    from trailblaze.sim.cli.train import options_table
 
     value = getattr(TrainConfig(), field)
     shown = f"{value:,}" if isinstance(value, int) and value >= 10_000 else str(value)

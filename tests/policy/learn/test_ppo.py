@@ -10,11 +10,11 @@ import numpy as np
 import pytest
 import torch
 
+from trailblaze.policy.gridworld.env import GridExploreEnv
 from trailblaze.policy.learn.config import TrainConfig, skrl_batch_size
-from trailblaze.policy.learn.env import GridExploreEnv
 from trailblaze.policy.learn.ppo import GraphActorCriticPolicy
 from trailblaze.policy.learn.training import train
-from trailblaze.sim.commands.train import add_arguments, config_from_args
+from trailblaze.sim.cli.train import add_arguments, config_from_args
 
 TINY = {"n_envs": 2, "n_steps": 32, "mini_batches": 4, "n_epochs": 2, "timesteps": 64,
         "progress": False}

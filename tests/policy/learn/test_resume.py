@@ -9,9 +9,9 @@ import json
 import pytest
 import torch
 
-from trailblaze.policy.learn.checkpoints import load_checkpoint
 from trailblaze.policy.learn.config import ConfigError, TrainConfig
 from trailblaze.policy.learn.training import resolve_device, train
+from trailblaze.policy.model.checkpoints import load_checkpoint
 
 TINY = {"n_envs": 2, "n_steps": 32, "mini_batches": 4, "n_epochs": 2, "progress": False,
         "seed": 3}

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from trailblaze.policy.explorers.classical import FrontierExplorer
-from trailblaze.policy.learn.env import GridEnvConfig, GridExploreEnv
+from trailblaze.policy.gridworld.env import GridEnvConfig, GridExploreEnv
 from trailblaze.policy.mapping import kernels
 from trailblaze.policy.mapping.actions import NULL_ACTION
 

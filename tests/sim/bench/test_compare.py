@@ -10,7 +10,7 @@ import pytest
 
 from trailblaze.sim.bench.runs import run_ratios, whole_run
 from trailblaze.sim.cli import main
-from trailblaze.sim.commands.bench import comparison, direction
+from trailblaze.sim.cli.bench import comparison, direction
 
 
 def test_each_figure_knows_which_way_is_faster() -> None:

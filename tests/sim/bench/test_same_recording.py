@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from trailblaze.sim.bench.same_recording import differences
-from trailblaze.sim.run.runner import run_scenario
+from trailblaze.sim.episode.runner import run_scenario
 
 
 def test_same_run_same_rows_other_seed_differs(tmp_path: Path, quick_scenario) -> None:

@@ -163,7 +163,7 @@ def test_rotated_start_heading_is_held_while_walking_sideways() -> None:
 def _runner_like_moves(
     walker: Walker, seed: int, n: int
 ) -> list[tuple[tuple[int, int], MoveResult, float, float]]:
-    """Decision sequence like sim/run/runner.py's loop, robot starting at rest at (0.5, 0.5).
+    """Decision sequence like sim/episode/runner.py's loop, robot starting at rest at (0.5, 0.5).
 
     Returns (step, result, max tilt [rad], arrival error [m]) per walked move.
 

@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 from trailblaze.policy.mapping.worlds import WorldError, rasterize
 from trailblaze.sim.errors import InputError
 from trailblaze.sim.go1 import constants as C
-from trailblaze.sim.run.scenario import parse_scenario
+from trailblaze.sim.scenario.loading import parse_scenario
 from trailblaze.sim.world.arena import (
     FLOOR_GEOM_GROUP,
     WALL_NAMES,

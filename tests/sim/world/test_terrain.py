@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 
 from trailblaze.sim.cli import main
+from trailblaze.sim.episode.runner import REALISM_STREAM, build_setting, realism_rngs
 from trailblaze.sim.go1 import constants as C
-from trailblaze.sim.run.runner import REALISM_STREAM, build_setting, realism_rngs
 from trailblaze.sim.world.arena import build_arena, build_world
 from trailblaze.sim.world.spec import ArenaSpec
 from trailblaze.sim.world.terrain import GroundContactMonitor, ground_below

@@ -1,0 +1,1 @@
+"""The Gymnasium grid world and the paper's eight rewards."""

@@ -1,0 +1,1 @@
+"""The trained model used at inference: networks, numpy inference, checkpoints, ONNX export."""

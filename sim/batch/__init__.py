@@ -1,0 +1,1 @@
+"""Many runs: plans, backends (processes or Ray), results on disk, sweeps."""

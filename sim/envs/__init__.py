@@ -1,0 +1,1 @@
+"""The physics RL environments (Gymnasium and dm_env)."""

@@ -1,0 +1,60 @@
+"""From a validated scenario to what a run needs besides its arena (``build_arena`` takes the
+scenario's ``arena`` as it is): bad-input errors of the world, and the explorer."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from trailblaze.policy.explorers.plugin import PluginLoadError, is_plugin_spec, resolve_spec
+from trailblaze.policy.explorers.registry import BASELINES, make_explorer
+from trailblaze.policy.mapping.worlds import WorldError
+from trailblaze.resources import CHECKPOINT_DIR
+from trailblaze.sim.errors import InputError
+from trailblaze.sim.scenario.model import Scenario
+
+
+def input_error(err: WorldError, file: str) -> InputError:
+    """A world-generation error as bad input; its field is already the scenario field path."""
+    return InputError(err.message, file=file, field=err.field)
+
+
+def resolve_checkpoint(s: Scenario, base: Path | None) -> Path:
+    """The checkpoint file a GNN explorer of this scenario loads (relative to the scenario)."""
+    if s.explorer.checkpoint is None:
+        return CHECKPOINT_DIR / f"{s.explorer.name}.pt"
+    p = Path(s.explorer.checkpoint)
+    if not p.is_absolute() and base is not None and not p.exists():
+        p = base / p
+    return p
+
+
+def load_explorer(s: Scenario, file: str, base: Path | None) -> Any:
+    name = s.explorer.name
+    if name in BASELINES:
+        return make_explorer(name)
+    if is_plugin_spec(name):  # a relative file: from the scenario's folder, else the cwd
+        try:
+            return make_explorer(resolve_spec(name, base))
+        except PluginLoadError as err:
+            raise InputError(str(err), file=file, field="explorer.name") from None
+    ckpt = resolve_checkpoint(s, base)
+    if not ckpt.is_file() and s.explorer.checkpoint is None:
+        raise InputError(f"the shipped checkpoint of {name!r} ({ckpt}) is missing; train it or "
+                         f"choose frontier / random / a checkpoint path", file=file,
+                         field="explorer.name")
+    if not ckpt.is_file():
+        raise InputError(f"checkpoint {str(ckpt)!r} does not exist", file=file,
+                         field="explorer.checkpoint")
+    target = str(ckpt) if s.explorer.checkpoint is not None else name
+    import torch
+
+    # One small graph per decision: extra intra-op threads only contend (measured on 2 cores:
+    # ~450 ms per act with 2 threads beside a training job, ~8 ms with 1).
+    torch.set_num_threads(1)
+    try:
+        return make_explorer(target, greedy=s.explorer.greedy)
+    except Exception as err:  # CheckpointError and friends: a bad file is bad input
+        msg = str(err).splitlines()[0] if str(err) else type(err).__name__
+        raise InputError(f"cannot load explorer {target!r}: {msg}", file=file,
+                         field="explorer.checkpoint") from None

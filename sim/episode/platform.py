@@ -1,0 +1,224 @@
+"""The MuJoCo robot as an episode's platform (``trailblaze.policy.explorers.episode``): it
+scans with its rangefinder LiDAR, walks each move with its walker, watches for collisions
+and logs everything to the recording.
+
+A diagonal move goes through the centre of one of its two orthogonal neighbours (the two-cell
+route of the paper's lab; ``policy.mapping.clearance.route``): the robot stops there, scans
+into the map and walks the second leg only if it is still clear (``clearance.leg_clear``: the
+start cell's LiDAR could not see behind an obstacle beside the corner); otherwise the move
+ends in the corner cell. The agent's cell after a move
+is the waypoint cell when the walker arrived; after a walker timeout it is the cell the trunk
+actually ended in (clamped into the grid), so the map and the explorer keep describing where
+the robot really is. A fall ends the episode during the move.
+
+Sensing realism (``trailblaze.sim.realism.estimator``): every scan is moved into the frame of the
+robot's pose estimate before it is mapped, the walker steers by that estimate, and with
+``robot.latency_s`` > 0 a decision maps the scan and estimate from ``latency_s`` earlier
+(kept every control step). Each scan's estimate error goes to ``RunState.pose_errors``.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from trailblaze.policy.explorers.episode import Episode
+from trailblaze.policy.graph.paper import GraphBuilder, MapContext
+from trailblaze.policy.mapping.actions import ACTIONS
+from trailblaze.policy.mapping.clearance import leg_clear
+from trailblaze.policy.mapping.clearance import route as move_route
+from trailblaze.policy.mapping.frontiers import coverage, frontier_mask
+from trailblaze.sim.episode.summary import RunState
+from trailblaze.sim.realism.estimator import DelayLine, PoseEstimator, Sensed, reframe
+from trailblaze.sim.recording.writer import Recorder, RobotGeoms
+from trailblaze.sim.world.terrain import SupportPlane
+
+
+class RobotPlatform:
+    """Scan, move and per-control-step hooks of one physics run; figures go to ``state``."""
+
+    def __init__(self, *, arena: Any, model: mujoco.MjModel, data: mujoco.MjData, site: int,
+                 lidar: Any, monitor: Any, walker: Any, geoms: RobotGeoms, trunk: int,
+                 explorer: Any, state: RunState, rec: Recorder | None,
+                 estimator: PoseEstimator | None = None, latency_s: float = 0.0,
+                 support: SupportPlane | None = None) -> None:
+        self.grid = arena.grid
+        self.gt = arena.world.occupied
+        self.model, self.data, self.site, self.trunk = model, data, site, trunk
+        self.lidar, self.monitor, self.walker, self.geoms = lidar, monitor, walker, geoms
+        self.explorer, self.st, self.rec = explorer, state, rec
+        s = state.scenario
+        self.move_timeout_s = s.limits.move_timeout_s
+        self.period = 1.0 / s.recording.body_pose_rate_hz
+        self.next_pose = 0.0
+        self.builder = GraphBuilder()
+        self.estimator = estimator
+        self.support = support
+        """The feet's ground plane the LiDAR's floor filter measures from (uneven ground)."""
+        self.delay = DelayLine(latency_s) if latency_s > 0 else None
+        self.path: list[tuple[int, int]] = []
+        """Cells the agent was in at each decision, then after each move (drawn each decision)."""
+
+    # ------------------------------------------------------------------ every control step
+    def on_step(self) -> None:
+        """Collisions, and the body poses at the recording's rate."""
+        st, data, rec = self.st, self.data, self.rec
+        if self.support is not None:
+            self.support.update(data)
+        if self.estimator is not None:
+            self.estimator.update()
+        if self.delay is not None:
+            mujoco.mj_kinematics(self.model, data)
+            self.delay.push(self.sense())
+        new = self.monitor.update(data)
+        st.collisions = self.monitor.count
+        st.min_clearance_m = self.monitor.min_clearance
+        st.add_events(new)
+        if st.fall_watch is not None:
+            st.fall_watch.update(data)
+        if rec is None:
+            return
+        if new:
+            rec.set_time(float(data.time), st.decisions)
+            rec.log_metrics(collisions=st.collisions)
+            rec.log_collisions(np.array([e.position for e in self.monitor.events]))
+            for e in new:  # at the physics step the contact began, not this control step
+                rec.set_time(e.time, st.decisions)
+                rec.log_event("collision", f"collision: {e.body} hit {e.obstacle}",
+                              body=e.body, obstacle=e.obstacle, position=e.position)
+        if data.time + 1e-9 >= self.next_pose:
+            self.next_pose = max(self.next_pose + self.period, float(data.time))
+            rec.set_time(float(data.time), st.decisions)
+            rec.log_robot(data, self.geoms)
+            rec.add_trail_point(data.xpos[self.trunk], data.xquat[self.trunk])
+
+    # ------------------------------------------------------------------ Platform hooks
+    def scan(self, ep: Episode) -> int:
+        """One LiDAR scan from the robot's pose into the map; coverage and the recording."""
+        st, data, rec = self.st, self.data, self.rec
+        mujoco.mj_kinematics(self.model, data)
+        if self.estimator is None:
+            scan = self.lidar.scan(data)
+        else:
+            used = self.sense()
+            if self.delay is not None:
+                self.delay.push(used)
+                used = self.delay.at(float(data.time))
+            scan = used.scan
+            st.pose_errors.append(math.hypot(used.est[0] - used.truth[0],
+                                             used.est[1] - used.truth[1]))
+            st.scan_ages_s.append(float(data.time) - used.time)
+        n_d = ep.map.integrate(scan)
+        st.coverage = coverage(ep.map.state, self.gt)
+        st.sim_time_s = float(data.time)
+        if rec is not None:
+            rec.set_time(st.sim_time_s, st.decisions)
+            rec.log_scan(data.site_xpos[self.site], scan.points(), scan.hits)
+            frontier = frontier_mask(ep.map.state)
+            rec.log_map(self.grid, ep.map.state, frontier, ep.cell)
+            rec.log_metrics(coverage=st.coverage, interventions=st.interventions,
+                            collisions=st.collisions, decisions=st.decisions,
+                            frontiers=int(np.count_nonzero(frontier)))
+            if st.pose_errors:
+                rec.log_metrics(pose_error_m=st.pose_errors[-1])
+        return n_d
+
+    def sense(self) -> Sensed:
+        """A scan now, in the frame of the current pose estimate (kinematics must be current)."""
+        assert self.estimator is not None
+        truth, est = self.estimator.truth(), self.estimator.pose()
+        return Sensed(float(self.data.time), reframe(self.lidar.scan(self.data), truth, est),
+                      est, truth)
+
+    def before_move(self, ep: Episode, a_pi: int, a_sigma: int) -> None:
+        """The decision in the recording: its graph, a_pi, a_sigma, the path so far."""
+        rec = self.rec
+        if rec is None:
+            return
+        rec.set_time(float(self.data.time), ep.steps)
+        cells, ei, alpha = draw_graph(self.explorer, ep.context, ep.cell, self.builder)
+        rec.log_graph(self.grid, cells, ei, alpha)
+        rec.log_decision(self.grid, ep.cell, a_pi, a_sigma, self.path,
+                         getattr(self.explorer, "last_probs", None))
+
+    def move(self, ep: Episode, action: int) -> tuple[int, int] | None:
+        """Walk the move's route; the cell the robot is in after it, None after a fall."""
+        st, grid = self.st, self.grid
+        cells = move_route(ep.map, ep.cell, action)  # diagonals via a clear orthogonal cell
+        for k, c in enumerate(cells):
+            res = self.walker.walk_to([grid.cell_center(*c)], self.move_timeout_s, self.on_step)
+            st.distance_m += res.distance_m
+            if res.status != "arrived" or k == len(cells) - 1:
+                break
+            mujoco.mj_kinematics(self.model, self.data)
+            ep.map.integrate(self.lidar.scan(self.data))  # look again from the corner
+            if not leg_clear(ep.map, c, cells[k + 1]):
+                return c
+        if res.status == "fell":
+            st.sim_time_s = float(self.data.time)
+            st.status, st.reason = "fell", res.reason
+            self.log_fall(f"fell: {res.reason}", res.reason)
+            return None
+        if res.status == "arrived":
+            return cells[-1]
+        st.timeouts += 1
+        i, j = grid.world_to_cell(np.array(res.xy))
+        end = (int(np.clip(i, 0, grid.rows - 1)), int(np.clip(j, 0, grid.cols - 1)))
+        off = "" if end == tuple(cells[-1]) else f", not {tuple(cells[-1])}"
+        self.log_event("timeout", f"move timeout: {res.reason}; ended in cell {end}{off}",
+                       detail=res.reason)
+        return end
+
+    def log_fall(self, text: str, reason: str) -> None:
+        """The fall explained (``falls.FallWatch``) into the summary, and its event at the
+        fall's time naming the cause."""
+        st = self.st
+        if st.fall_watch is not None:
+            st.fall = st.fall_watch.explain(float(self.data.time), reason, self.monitor.events,
+                                            st.pusher)
+            text += f"; cause: {st.fall['cause']} ({st.fall['detail']})"
+        self.log_event("fall", text, detail=reason)
+
+    def log_event(self, kind: str, text: str, **fields: object) -> None:
+        """An event at the current sim time in the recording (``record_data``); at the trunk's
+        position unless ``position`` is given."""
+        if self.rec is not None:
+            fields.setdefault("position", tuple(float(v) for v in self.data.xpos[self.trunk]))
+            self.rec.set_time(float(self.data.time), self.st.decisions)
+            self.rec.log_event(kind, text, **fields)
+
+
+def draw_graph(explorer: Any, ctx: MapContext, cell: tuple[int, int],
+               builder: GraphBuilder) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+    """(node cells, edge index, alpha or None) of the graph to draw for this decision.
+
+    A GNN explorer's own graph comes from its last attention (last GATv2 layer, mean over
+    heads, self-loops dropped, scaled so the largest alpha is 1). Its frontier nodes are the
+    map's frontier cells in row-major order unless the explorer's frontier cap cut them; then
+    only the waypoint edges are drawn. Other explorers get the paper's graph, unweighted.
+    """
+    wp = np.asarray(cell)[None, :] + ACTIONS
+    att = getattr(explorer, "last_attention", None)
+    if att:
+        ei, a = (np.asarray(v) for v in att[-1])
+        a = a.mean(axis=1) if a.ndim == 2 else a.reshape(-1)
+        loop = ei[0] == ei[1]
+        ei, a = ei[:, ~loop], a[~loop]
+        cap = getattr(getattr(explorer, "builder", None), "max_frontiers", builder.max_frontiers)
+        if len(ctx.frontier_cells) <= cap:
+            cells = np.concatenate([wp, ctx.frontier_cells])
+        else:
+            cells = wp
+        ok = (ei < len(cells)).all(axis=0)
+        ei, a = ei[:, ok], a[ok]
+        top = float(a.max()) if a.size else 0.0
+        return cells, ei, (a / top if top > 0 else a)
+    obs = builder.build(ctx)
+    keep = builder.select_frontiers(ctx)
+    fr = keep[0] if isinstance(keep, tuple) else ctx.frontier_cells[keep]
+    n = int(np.count_nonzero(obs["node_mask"]))
+    cells = np.concatenate([wp, fr])[:n]
+    return cells, obs["edge_index"][:, obs["edge_mask"] > 0], None

@@ -1,0 +1,359 @@
+"""The physics run: set up the world, then scan, map, explore, filter, walk; ends with a summary
+and a recording.
+
+One decision (docs/DESIGN.md) is ``policy.explorers.episode.Episode.step``, the same as in
+the grid world: LiDAR scan (MuJoCo rays) -> ``OccupancyMap.integrate`` ->
+``explorer.act(AgentView)`` = a_pi -> safety filter = a_sigma -> the walker walks to the
+centre of the cell ``cell + a_sigma`` (``sim.episode.platform``: the robot as the episode's
+platform). A null move walks nowhere.
+
+Bookkeeping readings fixed here:
+* ``coverage_at_decision[k]`` is rho after decision k + 1's move and the scan taken there;
+  ``coverage`` is the final rho (the initial scan counts; a run with zero decisions reports it).
+* The run ends before a decision when rho >= target (``target_reached``), the decision or
+  sim-time budget is used up (``budget_spent``), the robot stopped making progress
+  (``stuck``: ``limits.stuck_decisions`` decisions in a row changed neither the map nor its
+  cell, or ``limits.stuck_map_decisions`` found nothing new wherever it walked, while
+  frontiers remain) or SIGINT/SIGTERM arrived (``interrupted``: the
+  current move is finished first); a fall or physics divergence ends it at once (``fell``); an
+  unexpected exception gives ``error``. Summary and recording are written in every case.
+* The robot starts at the start cell's centre heading +x (yaw 0) and keeps that heading (the
+  walker walks sideways / diagonally).
+"""
+
+from __future__ import annotations
+
+import json
+import time
+import traceback
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import mujoco
+import numpy as np
+import yaml
+
+from trailblaze.policy.explorers.episode import Episode, StepResult
+from trailblaze.policy.mapping.frontiers import frontier_mask
+from trailblaze.policy.mapping.occupancy import OccupancyMap
+from trailblaze.policy.mapping.worlds import WorldError, check_start, random_start
+from trailblaze.sim.episode.build import input_error, load_explorer
+from trailblaze.sim.episode.interrupts import SignalGuard
+from trailblaze.sim.episode.platform import RobotPlatform
+from trailblaze.sim.episode.status import EXIT_CODES, STATUSES
+from trailblaze.sim.episode.summary import (
+    MAX_EVENTS,
+    Progress,
+    RunResult,
+    RunState,
+    build_summary,
+    effective_scenario,
+)
+from trailblaze.sim.go1 import constants as C
+from trailblaze.sim.go1.walker import Walker
+from trailblaze.sim.realism.estimator import PoseEstimator
+from trailblaze.sim.realism.falls import FallWatch
+from trailblaze.sim.realism.randomize import Pusher, apply_randomization
+from trailblaze.sim.realism.sensor_noise import ControlRealism
+from trailblaze.sim.recording.writer import Recorder, RobotGeoms
+from trailblaze.sim.scenario.loading import Scenario
+from trailblaze.sim.scenario.provenance import sha256_file
+from trailblaze.sim.world.arena import (
+    FLOOR_GEOM_GROUP,
+    ArenaSpec,
+    build_arena,
+    build_world,
+)
+from trailblaze.sim.world.collisions import CollisionMonitor
+from trailblaze.sim.world.lidar import MujocoLidar
+from trailblaze.sim.world.terrain import GroundContactMonitor, SupportPlane, ground_below
+
+__all__ = ["EXIT_CODES", "MAX_EVENTS", "STATUSES", "Progress", "RunResult", "effective_scenario",
+           "run_scenario"]
+
+SETTLE_S = 0.4
+"""Sim time the legged robot stands before the first scan, seconds."""
+ROBOT_PREFIX = "go1/"
+"""Name prefix of the robot's elements in the world model (an empty one makes MuJoCo warn)."""
+
+
+def run_scenario(
+    scenario: Scenario,
+    *,
+    scenario_path: str | Path | None = None,
+    rrd_path: str | Path | None = None,
+    summary_path: str | Path | None = None,
+    on_progress: Callable[[Progress], None] | None = None,
+    handle_signals: bool = True,
+    live: str | None = None,
+    recorder: Recorder | None = None,
+) -> RunResult:
+    """Run one scenario headless; returns the summary (docs/DESIGN.md keys and more).
+
+    scenario_path: the YAML file (for its text, sha256 and relative checkpoint paths).
+    rrd_path: recording file (None: no recording); summary_path: summary JSON file (None:
+    not written); live: also stream the recording to this Rerun gRPC URL; recorder: one to
+    use instead (``render`` draws frames in its own). Both files are written while
+    SIGINT/SIGTERM are still held, so a signal cannot cut them short. Bad input raises
+    InputError before anything is written; every other failure is reported as status "error"
+    in the summary.
+    """
+    file = str(scenario_path) if scenario_path is not None else "<scenario>"
+    base = Path(scenario_path).resolve().parent if scenario_path is not None else None
+    raw = Path(scenario_path).read_bytes() if scenario_path is not None else b""
+    text = raw.decode("utf-8", errors="replace")
+    sha = sha256_file(Path(scenario_path)) if scenario_path is not None else ""
+    arena, start, rng_explorer, rng_sensing = build_setting(scenario, file, sensing=True)
+    spec = scenario.arena
+    explorer = load_explorer(scenario, file, base)
+
+    t_wall0 = time.perf_counter()
+    rec = recorder or (Recorder(rrd_path, live=live) if rrd_path is not None else None)
+    stop = SignalGuard(active=handle_signals)
+    state = RunState(scenario, arena, start)
+    error: str | None = None
+    tb: str | None = None
+    with stop:
+        try:
+            try:
+                explorer.reset(rng_explorer)  # a plugin's own code: its failure is an error
+                robot = make_robot(state, explorer, rec, rng_sensing)
+                if rec is not None:
+                    log_setting(rec, state, spec, text)
+                _explore(state, robot, explorer, stop, on_progress)
+            except KeyboardInterrupt:
+                state.status, state.reason = "interrupted", "second interrupt: move abandoned"
+            except Exception as err:  # reported in the summary; the CLI shows it
+                state.status, state.reason = "error", f"{type(err).__name__}: {err}"
+                error, tb = state.reason, traceback.format_exc()
+            if stop.requested and state.status not in ("fell", "error"):
+                state.status = "interrupted"
+                state.reason = f"{stop.name or 'signal'} received"
+            wall = time.perf_counter() - t_wall0
+            summary = build_summary(scenario, file, sha, explorer, base, state, wall)
+            if tb is not None:
+                summary["traceback"] = tb
+            if summary_path is not None:
+                out = Path(summary_path)
+                out.parent.mkdir(parents=True, exist_ok=True)
+                out.write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
+            if rec is not None:
+                rec.log_summary(summary)
+        finally:
+            if rec is not None:
+                rec.close()
+    return RunResult(summary, Path(rrd_path) if rrd_path is not None else None, error, tb)
+
+
+def build_setting(scenario: Scenario, file: str = "<scenario>", sensing: bool = False,
+                  ) -> Any:
+    """(arena, start cell, the explorer's generator) of ``scenario.seed``, and with
+    ``sensing`` the sensor-noise generator as a fourth item: the seed is split into four
+    independent streams (arena, start, explorer, sensing; the first three are what a
+    three-way split gave, so earlier runs are unchanged), so the same seed gives the same
+    world and start in ``run_scenario`` and in the physics environments. A world that cannot
+    be built is an InputError naming ``file`` and the field."""
+    rng_arena, rng_start, rng_explorer, rng_sensing = (
+        np.random.default_rng(s) for s in np.random.SeedSequence(scenario.seed).spawn(4)
+    )
+    try:
+        arena = build_arena(scenario.arena, rng_arena, ground_rng=realism_rngs(scenario.seed)[0])
+        if scenario.start == "random":
+            # A start where the body fits: otherwise it spawns touching an obstacle and its
+            # LiDAR, or the body-aware filter, can leave it no way out.
+            start = random_start(arena.world, rng_start, tuple(scenario.robot.footprint_m))
+        else:
+            start = (int(scenario.start[0]), int(scenario.start[1]))
+            check_start(arena.world, start)
+    except WorldError as err:
+        raise input_error(err, file) from None
+    if sensing:
+        return arena, start, rng_explorer, rng_sensing
+    return arena, start, rng_explorer
+
+
+REALISM_STREAM = 5
+"""Index of the hardware-realism stream among ``SeedSequence(seed).spawn(...)``'s children
+(children 0-2: arena, start, explorer; 3-4 left to other draws). A child's index fixes it:
+``spawn(6)[k]`` equals ``spawn(3)[k]`` for k < 3, so adding a stream never moves the others."""
+
+
+def realism_rngs(seed: int) -> tuple[np.random.Generator, np.random.Generator,
+                                      np.random.Generator]:
+    """(terrain noise, domain randomization, pushes) generators of ``seed``: children of the
+    seed's stream ``REALISM_STREAM``, independent of the arena / start / explorer streams."""
+    child = np.random.SeedSequence(seed).spawn(REALISM_STREAM + 1)[REALISM_STREAM]
+    a, b, c = (np.random.default_rng(s) for s in child.spawn(3))
+    return a, b, c
+
+
+def control_rng(seed: int) -> np.random.Generator:
+    """The control-noise generator of ``seed`` (``robot.control``): the realism stream's fourth
+    child, so it never moves the terrain, randomization or push draws."""
+    child = np.random.SeedSequence(seed).spawn(REALISM_STREAM + 1)[REALISM_STREAM]
+    return np.random.default_rng(child.spawn(4)[3])
+
+
+def make_robot(st: RunState, explorer: Any, rec: Recorder | None,
+               rng_sensing: np.random.Generator | None = None) -> RobotPlatform:
+    """The world model with the robot at the start cell's centre, its LiDAR, collision
+    monitor, walker and pose estimate: the episode's platform (``explorer``: whose graph the
+    recording draws; None draws the paper's graph; ``rng_sensing``: the sensor noise's
+    generator, default the seed's fourth stream)."""
+    s, arena = st.scenario, st.arena
+    lid = s.robot.lidar
+    start_xy = arena.grid.cell_center(*st.start)
+    model, data, info = build_world(arena, s.locomotion, start_xy, 0.0, prefix=ROBOT_PREFIX,
+                                    revision=s.robot.model_revision)
+    site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, info.lidar_site)
+    model.site_pos[site, 2] = lid.mount_height_m  # scan plane above the trunk origin
+    mujoco.mj_forward(model, data)
+    if rng_sensing is None:
+        rng_sensing = np.random.default_rng(np.random.SeedSequence(s.seed).spawn(4)[3])
+    groups = (C.WORLD_GEOM_GROUP, FLOOR_GEOM_GROUP) if lid.tilt_with_body else (
+        C.WORLD_GEOM_GROUP,)
+    lidar = MujocoLidar(model, lid.beams, lid.range_m, site=info.lidar_site, geomgroups=groups,
+                        floor_clearance=lid.floor_filter_m, noise_std_m=lid.noise_std_m,
+                        dropout=lid.dropout, quantization_m=lid.quantization_m,
+                        tilt_with_body=lid.tilt_with_body, rng=rng_sensing)
+    trunk = model.body(info.prefix + C.TRUNK_BODY).id
+    monitor = CollisionMonitor(model, info.obstacles.keys(), trunk_body=trunk, cull_far=True)
+    walker = Walker(model, data, s.locomotion, prefix=info.prefix)
+    walker.physics_hooks.append(monitor)  # contacts at the physics rate near obstacles
+    support = None
+    if arena.ground is not None and s.locomotion == "legged":  # falls relative to the ground
+        walker.ground_height = lambda p: ground_below(model, data, p)
+        if lid.tilt_with_body:  # the floor filter measures from the ground under the feet
+            support = SupportPlane(model, lambda: walker.gait.stance, info.prefix)
+            lidar.ground = support.height
+    if arena.spec.terrain.bodies_touch_ground and s.locomotion == "legged":
+        st.ground = GroundContactMonitor(model, info.prefix)
+        walker.physics_hooks.append(st.ground)
+        walker.fall_checks.append(st.ground.fall_reason)
+    if s.randomize.active:  # after the walker: the controller keeps its nominal figures
+        _, rng_body, rng_push = realism_rngs(s.seed)
+        st.randomized = apply_randomization(s.randomize, model, rng_body, info.prefix, site)
+        if s.randomize.push is not None and s.locomotion == "legged":
+            st.pusher = Pusher(s.randomize.push, model, rng_push, info.prefix)
+            walker.physics_hooks.append(st.pusher)
+        mujoco.mj_forward(model, data)
+    if s.robot.control.active and s.locomotion == "legged":  # after randomize: its motors
+        st.control = ControlRealism(s.robot.control, model, data, control_rng(s.seed), info.prefix)
+        walker.sensor_noise = st.control
+        walker.physics_hooks.append(st.control)
+    walker.reset_controller()
+    if s.locomotion == "legged":  # what preceded a fall (summary "fall")
+        st.fall_watch = FallWatch(model, info.prefix, walker.dt)
+    loc = s.robot.localization
+    estimator = None
+    if loc.mode != "ground_truth" or s.robot.latency_s > 0:
+        estimator = PoseEstimator(loc, model, data, trunk, info.prefix, rng_sensing)
+        if loc.mode != "ground_truth":
+            walker.pose_source = estimator.pose
+    return RobotPlatform(arena=arena, model=model, data=data, site=site, lidar=lidar,
+                         monitor=monitor, walker=walker,
+                         geoms=RobotGeoms(model, C.ROBOT_GEOM_GROUP, trunk), trunk=trunk,
+                         explorer=explorer, state=st, rec=rec, estimator=estimator,
+                         latency_s=s.robot.latency_s, support=support)
+
+
+def log_setting(rec: Recorder, st: RunState, spec: ArenaSpec, text: str) -> None:
+    """The static part of the recording: the scenario (file and as run), arena, map legend."""
+    rec.set_time(0.0, 0)
+    effective = yaml.safe_dump(effective_scenario(st.scenario), sort_keys=False)
+    rec.log_text("scenario", (text.rstrip() + "\n\n" if text else "") +
+                 "# ---- as run (after command-line / sweep overrides, defaults filled in)\n"
+                 + "\n".join("# " + line if line else "#" for line in effective.splitlines()))
+    rec.log_arena(spec.size_m, *st.arena.placed(), ground=st.arena.ground)
+    rec.log_map_legend()
+
+
+def start_episode(st: RunState, robot: RobotPlatform) -> Episode | None:
+    """Stand (legged), then the first scan: the episode, ready for its first decision (also
+    ``st.episode``). None when the robot fell while standing (``st.status`` says so)."""
+    s = st.scenario
+    amap = OccupancyMap(st.arena.grid, max_range_hint=s.robot.lidar.range_m,
+                        clearance=tuple(s.robot.footprint_m))
+    ep = st.episode = Episode(robot)
+    if s.locomotion == "legged":
+        reason = robot.walker.stand(SETTLE_S, robot.on_step)
+        if reason != "ok":
+            st.status, st.reason = "fell", f"while standing: {reason}"
+            robot.log_fall(f"fell while standing: {reason}", reason)
+            return None
+    robot.on_step()
+    ep.reset(amap, st.start)
+    robot.path.append(ep.cell)
+    return ep
+
+
+def finished(st: RunState) -> bool:
+    """Whether the run ends before the next decision: the target coverage reached, a
+    decision / sim-time budget spent or the robot stuck (``st.status`` and ``st.reason`` then
+    say which)."""
+    lim = st.scenario.limits
+    if st.coverage >= lim.target_coverage:
+        st.status, st.reason = "target_reached", f"coverage >= {lim.target_coverage}"
+        return True
+    if st.decisions >= lim.max_decisions:
+        st.status, st.reason = "budget_spent", f"{lim.max_decisions} decisions"
+        return True
+    if st.sim_time_s >= lim.max_sim_time_s:
+        st.status, st.reason = "budget_spent", f"{lim.max_sim_time_s} s sim time"
+        return True
+    ep = st.episode
+    if ep is None:
+        return False
+    still = bool(lim.stuck_decisions) and ep.idle >= lim.stuck_decisions
+    pacing = bool(lim.stuck_map_decisions) and ep.map_idle >= lim.stuck_map_decisions
+    if still or pacing:
+        # Frontiers of the map itself: cells navigation rules out still count as unexplored.
+        left = int(np.count_nonzero(frontier_mask(ep.map.state)))
+        idle = ep.idle if still else ep.map_idle
+        what = ("no move changed the map or the cell" if still else
+                "no scan found anything new (the robot paced known cells)")
+        if left:
+            st.status = "stuck"
+            st.reason = (f"{what} for {idle} decisions, at cell {list(ep.cell)}, {left} "
+                         "frontier cells left")
+            xy = st.arena.grid.cell_center(*ep.cell)
+            st.stuck_at = {"cell": list(ep.cell), "position_m": [round(float(v), 3) for v in xy],
+                           "decision": st.decisions, "idle_decisions": idle,
+                           "frontier_cells": left, "kind": "still" if still else "pacing"}
+        else:
+            st.status = "budget_spent"
+            st.reason = (f"nothing left to explore: no frontier, {idle} decisions "
+                         f"without a change at cell {list(ep.cell)}")
+        st.stuck_cell = ep.cell
+        return True
+    return False
+
+
+def decide(st: RunState, robot: RobotPlatform, a_pi: int) -> StepResult:
+    """One decision with the proposed move ``a_pi`` (filter, walk, scan: ``Episode.step``)
+    and its bookkeeping: the path drawn in the recording and ``coverage_at_decision``. The
+    step of ``run_scenario`` and of the physics environments."""
+    ep = st.episode
+    # The filter's feasible set includes the body clearance of each move's path.
+    step = ep.step(a_pi)
+    if not step.ended:  # a fall ends the move, and the episode, where it happened
+        robot.path.append(ep.cell)
+    st.coverage_at_decision.append(st.coverage)
+    return step
+
+
+def _explore(st: RunState, robot: RobotPlatform, explorer: Any, stop: SignalGuard,
+             on_progress: Callable[[Progress], None] | None) -> None:
+    """Stand (legged), the first scan, then decisions until the run ends (``st.status``)."""
+    ep = start_episode(st, robot)
+    if ep is None:
+        return
+    while not finished(st) and not stop.requested:
+        if decide(st, robot, int(explorer.act(ep.view()))).ended:  # fell during the move
+            return
+        if on_progress is not None:
+            on_progress(st.progress())
+    if st.stuck_at is not None:  # on the timeline, where it was declared
+        robot.log_event("stuck", f"stuck: {st.reason}",
+                        position=(*st.stuck_at["position_m"], 0.0))

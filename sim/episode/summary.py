@@ -1,0 +1,210 @@
+"""A physics run's figures while it runs (``RunState``), after each decision (``Progress``)
+and at its end: the summary dict (docs/DESIGN.md keys first, then extras) and ``RunResult``."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from trailblaze.contracts import RunSummary
+from trailblaze.policy.explorers.episode import Episode
+from trailblaze.policy.explorers.registry import LEARNED
+from trailblaze.policy.mapping.grid import FREE, OCCUPIED
+from trailblaze.sim.episode.build import resolve_checkpoint
+from trailblaze.sim.episode.status import EXIT_CODES
+from trailblaze.sim.scenario.loading import Scenario
+from trailblaze.sim.scenario.provenance import checkpoint_identity, versions
+
+MAX_EVENTS = 200
+"""Collision events listed in the summary (the count is never capped)."""
+
+
+@dataclass(frozen=True)
+class Progress:
+    """Live figures after each decision (for progress bars)."""
+
+    decisions: int
+    max_decisions: int
+    coverage: float
+    sim_time_s: float
+    interventions: int
+    collisions: int
+
+
+@dataclass
+class RunResult:
+    """What a run produced: the summary dict, its status, exit code and output paths."""
+
+    summary: RunSummary
+    rrd_path: Path | None
+    error: str | None = None
+    traceback: str | None = None
+
+    @property
+    def status(self) -> str:
+        return str(self.summary["status"])
+
+    @property
+    def exit_code(self) -> int:
+        return EXIT_CODES[self.status]
+
+
+@dataclass
+class RunState:
+    """Mutable figures of a run in progress; decisions, interventions and the agent's cell are
+    the episode's (zero and (0, 0) when the run failed before the robot was placed)."""
+
+    scenario: Scenario
+    arena: Any
+    start: tuple[int, int]
+    status: str = "budget_spent"
+    reason: str = ""
+    collisions: int = 0
+    coverage: float = 0.0
+    coverage_at_decision: list[float] = field(default_factory=list)
+    distance_m: float = 0.0
+    sim_time_s: float = 0.0
+    timeouts: int = 0
+    _live: list[Any] = field(default_factory=list)
+    """The listed collision events (``CollisionEvent``s, still growing while open)."""
+    min_clearance_m: float | None = None
+    ground: Any = None
+    randomized: dict[str, Any] = field(default_factory=dict)
+    """The domain-randomization draws (``randomize.apply_randomization``)."""
+    pusher: Any = None
+    """The ``randomize.Pusher`` (randomize.push set, legged), else None."""
+    control: Any = None
+    """The ``control.ControlRealism`` (robot.control set, legged), else None."""
+    """The ``GroundContactMonitor`` (terrain with body-ground contact), else None."""
+    stuck_cell: tuple[int, int] | None = None
+    """Where the run stopped making progress (status stuck, or nothing left to explore)."""
+    episode: Episode | None = None
+    fall_watch: Any = None
+    """The ``falls.FallWatch`` (legged), else None."""
+    fall: dict[str, Any] | None = None
+    """What preceded the fall (``FallWatch.explain``), status fell only."""
+    stuck_at: dict[str, Any] | None = None
+    """Where and when the run was declared stuck: cell, world position, decision."""
+    pose_errors: list[float] = field(default_factory=list)
+    """Planar error of the pose estimate each scan was mapped with, metres."""
+    scan_ages_s: list[float] = field(default_factory=list)
+    """How old the sensing each scan's mapping used was, seconds (``robot.latency_s``)."""
+
+    @property
+    def decisions(self) -> int:
+        return self.episode.steps if self.episode is not None else 0
+
+    @property
+    def interventions(self) -> int:
+        return self.episode.interventions if self.episode is not None else 0
+
+    @property
+    def cell(self) -> tuple[int, int]:
+        if self.episode is None:
+            return (0, 0)
+        return self.episode.cell if self.episode.cell is not None else self.start
+
+    def add_events(self, events: list[Any]) -> None:
+        """List new collision events, up to ``MAX_EVENTS`` in all."""
+        self._live.extend(events[: max(0, MAX_EVENTS - len(self._live))])
+
+    def event_list(self) -> list[dict[str, Any]]:
+        """The listed collision events as plain data; an episode still open when the run
+        ended has the duration it had then."""
+        return [{"time_s": e.time, "body": e.body, "obstacle": e.obstacle,
+                 "position_m": [round(v, 4) for v in e.position],
+                 "duration_s": round(e.duration_s, 6),
+                 "peak_penetration_m": round(e.peak_penetration_m, 6),
+                 "bodies": list(e.bodies)} for e in self._live]
+
+    def progress(self) -> Progress:
+        return Progress(self.decisions, self.scenario.limits.max_decisions, self.coverage,
+                        self.sim_time_s, self.interventions, self.collisions)
+
+
+def build_summary(s: Scenario, file: str, sha: str, explorer: Any, base: Path | None,
+                  st: RunState, wall: float) -> RunSummary:
+    """The summary dict: docs/DESIGN.md's keys first, then the extras."""
+    explorer_name = s.explorer.checkpoint or s.explorer.name
+    return {
+        "scenario": s.name,
+        "scenario_sha256": sha,
+        "seed": s.seed,
+        "explorer": explorer_name,
+        "locomotion": s.locomotion,
+        "status": st.status,
+        "coverage": st.coverage,
+        "decisions": st.decisions,
+        "interventions": st.interventions,
+        "collisions": st.collisions,
+        "coverage_at_decision": list(st.coverage_at_decision),
+        "distance_m": st.distance_m,
+        "sim_time_s": st.sim_time_s,
+        "wall_time_s": wall,
+        "real_time_factor": st.sim_time_s / wall if wall > 0 else 0.0,
+        "reason": st.reason,
+        "scenario_path": file,
+        "greedy": s.explorer.greedy,
+        "checkpoint": _checkpoint(s, explorer, base),
+        "start_cell": list(st.start),
+        "final_cell": list(st.cell),
+        "move_timeouts": st.timeouts,
+        "escapes": st.episode.escapes if st.episode is not None else 0,
+        "collision_events": st.event_list(),
+        "stuck_cell": None if st.stuck_cell is None else list(st.stuck_cell),
+        "stuck": st.stuck_at,
+        "fall": st.fall,
+        "min_clearance_m": (None if st.min_clearance_m is None
+                            else round(st.min_clearance_m, 6)),
+        "pose_error_m": _pose_error(st),
+        "false_free_cells": _false_free(st),
+        "false_occupied_cells": _false_occupied(st),
+        "ground_contacts": 0 if st.ground is None else st.ground.count,
+        "terrain": s.arena.terrain.kind,
+        "randomized": ({**st.randomized, "pushes": st.pusher.count} if st.pusher is not None
+                       else dict(st.randomized)),
+        "control": {} if st.control is None else st.control.report(),
+        "target_coverage": s.limits.target_coverage,
+        "max_decisions": s.limits.max_decisions,
+        "versions": versions(),
+        # What actually ran (the file after command-line or sweep overrides); loads back with
+        # trailblaze.sim.scenario.loading.parse_scenario to re-run the exact configuration.
+        "scenario_effective": effective_scenario(s),
+    }
+
+
+def _pose_error(st: RunState) -> dict[str, float]:
+    """{median, max} of the mapped pose estimates' planar error, metres (0 on ground truth)."""
+    e = st.pose_errors or [0.0]
+    return {"median": round(float(np.median(e)), 6), "max": round(float(np.max(e)), 6)}
+
+
+def _false_free(st: RunState) -> int:
+    """Cells the final map calls free that are occupied in the ground truth."""
+    if st.episode is None or st.episode.map is None:
+        return 0
+    return int(np.count_nonzero((st.episode.map.state == FREE) & st.arena.world.occupied))
+
+
+def _false_occupied(st: RunState) -> int:
+    """Cells the final map calls occupied that are free in the ground truth (phantom
+    obstacles: a floor return taken for a hit, a return mapped from a wrong pose)."""
+    if st.episode is None or st.episode.map is None:
+        return 0
+    return int(np.count_nonzero((st.episode.map.state == OCCUPIED) & ~st.arena.world.occupied))
+
+
+def _checkpoint(s: Scenario, explorer: Any, base: Path | None) -> dict[str, str] | None:
+    """{"path", "sha256"} of the GNN checkpoint the explorer loaded; None for baselines."""
+    if s.explorer.name not in LEARNED:
+        return None
+    path = getattr(explorer, "checkpoint_path", None)
+    return checkpoint_identity(path if path is not None else resolve_checkpoint(s, base))
+
+
+def effective_scenario(s: Scenario) -> dict[str, Any]:
+    """The scenario that ran, as plain data (every field, defaults filled in)."""
+    return s.model_dump(mode="json")

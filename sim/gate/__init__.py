@@ -1,0 +1,1 @@
+"""The pre-hardware gate: suites, validation, the report."""

@@ -1,0 +1,1 @@
+"""Looking at recordings: tables, figures, comparisons, video."""

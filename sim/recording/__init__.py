@@ -1,0 +1,1 @@
+"""Rerun recordings: the writer, the data entities, the viewer blueprint, read-back."""

@@ -1,1 +1,0 @@
-"""Runs: scenario files, one physics episode, the runner, sweeps, recording."""

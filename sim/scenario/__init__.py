@@ -1,0 +1,1 @@
+"""Scenarios: the strictly validated file model, loading with overrides, provenance."""
