@@ -17,13 +17,15 @@ ROOT = Path(__file__).resolve().parent.parent
 HALVES = {"trailblaze": ROOT / "trailblaze", "trailblaze.policy": ROOT / "policy",
           "trailblaze.sim": ROOT / "sim"}
 MAX_LINES = 400
+MAX_MODULES = 15
+"""Modules one package folder may hold: past that a folder is a grab bag of several roles."""
 OUTSIDE = r"\.\./" + r"shared|(?<![\w/])shared/(DESIGN|STYLE)"
 """A path out of the repository, to the workplace's shared folder."""
 
 
-def _modules() -> dict[str, Path]:
+def _modules(halves: dict[str, Path] | None = None) -> dict[str, Path]:
     out = {}
-    for pkg, folder in HALVES.items():
+    for pkg, folder in (HALVES if halves is None else halves).items():
         for f in sorted(folder.rglob("*.py")):
             rel = f.relative_to(folder).with_suffix("")
             parts = [p for p in rel.parts if p != "__init__"]
@@ -54,9 +56,29 @@ def _imports(name: str, path: Path, known: set[str]) -> set[str]:
     return found
 
 
-def _graph() -> dict[str, set[str]]:
-    mods = _modules()
+def _graph(halves: dict[str, Path] | None = None) -> dict[str, set[str]]:
+    mods = _modules(halves)
     return {m: _imports(m, p, set(mods)) for m, p in mods.items()}
+
+
+def _package_graph(halves: dict[str, Path] | None = None) -> dict[str, set[str]]:
+    """Package folder -> the package folders its modules import (imports inside functions
+    included). A package's own parents and children are not edges: a parent imports its
+    children's names by design and a child is imported after its parent."""
+    mods = _modules(halves)
+    graph = _graph(halves)
+
+    def pkg(m: str) -> str:
+        return m if mods[m].name == "__init__.py" else m.rpartition(".")[0]
+
+    out: dict[str, set[str]] = {pkg(m): set() for m in mods}
+    for m, deps in graph.items():
+        a = pkg(m)
+        for d in deps:
+            b = pkg(d)
+            if a != b and not b.startswith(a + ".") and not a.startswith(b + "."):
+                out[a].add(b)
+    return out
 
 
 def _cycles(graph: dict[str, set[str]]) -> list[list[str]]:
@@ -102,6 +124,48 @@ def test_no_import_cycle() -> None:
     for m in graph:
         graph[m] -= {p for p in graph[m] if m.startswith(p + ".") and p in graph}
     assert _cycles(graph) == []
+
+
+def test_no_import_cycle_between_packages() -> None:
+    assert _cycles(_package_graph()) == []
+
+
+def test_the_package_cycle_check_finds_a_planted_cycle(tmp_path: Path) -> None:
+    """Two package folders importing each other, one of them only inside a function."""
+    root = tmp_path / "pkg"
+    for sub, body in {"a": "from pkg.b.y import g\n",
+                      "b": "def g():\n    from pkg.a.x import f\n    return f\n"}.items():
+        (root / sub).mkdir(parents=True)
+        (root / sub / "__init__.py").write_text("")
+        (root / sub / ("x.py" if sub == "a" else "y.py")).write_text(body)
+    (root / "__init__.py").write_text("")
+    graph = _package_graph({"pkg": root})
+    assert graph["pkg.a"] == {"pkg.b"} and graph["pkg.b"] == {"pkg.a"}
+    assert _cycles(graph) == [["pkg.a", "pkg.b"]]
+
+
+def test_no_package_folder_is_a_grab_bag() -> None:
+    counts: dict[str, int] = {}
+    for p in _modules().values():
+        key = str(p.parent.relative_to(ROOT))
+        counts[key] = counts.get(key, 0) + 1
+    assert {k: n for k, n in counts.items() if n > MAX_MODULES} == {}
+
+
+def test_the_design_doc_names_every_package_and_what_it_imports() -> None:
+    """docs/DESIGN.md's package table: every package folder has a row and no row names a
+    package that is not there; each row's "imports" cell lists (at least) every package its
+    modules import."""
+    text = (ROOT / "docs" / "DESIGN.md").read_text(encoding="utf-8")
+    rows = re.findall(r"^\| `(policy|sim)/([\w/]*)` \|[^|]*\|([^|]*)\|$", text, re.M)
+    named = {f"trailblaze.{half}" + (f".{sub.strip('/').replace('/', '.')}" if sub else ""):
+             {f"trailblaze.{x}" for x in re.findall(r"`([\w.]+)`", cell)}
+             for half, sub, cell in rows}
+    graph = {p: deps for p, deps in _package_graph().items() if p.startswith(("trailblaze.policy",
+                                                                              "trailblaze.sim"))}
+    assert set(named) == set(graph)
+    under = {p: sorted(deps - named[p]) for p, deps in graph.items() if deps - named[p]}
+    assert under == {}
 
 
 def test_the_explorer_never_imports_the_physics() -> None:

@@ -18,9 +18,12 @@ from __future__ import annotations
 
 import argparse
 import importlib
-from inspect import signature as _signature  # not `import inspect`: the `inspect` command module is this package's attribute
 import os
 import sys
+
+# Not `import inspect`: importing the `inspect` command module sets this package's attribute
+# `inspect`, which would shadow the standard library's module here.
+from inspect import signature as _signature
 
 from trailblaze import __version__, console
 from trailblaze.sim.errors import InputError
