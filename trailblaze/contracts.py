@@ -33,7 +33,7 @@ class CheckpointIdentity(TypedDict):
     """sha256 of the weights file, or ``"missing"``."""
 
 
-class CollisionEvent(TypedDict):
+class CollisionRecord(TypedDict):
     """One contact episode with one obstacle (a flickering touch is one event)."""
 
     time_s: float
@@ -112,7 +112,7 @@ class RunSummary(_RunSummaryRequired, total=False):
     escapes: int
     """Decisions that took the body-aware filter's escape move out of a trap cell
     (``policy.mapping.clearance.way_back``)."""
-    collision_events: list[CollisionEvent]
+    collision_events: list[CollisionRecord]
     min_clearance_m: float | None
     stuck_cell: list[int] | None
     """Where the run stopped making progress (status stuck, or nothing left to explore)."""
@@ -365,7 +365,7 @@ def problems(value: Any, tp: Any = RunSummary, path: str = "$") -> list[str]:
 
 __all__ = [
     "BENCH_REQUIRED_KEYS", "COVERAGE_LEVELS", "EXIT_CODES", "REPORT_STEPS", "STATUSES",
-    "BenchFigures", "CheckpointIdentity", "CollisionEvent", "EvalMetrics", "Locomotion",
+    "BenchFigures", "CheckpointIdentity", "CollisionRecord", "EvalMetrics", "Locomotion",
     "Quartiles", "RunSummary", "SeedQuartiles", "Status", "StepQuartiles", "StudyCell",
     "StudyFile", "StudyLevel", "problems",
 ]

@@ -20,6 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
+from trailblaze.contracts import REPORT_STEPS as _REPORT_STEP_KEYS
 from trailblaze.contracts import EvalMetrics
 from trailblaze.policy.evaluation.stats import quartiles
 from trailblaze.policy.explorers.base import Explorer
@@ -28,7 +29,8 @@ from trailblaze.policy.gridworld.env import GridEnvConfig, GridExploreEnv
 from trailblaze.policy.mapping.worlds import WorldConfig
 
 THRESHOLDS = (0.8, 0.9, 0.95)
-REPORT_STEPS = (250, 500, 1000, 2500)
+REPORT_STEPS = tuple(int(s) for s in _REPORT_STEP_KEYS)
+"""The steps of ``coverage_at_step`` (the keys of the metrics contract, as ints)."""
 
 
 @dataclass(frozen=True)

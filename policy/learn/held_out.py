@@ -26,7 +26,7 @@ EVAL_COLUMNS = ("timestep", "median_steps_to_95", "never_95", "median_coverage",
 """Columns of ``out/eval.csv``; a world that never reaches 95 % counts as ``eval_steps``."""
 
 
-def evaluate(ac: ActorCritic, config: TrainConfig, rng: np.random.Generator | None = None
+def evaluate_held_out(ac: ActorCritic, config: TrainConfig, rng: np.random.Generator | None = None
              ) -> dict[str, float]:
     """``eval_episodes`` episodes on worlds ``eval_seed + i`` (the same ones every time): the
     median first step at >= 95 % coverage, the median coverage at the end, the mean reward."""
@@ -88,7 +88,7 @@ class HeldOutEval(BaseCallback):
 
     def run(self) -> dict[str, float]:
         """Evaluate now; log, and save best.pt when it is the best so far."""
-        res = evaluate(self.model.policy.ac, self.config, self.rng)
+        res = evaluate_held_out(self.model.policy.ac, self.config, self.rng)
         key = (res["median_steps_to_95"], -res["median_coverage"])
         better = self.best is None or key < self.best
         if better:

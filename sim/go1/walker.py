@@ -25,6 +25,7 @@ from typing import Protocol
 import mujoco
 import numpy as np
 
+from trailblaze.sim.geometry import wrap_angle
 from trailblaze.sim.go1 import constants as C
 from trailblaze.sim.go1 import ik as leg_ik
 from trailblaze.sim.go1.gait import TrotGait
@@ -38,7 +39,6 @@ from trailblaze.sim.go1.walker_config import (  # noqa: F401 - re-exported
     MoveStatus,
     WalkerConfig,
     _quat_to_mat,
-    _wrap,
 )
 
 _WARN_IDX = tuple(int(k) for k in _DIVERGENCE_WARNINGS)
@@ -374,7 +374,7 @@ class Walker:
             cmd[0] += dx
             cmd[1] += dy
             cmd[2] = max(
-                -cfg.max_yaw_rate, min(cfg.max_yaw_rate, cfg.yaw_gain * _wrap(yaw_ref - yaw))
+                -cfg.max_yaw_rate, min(cfg.max_yaw_rate, cfg.yaw_gain * wrap_angle(yaw_ref - yaw))
             )
             self.control_step(cmd)
             if on_control_step is not None:

@@ -31,14 +31,11 @@ import mujoco
 import numpy as np
 
 from trailblaze.policy.mapping.occupancy import Scan
+from trailblaze.sim.geometry import wrap_angle
 from trailblaze.sim.go1 import constants as C
 
 Pose = tuple[float, float, float]
 """(x [m], y [m], yaw [rad]) in the world frame."""
-
-
-def _wrap(a: float) -> float:
-    return (a + math.pi) % (2 * math.pi) - math.pi
 
 
 DRIFT_KNOT_M = 0.25
@@ -97,7 +94,7 @@ class PoseEstimator:
         ce, se = math.cos(yaw), math.sin(yaw)
         self.est[0] += (ce * v_head[0] - se * v_head[1]) * dt
         self.est[1] += (se * v_head[0] + ce * v_head[1]) * dt
-        self.est[2] = _wrap(self.est[2] + wz * dt)
+        self.est[2] = wrap_angle(self.est[2] + wz * dt)
 
     def _drift(self, walked: float) -> None:
         """Advance the drift by ``walked`` metres: a random-walk step per knot, linear between."""
@@ -121,7 +118,7 @@ class PoseEstimator:
             x, y, yaw = self.truth()
             n = self.rng.normal(0.0, 1.0, 3) * (self.cfg.noise_std_m, self.cfg.noise_std_m,
                                                 self.cfg.yaw_noise_std_rad)
-            return (x + self.bias[0] + n[0], y + self.bias[1] + n[1], _wrap(yaw + n[2]))
+            return (x + self.bias[0] + n[0], y + self.bias[1] + n[1], wrap_angle(yaw + n[2]))
         return float(self.est[0]), float(self.est[1]), float(self.est[2])
 
 

@@ -29,6 +29,7 @@ import mujoco
 import numpy as np
 from pydantic import Field
 
+from trailblaze.sim.geometry import quat_mul
 from trailblaze.sim.go1 import constants as C
 from trailblaze.sim.world.spec import StrictModel
 
@@ -53,13 +54,6 @@ class Control(StrictModel):
     @property
     def active(self) -> bool:
         return self != Control()
-
-
-def _quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    aw, ax, ay, az = a
-    bw, bx, by, bz = b
-    return np.array([aw * bw - ax * bx - ay * by - az * bz, aw * bx + ax * bw + ay * bz - az * by,
-                     aw * by - ax * bz + ay * bw + az * bx, aw * bz + ax * by - ay * bx + az * bw])
 
 
 def tilt_quat(roll: float, pitch: float) -> np.ndarray:
@@ -107,7 +101,7 @@ class ControlRealism:
         if c.imu_tilt_noise_std_rad > 0:
             r, p = rng.normal(0.0, c.imu_tilt_noise_std_rad, 2)
             q = sd[self.s_quat:self.s_quat + 4]
-            sd[self.s_quat:self.s_quat + 4] = _quat_mul(q, tilt_quat(float(r), float(p)))
+            sd[self.s_quat:self.s_quat + 4] = quat_mul(q, tilt_quat(float(r), float(p)))
         if c.velocity_noise_std_mps > 0:
             sd[self.s_vel:self.s_vel + 3] += rng.normal(0.0, c.velocity_noise_std_mps, 3)
         if c.encoder_noise_std_rad > 0:

@@ -105,7 +105,7 @@ class Robot(StrictModel):
     and rotor inertia corrected to MuJoCo Menagerie's Go1: 12.74 kg; sim/go1/revision.py)."""
 
 
-class Explorer(StrictModel):
+class ExplorerSection(StrictModel):
     """Which explorer picks the waypoints (always behind the safety filter)."""
 
     name: str = "utility"
@@ -129,7 +129,7 @@ class Explorer(StrictModel):
         return v
 
     @model_validator(mode="after")
-    def _check(self) -> Explorer:
+    def _check(self) -> ExplorerSection:
         if self.checkpoint is not None and self.name not in LEARNED:
             raise ValueError(f"checkpoint: only for sga / sga-paper, not {self.name!r}")
         return self
@@ -156,7 +156,7 @@ class Limits(StrictModel):
     map is crossed in under 100 moves."""
 
 
-class Recording(StrictModel):
+class RecordingSection(StrictModel):
     """The Rerun recording."""
 
     path: str | None = None
@@ -181,7 +181,7 @@ class Scenario(StrictModel):
     )
     """Start cell [i (row, along y), j (column, along x)] or "random" (a free cell of the
     largest connected free region)."""
-    explorer: Explorer = Explorer()
+    explorer: ExplorerSection = ExplorerSection()
     """Explorer."""
     locomotion: RobotMode = "legged"
     """legged: trot controller on the legged robot; planar: velocity-servoed trunk (NOT legged
@@ -190,7 +190,7 @@ class Scenario(StrictModel):
     """Stop conditions."""
     randomize: Randomize = Randomize()
     """Domain randomization per seed (every field off unless set)."""
-    recording: Recording = Recording()
+    recording: RecordingSection = RecordingSection()
     """Recording."""
 
     @model_validator(mode="after")

@@ -49,6 +49,7 @@ import mujoco
 import numpy as np
 
 from trailblaze.policy.mapping.occupancy import Scan, uniform_angles
+from trailblaze.sim.geometry import quat_mul
 from trailblaze.sim.go1 import constants as C
 
 LidarMethod = Literal["multiray", "rangefinder"]
@@ -63,12 +64,6 @@ def ring_site_name(site: str, k: int) -> str:
 def ring_sensor_name(site: str, k: int) -> str:
     """Name of the k-th rangefinder sensor of the ring on LiDAR site ``site``."""
     return f"{site}_range{k:03d}"
-
-
-def _quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    out = np.zeros(4)
-    mujoco.mju_mulQuat(out, np.asarray(a, float), np.asarray(b, float))
-    return out
 
 
 def add_rangefinder_ring(
@@ -96,7 +91,7 @@ def add_rangefinder_ring(
         body.add_site(
             name=name,
             pos=list(lidar.pos),
-            quat=list(_quat_mul(_quat_mul(base, yaw), z_to_x)),
+            quat=list(quat_mul(quat_mul(base, yaw), z_to_x)),
             group=C.ROBOT_GEOM_GROUP,
             size=[0.005, 0.005, 0.005],
         )

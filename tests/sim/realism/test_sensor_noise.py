@@ -12,9 +12,10 @@ import pytest
 from trailblaze.sim.cli import main
 from trailblaze.sim.episode.runner import build_setting, make_robot
 from trailblaze.sim.episode.summary import RunState
+from trailblaze.sim.geometry import quat_mul as _quat_mul
 from trailblaze.sim.go1 import constants as C
 from trailblaze.sim.go1.walker import Walker
-from trailblaze.sim.realism.sensor_noise import Control, ControlRealism, _quat_mul
+from trailblaze.sim.realism.sensor_noise import Control, ControlRealism
 from trailblaze.sim.world.arena import build_arena, build_world
 from trailblaze.sim.world.spec import ArenaSpec
 
