@@ -165,24 +165,40 @@ class Episode:
 
     def _retrace(self, legs: list[Cell], escaping: bool) -> None:
         """Update ``trail`` after a move that meant to walk through ``legs`` (start first)."""
-        trail, cell = self.trail, self.cell
-        if escaping and trail and cell == trail[-1]:
-            trail.pop()
-        elif cell in legs:  # arrived, or stopped at a diagonal's corner
-            trail.extend(legs[: legs.index(cell)])
-        else:  # a walker timeout ended elsewhere: the way in is unknown
-            trail.clear()
+        retrace(self.trail, self.cell, legs, escaping)
 
     def _build(self, prev: MapContext | None) -> MapContext:
         m = self.map
         self.escape = None
         if self._counts is not None:
             return MapContext.build(m.state, self.cell, self.k, self._counts, reuse=prev)
-        if m.clearance <= 0:
-            return MapContext.build(m.nav_state(), self.cell, self.k)
-        ctx = MapContext.build(m.nav_state(), self.cell, self.k, move_ok=clear_moves(m, self.cell))
-        if not ctx.feasible[np.arange(N_ACTIONS) != NULL_ACTION].any():  # a trap
-            self.escape = way_back(m, self.cell, self.trail)
-            if self.escape is not None:
-                ctx.feasible[self.escape] = True
+        ctx, self.escape = decision_context(m, self.cell, self.trail, self.k)
         return ctx
+
+
+def retrace(trail: list[Cell], cell: Cell, legs: list[Cell], escaping: bool) -> None:
+    """Update ``trail`` in place after a move that meant to walk through ``legs`` (start
+    first) and ended in ``cell``; ``escaping``: the move was the escape (``way_back``)."""
+    if escaping and trail and cell == trail[-1]:
+        trail.pop()
+    elif cell in legs:  # arrived, or stopped at a diagonal's corner
+        trail.extend(legs[: legs.index(cell)])
+    else:  # a walker timeout ended elsewhere: the way in is unknown
+        trail.clear()
+
+
+def decision_context(amap: OccupancyMap, cell: Cell, trail: list[Cell], k: int = 3
+                     ) -> tuple[MapContext, int | None]:
+    """(context, escape move or None) of a decision at ``cell`` on ``amap`` built afresh:
+    from ``amap.nav_state()``, with the moves a body can walk when the map has a clearance,
+    and in a trap the move back along ``trail`` (``way_back``). What ``Episode`` and the
+    robot-side planner (``trailblaze.deploy``) both decide on."""
+    if amap.clearance <= 0:
+        return MapContext.build(amap.nav_state(), cell, k), None
+    ctx = MapContext.build(amap.nav_state(), cell, k, move_ok=clear_moves(amap, cell))
+    escape = None
+    if not ctx.feasible[np.arange(N_ACTIONS) != NULL_ACTION].any():  # a trap
+        escape = way_back(amap, cell, trail)
+        if escape is not None:
+            ctx.feasible[escape] = True
+    return ctx, escape

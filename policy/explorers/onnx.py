@@ -20,6 +20,16 @@ REQUIRED = ("trailblaze.format", "observation", "k", "max_frontiers")
 """``metadata_props`` every exported Trailblaze policy carries (``policy.learn.export``)."""
 
 
+def onnx_inputs(graph: ExplorationGraph) -> dict[str, np.ndarray]:
+    """The exported policy's inputs by name (docs/ONNX.md) of one unpadded exploration graph
+    (a graph builder's ``graph``): ``x`` float32, ``edge_index`` int64, ``edge_attr`` float32,
+    ``action_mask`` float32 (1.0 where the move is feasible)."""
+    return {"x": np.ascontiguousarray(graph.x, dtype=np.float32),
+            "edge_index": np.ascontiguousarray(graph.edge_index, dtype=np.int64),
+            "edge_attr": np.ascontiguousarray(graph.edge_attr, dtype=np.float32),
+            "action_mask": np.asarray(graph.feasible, dtype=np.float32)}
+
+
 class OnnxModelError(ValueError):
     """A file that is not an exported Trailblaze policy; ``str`` is one line."""
 
@@ -85,12 +95,7 @@ class OnnxExplorer(GraphPolicyExplorer):
 
     def evaluate(self, g: ExplorationGraph) -> tuple[np.ndarray, float]:
         """(logits (9,) float32, value) of one unpadded graph."""
-        logits, value = self.session.run(None, {
-            "x": np.ascontiguousarray(g.x, dtype=np.float32),
-            "edge_index": np.ascontiguousarray(g.edge_index, dtype=np.int64),
-            "edge_attr": np.ascontiguousarray(g.edge_attr, dtype=np.float32),
-            "action_mask": np.asarray(g.feasible, dtype=np.float32),
-        })
+        logits, value = self.session.run(None, onnx_inputs(g))
         return logits, float(value[0])
 
     def _probs(self, g: ExplorationGraph) -> np.ndarray:
