@@ -33,8 +33,7 @@ import numpy as np
 
 from trailblaze.policy.explorers.base import AgentView, Explorer
 from trailblaze.policy.explorers.episode import decision_context, retrace
-from trailblaze.policy.explorers.onnx import onnx_inputs
-from trailblaze.policy.graph.builders import graph_builder
+from trailblaze.policy.explorers.onnx import build_observation, onnx_inputs
 from trailblaze.policy.graph.paper import MapContext
 from trailblaze.policy.mapping.actions import ACTIONS, NULL_ACTION
 from trailblaze.policy.mapping.clearance import route
@@ -167,31 +166,6 @@ def to_occupancy_grid(state: np.ndarray) -> np.ndarray:
     out[s == FREE] = 0
     out[s == OCCUPIED] = 100
     return out
-
-
-def build_observation(state: np.ndarray, cell: tuple[int, int],
-                      visits: np.ndarray | None = None, *, observation: str = "trailblaze",
-                      max_frontiers: int = 256, k: int = 3,
-                      feasible: np.ndarray | None = None) -> dict[str, np.ndarray]:
-    """The ONNX inputs (``x``, ``edge_index``, ``edge_attr``, ``action_mask``) of a map and a
-    pose: ``state`` the tri-state map in the policy's cells as navigation sees it (-1 / 0 / 1,
-    cells a body cannot stand in marked 1), ``cell`` the robot's (row, column), ``visits``
-    decisions taken at each cell so far, this one included (None: only this one);
-    ``observation``, ``max_frontiers`` and ``k`` as the model's metadata says; ``feasible``
-    (9,) bool the moves the safety filter allows (with the body checks: ``Planner.context``),
-    None: the grid rules on ``state`` alone (``feasible_actions``). The
-    graph the explorers build (``policy/graph``), so a robot feeding these inputs to the
-    exported model gets the logits the validated policy computes."""
-    s = np.asarray(state, dtype=np.int8)
-    cell = (int(cell[0]), int(cell[1]))
-    if visits is None:
-        visits = np.zeros(s.shape, dtype=np.int32)
-        visits[cell] = 1
-    builder = graph_builder(observation, max_frontiers, k)
-    ctx = MapContext.build(s, cell, k)
-    if feasible is not None:
-        ctx.feasible = np.asarray(feasible, dtype=bool).copy()
-    return onnx_inputs(builder.graph(ctx, np.asarray(visits, dtype=np.int32)))
 
 
 def make_planner_explorer(spec: str | Explorer, greedy: bool = False) -> Explorer:

@@ -14,7 +14,7 @@ import numpy as np
 from trailblaze.policy.explorers.base import AgentView, GraphPolicyExplorer
 from trailblaze.policy.graph import OBSERVATIONS
 from trailblaze.policy.graph.builders import graph_builder
-from trailblaze.policy.graph.paper import ExplorationGraph
+from trailblaze.policy.graph.paper import ExplorationGraph, MapContext
 
 REQUIRED = ("trailblaze.format", "observation", "k", "max_frontiers")
 """``metadata_props`` every exported Trailblaze policy carries (``policy.learn.export``)."""
@@ -28,6 +28,31 @@ def onnx_inputs(graph: ExplorationGraph) -> dict[str, np.ndarray]:
             "edge_index": np.ascontiguousarray(graph.edge_index, dtype=np.int64),
             "edge_attr": np.ascontiguousarray(graph.edge_attr, dtype=np.float32),
             "action_mask": np.asarray(graph.feasible, dtype=np.float32)}
+
+
+def build_observation(state: np.ndarray, cell: tuple[int, int],
+                      visits: np.ndarray | None = None, *, observation: str = "trailblaze",
+                      max_frontiers: int = 256, k: int = 3,
+                      feasible: np.ndarray | None = None) -> dict[str, np.ndarray]:
+    """The ONNX inputs (``x``, ``edge_index``, ``edge_attr``, ``action_mask``) of a map and a
+    pose: ``state`` the tri-state map in the policy's cells as navigation sees it (-1 / 0 / 1,
+    cells a body cannot stand in marked 1), ``cell`` the robot's (row, column), ``visits``
+    decisions taken at each cell so far, this one included (None: only this one);
+    ``observation``, ``max_frontiers`` and ``k`` as the model's metadata says; ``feasible``
+    (9,) bool the moves the safety filter allows (with the body checks: ``Planner.context``),
+    None: the grid rules on ``state`` alone (``feasible_actions``). The
+    graph the explorers build (``policy/graph``), so a robot feeding these inputs to the
+    exported model gets the logits the validated policy computes."""
+    s = np.asarray(state, dtype=np.int8)
+    cell = (int(cell[0]), int(cell[1]))
+    if visits is None:
+        visits = np.zeros(s.shape, dtype=np.int32)
+        visits[cell] = 1
+    builder = graph_builder(observation, max_frontiers, k)
+    ctx = MapContext.build(s, cell, k)
+    if feasible is not None:
+        ctx.feasible = np.asarray(feasible, dtype=bool).copy()
+    return onnx_inputs(builder.graph(ctx, np.asarray(visits, dtype=np.int32)))
 
 
 class OnnxModelError(ValueError):

@@ -27,13 +27,15 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
         description="Write the policy and critic of a learned explorer as one ONNX model: the "
         "unpadded exploration graph in (x, edge_index, edge_attr, action_mask; any node and "
         "edge count), the 9 move logits and the state value out, with the observation "
-        "contract in its metadata. docs/ONNX.md says how a robot rebuilds the observation.",
+        "contract in its metadata, and beside it MODEL.vectors.npz: a few real observations "
+        "(the ONNX inputs by name, the map and pose they come from) and their expected "
+        "logits. docs/ONNX.md says how a robot rebuilds the observation.",
         epilog=EXAMPLES, formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("explorer", metavar="EXPLORER",
                    help=f"{' | '.join(LEARNED)} | a checkpoint path (*.pt)")
     p.add_argument("--out", type=Path, required=True, metavar="MODEL.onnx",
-                   help="the ONNX file to write")
+                   help="the ONNX file to write (and MODEL.vectors.npz beside it)")
     return p
 
 
@@ -76,4 +78,9 @@ def run(args: argparse.Namespace) -> int:
     log.debug("exported %s (%s observation) to %s", path.name, meta.get("observation", "paper"),
              out)
     print(f"{out} ({out.stat().st_size / 1024:.1f} KiB)")
+    from trailblaze.policy.learn.export import sha256_file
+    from trailblaze.policy.learn.vectors import vectors_path, write_vectors
+
+    vec = write_vectors(ac, meta, sha256_file(path), vectors_path(out))
+    print(f"{vec} (test vectors: real observations and their logits; docs/ONNX.md)")
     return 0
