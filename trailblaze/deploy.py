@@ -178,11 +178,16 @@ def make_planner_explorer(spec: str | Explorer, greedy: bool = False) -> Explore
             raise TypeError("explorer must be a name, a path, a plugin spec or an object with "
                             "reset(rng) and act(view)")
         return spec
-    from trailblaze.policy.explorers.plugin import is_plugin_spec, resolve_spec
+    from trailblaze.policy.explorers.names import EXPLORER_NAMES
+    from trailblaze.policy.explorers.plugin import FORMS, is_plugin_spec, resolve_spec
     from trailblaze.policy.explorers.registry import make_explorer
 
     if is_plugin_spec(spec):
         spec = resolve_spec(spec)
+    elif spec not in EXPLORER_NAMES and not Path(spec).is_file():
+        raise ValueError(f"unknown explorer {spec!r}: one of {', '.join(EXPLORER_NAMES)}, an "
+                         f"existing checkpoint (*.pt) or exported policy (*.onnx), or a plugin "
+                         f"{FORMS}")
     return make_explorer(spec, greedy=greedy)
 
 
@@ -299,7 +304,15 @@ class Planner:
         corner of cell (0, 0)). Counts a visit of the robot's cell and a step. A robot with
         no feasible move, or outside the map, gets the null move (its own position), never an
         exception; a malformed grid raises ``ValueError``."""
-        amap = self.build_map(grid, resolution_m, origin_xy_m, obstacles_xy_m)
+        return self.decide(self.build_map(grid, resolution_m, origin_xy_m, obstacles_xy_m),
+                           pose_xy_m)
+
+    def decide(self, amap: OccupancyMap, pose_xy_m: tuple[float, float]) -> Waypoint:
+        """One decision on a map of the harness's own type (``build_map``, or a map built
+        from scans with ``OccupancyMap.integrate``, as ``trailblaze replay`` does); ``plan``
+        calls it. The map's grid must lie on this planner's lattice (its first origin)."""
+        if self._anchor is None:
+            self._anchor = (float(amap.grid.origin[0]), float(amap.grid.origin[1]))
         spec = amap.grid
         oi, oj = self._offset(spec)
         i, j = (int(v) for v in spec.world_to_cell(np.asarray(pose_xy_m, dtype=float)))
