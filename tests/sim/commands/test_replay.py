@@ -14,6 +14,7 @@ import pytest
 
 from trailblaze.policy.mapping.grid import FREE, OCCUPIED, GridSpec
 from trailblaze.sim.cli import main
+from trailblaze.sim.run.replay import REPLAY_KEYS
 
 pytest.importorskip("rosbags")
 
@@ -102,6 +103,9 @@ def test_replay_of_a_bag_with_20_scans_gives_20_decisions(bag: Path, tmp_path: P
                  "--range-m", "6", "--footprint-m", "0.3,0.2", "--out", str(out),
                  "--json"]) == 0
     summary = json.loads(capsys.readouterr().out)
+    assert list(summary) == list(REPLAY_KEYS)
+    design = (Path(__file__).resolve().parents[3] / "docs" / "DESIGN.md").read_text("utf-8")
+    assert all(f"`{k}`" in design for k in REPLAY_KEYS)
     assert summary["scans"] == N_SCANS and summary["decisions"] == N_SCANS
     assert summary["scan_topic"] == "/scan" and summary["odom_topic"] == "/odom"
     assert sum(summary["moves"]) == N_SCANS and summary["boxed_in"] == 0
