@@ -1,8 +1,10 @@
 """An example ROS 2 node: the validated explorer on a real robot, through ``trailblaze.deploy``.
 
-Subscribes to ``/map`` (``nav_msgs/msg/OccupancyGrid``) and the robot's pose (``/odom``,
+Subscribes to ``/map`` (``nav_msgs/msg/OccupancyGrid``), the robot's pose (``/odom``,
 ``nav_msgs/msg/Odometry``; the pose must be in the map's frame: remap to a localized pose
-topic, or run it where odom and map coincide), and publishes the next waypoint on
+topic, or run it where odom and map coincide) and ``/scan`` (``sensor_msgs/msg/LaserScan``,
+taken at the pose's frame: its hit points, kept in the map frame to 1 cm, are the obstacle
+points of the body checks, as the harness uses its LiDAR's), and publishes the next waypoint on
 ``/next_waypoint`` (``geometry_msgs/msg/PoseStamped``, in the map's frame) for the robot's
 own navigation stack to reach. A new waypoint is planned when the robot is within
 ``arrive_tolerance_m`` of the last one (or none was planned yet); a null move (boxed in) is
@@ -59,15 +61,36 @@ class WaypointBridge:
         self.tol = float(arrive_tolerance_m)
         self.map: Any = None
         self.pose: tuple[float, float] | None = None
+        self.yaw = 0.0
         self.goal: Goal | None = None
+        self.hits: set[tuple[int, int]] = set()
+        """LiDAR hit points seen so far, map frame, in whole centimetres."""
 
     def on_map(self, msg: Any) -> Goal | None:
         self.map = msg
         return self.update()
 
-    def on_pose(self, x: float, y: float) -> Goal | None:
-        self.pose = (float(x), float(y))
+    def on_pose(self, x: float, y: float, yaw: float = 0.0) -> Goal | None:
+        self.pose, self.yaw = (float(x), float(y)), float(yaw)
         return self.update()
+
+    def on_scan(self, msg: Any) -> None:
+        """Keep the scan's hit points (returns in [range_min, range_max)) in the map frame,
+        placed at the latest pose."""
+        if self.pose is None:
+            return
+        r = np.asarray(msg.ranges, dtype=float)
+        a = self.yaw + float(msg.angle_min) + np.arange(len(r)) * float(msg.angle_increment)
+        ok = np.isfinite(r) & (r >= float(msg.range_min)) & (r < float(msg.range_max))
+        x = self.pose[0] + r[ok] * np.cos(a[ok])
+        y = self.pose[1] + r[ok] * np.sin(a[ok])
+        self.hits.update(zip(np.rint(x * 100).astype(int).tolist(),
+                             np.rint(y * 100).astype(int).tolist(), strict=True))
+
+    def obstacles(self) -> np.ndarray | None:
+        """The hit points for the planner's body checks; None before any scan (the planner
+        then takes the map's occupied cells)."""
+        return np.array(sorted(self.hits), dtype=float) / 100.0 if self.hits else None
 
     def due(self) -> bool:
         """A map and a pose are known, and no goal is pending or the robot reached it."""
@@ -81,7 +104,7 @@ class WaypointBridge:
         if not self.due():
             return None
         grid, res, origin = grid_of(self.map)
-        wp = self.planner.plan(grid, res, origin, self.pose)
+        wp = self.planner.plan(grid, res, origin, self.pose, obstacles_xy_m=self.obstacles())
         dx, dy = wp.x_m - self.pose[0], wp.y_m - self.pose[1]
         yaw = math.atan2(dy, dx) if wp.move != 4 else 0.0
         self.goal = Goal(str(self.map.header.frame_id), wp.x_m, wp.y_m, yaw, wp)
@@ -93,6 +116,7 @@ def main() -> None:  # pragma: no cover - needs a ROS 2 install
     from geometry_msgs.msg import PoseStamped
     from nav_msgs.msg import OccupancyGrid, Odometry
     from rclpy.node import Node
+    from sensor_msgs.msg import LaserScan
 
     class PlannerNode(Node):
         def __init__(self) -> None:
@@ -109,13 +133,15 @@ def main() -> None:  # pragma: no cover - needs a ROS 2 install
             self.pub = self.create_publisher(PoseStamped, "/next_waypoint", 1)
             self.create_subscription(OccupancyGrid, "/map", self._map, 1)
             self.create_subscription(Odometry, "/odom", self._odom, 10)
+            self.create_subscription(LaserScan, "/scan", self.bridge.on_scan, 10)
 
         def _map(self, msg: OccupancyGrid) -> None:
             self._publish(self.bridge.on_map(msg))
 
         def _odom(self, msg: Odometry) -> None:
-            pos = msg.pose.pose.position
-            self._publish(self.bridge.on_pose(pos.x, pos.y))
+            pos, q = msg.pose.pose.position, msg.pose.pose.orientation
+            yaw = math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z))
+            self._publish(self.bridge.on_pose(pos.x, pos.y, yaw))
 
         def _publish(self, goal: Goal | None) -> None:
             if goal is None:

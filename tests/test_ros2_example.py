@@ -51,5 +51,15 @@ def test_bridge_plans_when_due() -> None:
     assert bridge.on_map(grid_msg()) is None
     nxt = bridge.on_pose(goal.x + 0.1, goal.y)  # arrived (within 0.25 m)
     assert nxt is not None and nxt is not goal and bridge.planner.step == 2
+    # A scan's hits become the body checks' obstacle points: a return 0.3 m east of the robot
+    # blocks the moves whose swept footprint holds it.
+    bridge.on_pose(1.5, 2.5)
+    scan = NS(ranges=[0.3, float("inf"), float("nan"), 0.01], angle_min=0.0,
+              angle_increment=math.pi / 2, range_min=0.05, range_max=8.0)
+    bridge.on_scan(scan)
+    np.testing.assert_allclose(bridge.obstacles(), [[1.8, 2.5]])
+    bridge.goal = None
+    east = bridge.update().waypoint
+    assert east.move != 5 and not bridge.planner.context.feasible[5]
     with pytest.raises(ValueError, match="rotated"):
         mod.grid_of(grid_msg(yaw=0.5))
