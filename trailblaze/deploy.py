@@ -36,7 +36,7 @@ from trailblaze.policy.explorers.episode import decision_context, retrace
 from trailblaze.policy.explorers.onnx import build_observation, onnx_inputs
 from trailblaze.policy.graph.paper import MapContext
 from trailblaze.policy.mapping.actions import ACTIONS, NULL_ACTION
-from trailblaze.policy.mapping.clearance import route
+from trailblaze.policy.mapping.clearance import add_obstacle_points, route
 from trailblaze.policy.mapping.grid import FREE, OCCUPIED, UNKNOWN, GridSpec
 from trailblaze.policy.mapping.occupancy import OccupancyMap
 from trailblaze.policy.mapping.safety_filter import filter_action
@@ -287,7 +287,7 @@ class Planner:
         if amap.clearance > 0:
             pts = (obstacle_points(grid, resolution_m, origin_xy_m, occ_t)
                    if obstacles_xy_m is None else np.asarray(obstacles_xy_m, float).reshape(-1, 2))
-            amap.add_obstacle_points(pts)
+            add_obstacle_points(amap, pts)
         amap.version += 1
         return amap
 

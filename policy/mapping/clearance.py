@@ -142,3 +142,27 @@ def way_back(amap: OccupancyMap, cell: tuple[int, int], trail: list[tuple[int, i
     if abs(di) + abs(dj) != 1 or amap.state[back] != FREE:
         return None
     return action_index(di, dj)
+
+
+def add_obstacle_points(amap: OccupancyMap, points_xy: np.ndarray) -> None:
+    """Take (n, 2) world xy obstacle points as hit points of ``amap`` for the body checks
+    (blocked cells and paths, ``hit_points``), as ``OccupancyMap.integrate`` does with a
+    scan's hits, without changing ``state``: for a map whose cells come from elsewhere (a
+    robot's occupancy grid, ``trailblaze.deploy``). Nothing to do without a clearance."""
+    pts = np.asarray(points_xy, dtype=float).reshape(-1, 2)
+    if amap.clearance <= 0 or not len(pts):
+        return
+    g = amap.grid
+    res = g.resolution
+    margin = int(np.ceil(amap.clearance / res)) + 2  # farther out, a point blocks nothing
+    if 2 * margin + 1 > amap.pad:
+        amap._alloc(2 * margin + 1, amap.copy())
+    px, py = pts[:, 0] - g.origin[0], pts[:, 1] - g.origin[1]
+    keep = ((px >= -margin * res) & (px < (g.cols + margin) * res)
+            & (py >= -margin * res) & (py < (g.rows + margin) * res))
+    px, py = px[keep], py[keep]
+    amap._inflate_hits(px, py, amap._state.shape[1])
+    amap._block_edges(px, py)
+    amap._hit_chunks.append(np.stack([px + g.origin[0], py + g.origin[1]], 1))
+    amap.version += 1
+    amap.dirty = (0, g.rows, 0, g.cols)

@@ -247,29 +247,6 @@ class OccupancyMap:
         return unknown_before - int(np.count_nonzero(win == UNKNOWN))
 
 
-    def add_obstacle_points(self, points_xy: np.ndarray) -> None:
-        """Take (n, 2) world xy obstacle points as hit points for the body checks (blocked
-        cells and paths, ``hit_points``), as ``integrate`` does with a scan's hits, without
-        changing ``state``: for a map whose cells come from elsewhere (a robot's occupancy
-        grid, ``trailblaze.deploy``). Nothing to do without a clearance."""
-        pts = np.asarray(points_xy, dtype=float).reshape(-1, 2)
-        if self.clearance <= 0 or not len(pts):
-            return
-        g = self.grid
-        res = g.resolution
-        margin = int(np.ceil(self.clearance / res)) + 2  # farther out, a point blocks nothing
-        if 2 * margin + 1 > self.pad:
-            self._alloc(2 * margin + 1, self.copy())
-        px, py = pts[:, 0] - g.origin[0], pts[:, 1] - g.origin[1]
-        keep = ((px >= -margin * res) & (px < (g.cols + margin) * res)
-                & (py >= -margin * res) & (py < (g.rows + margin) * res))
-        px, py = px[keep], py[keep]
-        self._inflate_hits(px, py, self._state.shape[1])
-        self._block_edges(px, py)
-        self._hit_chunks.append(np.stack([px + g.origin[0], py + g.origin[1]], 1))
-        self.version += 1
-        self.dirty = (0, g.rows, 0, g.cols)
-
     def hit_points(self) -> np.ndarray:
         """(n, 2) world xy of every hit seen so far (kept only with clearance > 0), merged to
         1 cm so that rescanning the same surface does not grow the set; sorted by x then y.
