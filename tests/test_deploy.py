@@ -94,6 +94,23 @@ def test_each_explorer_form_picks_a_neighbouring_free_cell(form: str, tmp_path: 
     assert wp2.step == 1 and sum(p.visits.values()) == 2
 
 
+def test_observation_is_what_the_onnx_explorer_decides_on(sga_onnx: Path) -> None:
+    ort = pytest.importorskip("onnxruntime")
+    g = ros_map()
+    p = Planner(str(sga_onnx), greedy=True)
+    sess = ort.InferenceSession(str(sga_onnx), providers=["CPUExecutionProvider"])
+    pose = (0.5, 2.5)
+    for _ in range(3):  # a few decisions: visits and the map's frontiers change the inputs
+        obs = p.observation(g, RES, ORIGIN, pose)
+        logits = sess.run(["logits"], obs)[0].astype(np.float64)
+        wp = p.plan(g, RES, ORIGIN, pose)
+        e = np.exp(logits - logits.max())
+        np.testing.assert_allclose(e / e.sum(), p.explorer.last_probs, atol=1e-12)
+        np.testing.assert_array_equal(obs["action_mask"] > 0, p.context.feasible)
+        assert wp.proposed == int(np.argmax(logits))
+        pose = (wp.x_m, wp.y_m)
+
+
 def test_boxed_in_gets_the_null_move_never_an_exception() -> None:
     g = ros_map()
     # Occupied ring around the 1 m cell at x in [0, 1), y in [2, 3).
