@@ -47,7 +47,7 @@ class GNNExplorer(GraphPolicyExplorer):
         self.rng = np.random.default_rng(0)
         self.last_probs: np.ndarray | None = None
         self.last_attention: list[tuple[np.ndarray, np.ndarray]] = []
-        # Decisions on the CPU run the same network in numpy (policy.learn.infer): a forward pass
+        # Decisions on the CPU run the same network in numpy (policy.model.infer): a forward pass
         # over one small graph is mostly operator overhead in eager torch.
         self.fast = NumpyPolicy(self.ac.policy) if self.device.type == "cpu" else None
 

@@ -185,7 +185,7 @@ class GraphBuilder:
         return ExplorationGraph(x, edge_index, edge_attr, ctx.feasible)
 
     def build(self, ctx: MapContext, visits: np.ndarray | None = None) -> dict[str, np.ndarray]:
-        """The padded observation dict (see ``observation_space`` in ``policy.learn.env``)."""
+        """The padded observation dict (see ``observation_space`` in ``policy.gridworld.env``)."""
         if type(self).graph is not GraphBuilder.graph:
             return self.pad(self.graph(ctx, visits))
         # The paper's graph laid out straight into the padded arrays (same values as
@@ -289,7 +289,7 @@ def padded_observation(
     edge_mask: np.ndarray,
     feasible: np.ndarray,
 ) -> dict[str, np.ndarray]:
-    """The observation dict every graph builder returns (keys of ``policy.learn.env``'s space)."""
+    """The observation dict every graph builder returns (the grid world env's space keys)."""
     return {
         "x": x,
         "node_mask": node_mask,

@@ -42,7 +42,7 @@ class GridEnvConfig:
     reward: str = "sga"
     """One of the eight reward formulations."""
     literal_potential: bool = False
-    """Use the potential-field sign as printed in the paper (see ``policy.learn.rewards``)."""
+    """Use the potential-field sign as printed in the paper (see ``policy.gridworld.rewards``)."""
     observation: str = "paper"
     """``paper`` (the paper's graph) or ``trailblaze`` (our extended graph)."""
     max_frontiers: int = 256

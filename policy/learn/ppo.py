@@ -1,7 +1,7 @@
 """PPO (stable-baselines3) with the GATv2 actor-critic on padded graph observations.
 
 SB3 has no graph space, so the policy receives the padded Dict observation and turns it into
-a sparse PyG batch itself (``policy.learn.networks.to_batch``). The paper trained with skrl, whose
+a sparse PyG batch itself (``policy.model.networks.to_batch``). The paper trained with skrl, whose
 ``mini_batches = 64`` is the number of mini-batches per epoch: SB3's ``batch_size`` is
 therefore ``n_steps * n_envs // 64`` (``policy.learn.config.skrl_batch_size``).
 Behaviour cloning of the actor is ``policy.learn.imitation``.
@@ -32,7 +32,7 @@ class _NoFeatures(BaseFeaturesExtractor):
 
 
 class GraphActorCriticPolicy(ActorCriticPolicy):
-    """SB3 actor-critic whose actor and critic are the GATv2 networks of ``learn.networks``."""
+    """SB3 actor-critic whose actor and critic are the GATv2 networks of ``model.networks``."""
 
     def __init__(self, observation_space: spaces.Dict, action_space: spaces.Discrete,
                  lr_schedule, net_config: dict | None = None, **kwargs: Any) -> None:

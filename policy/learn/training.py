@@ -1,7 +1,7 @@
 """PPO training of the GATv2 explorer in the grid world: ``train(TrainConfig(...))``.
 
 Writes into ``out``: ``policy.pt`` (plain state-dict tensors) and ``policy.json`` (metadata,
-``policy.learn.checkpoints``), ``progress.csv``, ``ppo.csv``, ``tb/`` and
+``policy.model.checkpoints``), ``progress.csv``, ``ppo.csv``, ``tb/`` and
 ``training_curve.png`` (``policy.learn.logs``), ``resume.pt`` (``policy.learn.resume``),
 ``eval.csv`` and ``best.pt`` with ``eval_every`` (``policy.learn.held_out``), ``snapshots/``
 with ``save_every`` or imitation. The command line is ``trailblaze train``

@@ -1,6 +1,6 @@
 """GATv2 policy and critic networks on the exploration graph (paper's and Trailblaze's).
 
-The padded observation (``policy.learn.env.observation_space``) is turned into one sparse PyG
+The padded observation (``policy.gridworld.env.observation_space``) is turned into one sparse PyG
 batch: the valid nodes of every graph are stacked, edge indices are offset per graph and
 masked edges (or edges touching a padded node) are dropped, so padding never sends or
 receives a message. Action k is read from the waypoint node of action k (node k unless a
@@ -181,7 +181,7 @@ def gatv2(conv: GATv2Conv, x: Tensor, g: GraphBatch,
     subtracted, +1e-16), then the alpha-weighted sum of the sources' x_j and the bias.
     ``tests/policy/model/test_networks.py`` checks outputs and gradients against
     ``GATv2Conv.forward``. Float32 CPU layers score the edges in one fused numba pass
-    (``policy.learn.fused``), others with the eager formula below.
+    (``policy.model.fused``), others with the eager formula below.
     """
     heads, ch = conv.heads, conv.out_channels
     n = x.shape[0]
@@ -250,7 +250,7 @@ class GATStack(nn.Module):
     reference: bool = False
     """True: run PyG's ``GATv2Conv.forward`` (tests compare it with ``gatv2``)."""
     fused: bool = True
-    """False: ``gatv2`` computes attention eagerly instead of with ``policy.learn.fused``."""
+    """False: ``gatv2`` computes attention eagerly instead of with ``policy.model.fused``."""
 
     def forward(self, g: GraphBatch, attention: bool = False,
                 waypoints: bool = False) -> tuple[Tensor, Attention]:

@@ -29,7 +29,7 @@ from trailblaze import __version__, console
 from trailblaze.sim.errors import InputError
 
 COMMANDS = ("run", "scenarios", "inspect", "train", "eval", "bench", "sweep", "validate",
-            "export", "view", "render", "study")
+            "export", "view", "render", "study", "replay")
 
 log = console.logger(__name__)
 EPILOG = """examples:

@@ -1,4 +1,4 @@
-"""The ``trailblaze-v2`` observation (policy.graph.utility): the utility field and its features."""
+"""The ``trailblaze-v2`` observation: the utility field and its features."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""The paper's eight reward formulations (policy.learn.rewards) on hand-built step outcomes."""
+"""The paper's eight reward formulations (policy.gridworld.rewards) on hand-built step outcomes."""
 
 from __future__ import annotations
 
