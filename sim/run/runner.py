@@ -39,7 +39,7 @@ from trailblaze.policy.mapping.frontiers import frontier_mask
 from trailblaze.policy.mapping.occupancy import OccupancyMap
 from trailblaze.policy.mapping.worlds import WorldError, check_start, random_start
 from trailblaze.sim.go1 import constants as C
-from trailblaze.sim.go1.walker import Walker
+from trailblaze.sim.go1.stack import make_walker
 from trailblaze.sim.run.control import ControlRealism
 from trailblaze.sim.run.estimator import PoseEstimator
 from trailblaze.sim.run.falls import FallWatch
@@ -195,6 +195,13 @@ def control_rng(seed: int) -> np.random.Generator:
     return np.random.default_rng(child.spawn(4)[3])
 
 
+def tracking_rng(seed: int) -> np.random.Generator:
+    """The velocity-tracking noise generator of ``seed`` (``robot.tracking``): the realism
+    stream's fifth child, so it never moves the other realism draws."""
+    child = np.random.SeedSequence(seed).spawn(REALISM_STREAM + 1)[REALISM_STREAM]
+    return np.random.default_rng(child.spawn(5)[4])
+
+
 def make_robot(st: RunState, explorer: Any, rec: Recorder | None,
                rng_sensing: np.random.Generator | None = None) -> RobotPlatform:
     """The world model with the robot at the start cell's centre, its LiDAR, collision
@@ -219,7 +226,13 @@ def make_robot(st: RunState, explorer: Any, rec: Recorder | None,
                         tilt_with_body=lid.tilt_with_body, rng=rng_sensing)
     trunk = model.body(info.prefix + C.TRUNK_BODY).id
     monitor = CollisionMonitor(model, info.obstacles.keys(), trunk_body=trunk, cull_far=True)
-    walker = Walker(model, data, s.locomotion, prefix=info.prefix)
+    if s.robot.tracking is not None and s.locomotion == "planar":  # the robot's own tracking
+        from trailblaze.sim.run.tracking import TrackedWalker
+
+        walker = TrackedWalker(model, data, s.robot.tracking, tracking_rng(s.seed), info.prefix)
+    else:
+        walker = make_walker(model, data, s.locomotion, s.robot.controller, prefix=info.prefix)
+    st.walker = walker
     walker.physics_hooks.append(monitor)  # contacts at the physics rate near obstacles
     support = None
     if arena.ground is not None and s.locomotion == "legged":  # falls relative to the ground

@@ -16,8 +16,10 @@ from trailblaze.policy.explorers.plugin import FORMS, is_plugin_spec
 from trailblaze.policy.explorers.registry import EXPLORER_NAMES, LEARNED
 from trailblaze.sim.go1.model import RobotMode
 from trailblaze.sim.go1.revision import ModelRevision
+from trailblaze.sim.go1.stack import Controller
 from trailblaze.sim.run.control import Control
 from trailblaze.sim.run.randomize import Randomize
+from trailblaze.sim.run.tracking import Tracking
 from trailblaze.sim.world.spec import ArenaSpec, PosFloat, StrictModel
 
 LOCOMOTION_MODES: tuple[str, ...] = get_args(RobotMode)
@@ -103,6 +105,15 @@ class Robot(StrictModel):
     model_revision: ModelRevision = "legacy"
     """legacy (go1.xml as shipped: every earlier result) or menagerie_2024 (inertials, COMs
     and rotor inertia corrected to MuJoCo Menagerie's Go1: 12.74 kg; sim/go1/revision.py)."""
+    controller: Controller = "raibert"
+    """The legged locomotion stack below the velocity-command interface (sim/go1/stack.py):
+    raibert (the Raibert-style trot with IK and joint PD: every earlier result) or mpc (convex
+    MPC: ground reaction forces from a QP over a single-rigid-body model; docs/LOCOMOTION.md).
+    Planar runs have no legs and ignore it."""
+    tracking: Tracking | None = None
+    """Planar runs only: the robot's velocity tracking (per-axis gain, bias, noise, one
+    first-order lag) between the follower's command and the servos, as ``trailblaze calibrate``
+    fits it from a log of the real robot; null: ideal servos (every earlier result)."""
 
 
 class Explorer(StrictModel):

@@ -92,6 +92,8 @@ class RunState:
     """Planar error of the pose estimate each scan was mapped with, metres."""
     scan_ages_s: list[float] = field(default_factory=list)
     """How old the sensing each scan's mapping used was, seconds (``robot.latency_s``)."""
+    walker: Any = None
+    """The locomotion stack (``sim/go1/stack.py``) once the robot is placed."""
 
     @property
     def decisions(self) -> int:
@@ -164,6 +166,8 @@ def build_summary(s: Scenario, file: str, sha: str, explorer: Any, base: Path | 
         "false_occupied_cells": _false_occupied(st),
         "ground_contacts": 0 if st.ground is None else st.ground.count,
         "terrain": s.arena.terrain.kind,
+        "controller": s.robot.controller if s.locomotion == "legged" else "planar",
+        "mpc": _mpc(st),
         "randomized": ({**st.randomized, "pushes": st.pusher.count} if st.pusher is not None
                        else dict(st.randomized)),
         "control": {} if st.control is None else st.control.report(),
@@ -174,6 +178,15 @@ def build_summary(s: Scenario, file: str, sha: str, explorer: Any, base: Path | 
         # trailblaze.sim.run.scenario.parse_scenario to re-run the exact configuration.
         "scenario_effective": effective_scenario(s),
     }
+
+
+def _mpc(st: RunState) -> dict[str, float] | None:
+    """The MPC stack's QP figures (solves, failures, mean solve time), else None."""
+    w = st.walker
+    if w is None or not hasattr(w, "solves"):
+        return None
+    return {"solves": int(w.solves), "failures": int(w.failures),
+            "solve_ms_mean": round(w.cost_ms(), 4)}
 
 
 def _pose_error(st: RunState) -> dict[str, float]:
