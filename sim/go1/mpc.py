@@ -94,6 +94,7 @@ class MpcWalker(Walker):
         self._a_fric = sparse.block_diag([fric] * (4 * n), format="csc")
         self._l = np.tile([-np.inf] * 4 + [0.0], 4 * n)
         self._u_stance = np.tile([0.0] * 4 + [mc.fz_max_n], 4 * n)
+        self._u_swing = np.tile([0.0] * 4 + [0.01], 4 * n)
         self._pat = sparse.triu(np.ones((nu, nu)), format="csc")
         w = np.zeros(13)
         w[:12] = mc.weights
@@ -158,7 +159,9 @@ class MpcWalker(Walker):
         hess = 2.0 * (bl @ bqp)
         hess[np.diag_indices_from(hess)] += 2.0 * mc.force_weight
         grad = 2.0 * bl @ (aqp @ x0 - xref.reshape(-1))
-        u = self._u_stance * np.repeat(contact.reshape(-1), 5)
+        # A swing leg's normal force is capped at 0.01 N, not 0: equal bounds would make OSQP
+        # treat the rows as equalities, re-weight them and factorise again on every change.
+        u = np.maximum(self._u_stance * np.repeat(contact.reshape(-1), 5), self._u_swing)
         t0 = time.perf_counter()
         self._qp.update(Px=hess[self._p_order], q=grad, u=u)
         res = self._qp.solve()
