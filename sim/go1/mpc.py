@@ -164,7 +164,7 @@ class MpcWalker(Walker):
         u = np.maximum(self._u_stance * np.repeat(contact.reshape(-1), 5), self._u_swing)
         t0 = time.perf_counter()
         self._qp.update(Px=hess[self._p_order], q=grad, u=u)
-        res = self._qp.solve()
+        res = self._qp.solve(raise_error=False)
         self.solve_s += time.perf_counter() - t0
         self.solves += 1
         if res.info.status_val not in (1, 2) or res.x is None or not np.all(np.isfinite(res.x)):
