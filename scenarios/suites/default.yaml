@@ -1,17 +1,24 @@
 # default: the pre-hardware gate shipped with trailblaze (`trailblaze validate EXPLORER`;
 # docs/VALIDATE.md). The paper's lab arenas walked by the legged Go1, with a decision budget
 # of one decision per cell (20 and 30: an explorer that needs more moves than the arena has
-# cells is not ready), whole runs of the nominal 50 x 50 m forest driven planar (4 seeds),
-# and the quick arena with odometry, a noisy tilting LiDAR and 30 ms latency, legged
-# (realism/quick_noisy). A few minutes on 2 cores.
+# cells is not ready), on both locomotion stacks (the Raibert trot and the convex MPC,
+# docs/LOCOMOTION.md: the report flags a seed that passes on one and fails on the other),
+# whole runs of the nominal 50 x 50 m forest driven planar (4 seeds), and the quick arena
+# with odometry, a noisy tilting LiDAR and 30 ms latency, legged (realism/quick_noisy).
+# A few minutes on 2 cores.
 name: default
 description: >-
-  Lab arenas 4 x 5 m and 6 x 5 m (legged, 10 seeds each, one decision per cell), whole runs
+  Lab arenas 4 x 5 m and 6 x 5 m (legged, 10 seeds each, one decision per cell, on the
+  Raibert and the MPC locomotion stacks), whole runs
   of the nominal forest (planar, 4 seeds), the quick arena with realistic sensing (legged,
   3 seeds): no collision, no fall, no stuck move, no failed run; 95 % coverage.
 runs:
   - {scenario: lab_4x5, seeds: "0:10", locomotion: legged, max_decisions: 20}
   - {scenario: lab_6x5, seeds: "0:10", locomotion: legged, max_decisions: 30}
+  - {name: lab_4x5_mpc, scenario: lab_4x5, seeds: "0:10", locomotion: legged, controller: mpc,
+     max_decisions: 20}
+  - {name: lab_6x5_mpc, scenario: lab_6x5, seeds: "0:10", locomotion: legged, controller: mpc,
+     max_decisions: 30}
   - {scenario: nominal, seeds: "0:4", locomotion: planar}
   - name: quick_noisy
     scenario: realism/quick_noisy

@@ -80,9 +80,38 @@ def _run_rows(rep: Report) -> list[tuple[RunRecord, list[str]]]:
     bad = {(f.label, s) for f in rep.failures for s in f.seeds}
     rows = []
     for r in rep.records:
-        rows.append((r, [r.label, str(r.seed), r.locomotion or "-", r.status, _fmt(r.coverage),
+        rows.append((r, [r.label, str(r.seed), stack(r.summary) or r.locomotion or "-",
+                         r.status, _fmt(r.coverage),
                          _fmt(r.decisions), _fmt(r.collisions), "1" if r.fell else "0",
                          _fmt(r.interventions), "FAIL" if (r.label, r.seed) in bad else "ok"]))
+    return rows
+
+
+def stack(summary: dict[str, Any]) -> str:
+    """``legged/raibert``, ``legged/mpc`` or ``planar``: the locomotion stack of a run."""
+    loc, ctrl = summary.get("locomotion"), summary.get("controller")
+    if loc == "legged" and ctrl in ("raibert", "mpc"):
+        return f"legged/{ctrl}"
+    return str(loc) if loc else ""
+
+
+def disagreements(rep: Report) -> list[list[str]]:
+    """Runs of the same scenario and seed on both legged stacks where one meets every
+    criterion and the other does not: the verdict depends on the locomotion, not on the
+    explorer. Rows: scenario, seed, each stack's outcome."""
+    bad = {(f.label, s) for f in rep.failures for s in f.seeds}
+    by: dict[tuple[str, int], dict[str, tuple[bool, str]]] = {}
+    for r in rep.records:
+        st = stack(r.summary)
+        if st.startswith("legged/"):
+            fail = (r.label, r.seed) in bad
+            by.setdefault((r.scenario, r.seed), {})[st] = (fail, f"{r.label}: "
+                                                           f"{'FAIL' if fail else 'ok'} "
+                                                           f"({r.status})")
+    rows = []
+    for (scen, seed), got in sorted(by.items()):
+        if len(got) == 2 and len({f for f, _ in got.values()}) == 2:
+            rows.append([scen, str(seed), *(got[k][1] for k in sorted(got))])
     return rows
 
 
@@ -134,6 +163,12 @@ def _markdown(rep: Report, worst: RunRecord | None, figs: dict[str, bool]) -> st
                                                      else "")]
             for r, cells in _run_rows(rep)]
     lines += _md_table([*_RUN_HEAD, "files"], rows) + [""]
+    if disagreements(rep):
+        lines += ["## Where the two stacks disagree", "",
+                  "The same scenario and seed pass on one locomotion stack and fail on the "
+                  "other: the verdict depends on the locomotion, not on the explorer.", ""]
+        lines += _md_table(["scenario", "seed", "legged/mpc", "legged/raibert"],
+                           disagreements(rep)) + [""]
     if _ended_rows(rep):
         lines += ["## Where runs got stuck or fell", ""]
         lines += _md_table(["run", "seed", "where"], _ended_rows(rep)) + [""]
@@ -215,6 +250,12 @@ def _html(rep: Report, worst: RunRecord | None, figs: dict[str, bool], out: Path
         f' <a href="{_h(r.rrd_file)}">rrd</a>' if r.rrd_file else "")] for r, cells in runs]
     body += ["<h2>Runs</h2>", _html_table([*_RUN_HEAD, "files"], rows,
                                           [c[-1] == "FAIL" for _, c in runs], raw_last=True)]
+    if disagreements(rep):
+        body += ["<h2>Where the two stacks disagree</h2>",
+                 "<p>The same scenario and seed pass on one locomotion stack and fail on the "
+                 "other: the verdict depends on the locomotion, not on the explorer.</p>",
+                 _html_table(["scenario", "seed", "legged/mpc", "legged/raibert"],
+                             disagreements(rep))]
     if _ended_rows(rep):
         body += ["<h2>Where runs got stuck or fell</h2>",
                  _html_table(["run", "seed", "where"], _ended_rows(rep))]

@@ -17,6 +17,7 @@ from pydantic import Field, ValidationError, model_validator
 from trailblaze.resources import SUITES_DIR, shipped_scenarios, shipped_suites
 from trailblaze.sim.errors import InputError
 from trailblaze.sim.go1.model import RobotMode
+from trailblaze.sim.go1.stack import Controller
 from trailblaze.sim.run.plan import parse_seeds
 from trailblaze.sim.run.provenance import sha256_file
 from trailblaze.sim.run.scenario import _yaml, load_scenario, override
@@ -66,6 +67,9 @@ class SuiteRun(StrictModel):
     """Override the scenario's locomotion (legged / planar)."""
     max_decisions: Annotated[int, Field(ge=1, le=1_000_000)] | None = None
     """Override the scenario's decision budget."""
+    controller: Controller | None = None
+    """Override the legged locomotion stack (``robot.controller``: raibert / mpc); the report
+    says which stack each run used and where the two disagree."""
     set_: dict[str, Any] = Field(default_factory=dict, alias="set")
     """Any other scenario field by its dotted path (as ``--set``); not seed or explorer.*."""
     criteria: Criteria | None = None
@@ -211,6 +215,8 @@ def _entry(i: int, run: SuiteRun, criteria: Criteria, path: Path,
         changes["locomotion"] = (run.locomotion, f"{here}.locomotion")
     if run.max_decisions is not None:
         changes["limits.max_decisions"] = (run.max_decisions, f"{here}.max_decisions")
+    if run.controller is not None:
+        changes["robot.controller"] = (run.controller, f"{here}.controller")
     try:
         s = load_scenario(spath)
     except InputError as err:

@@ -238,3 +238,35 @@ def test_ctrl_c_leaves_a_partial_report_exit_130(tmp_path: Path) -> None:
     md = (out / "report.md").read_text()
     assert "**INCOMPLETE: 1 of 2 runs judged (interrupted)" in md, md[:300]
     _check_html(out / "report.html")
+
+
+@pytest.mark.slow  # two legged runs (one on the MPC stack) and the report: ~20-80 s on 2 cores
+def test_suite_entries_name_the_stack_and_the_report_flags_disagreement(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    # The same scenario and seed on both legged stacks; the mpc entry demands more coverage
+    # than one decision gives, so it fails where the raibert entry passes.
+    p = _suite(tmp_path, """\
+name: stacks
+runs:
+  - {name: q_raibert, scenario: quick, seeds: 0, locomotion: legged, max_decisions: 1}
+  - {name: q_mpc, scenario: quick, seeds: 0, locomotion: legged, controller: mpc,
+     max_decisions: 1, criteria: {min_coverage: 1.0}}
+criteria: {max_falls: 0, min_coverage: 0.05}
+""")
+    suite = load_suite(p, FRONTIER)
+    assert [e.overrides.get("robot.controller") for e in suite.entries] == [None, "mpc"]
+    out = tmp_path / "out"
+    assert main(["validate", "frontier", "--suite", str(p), "--out", str(out), "--workers",
+                 "2", "--no-progress"]) == 1
+    md = (out / "report.md").read_text()
+    assert "| q_raibert | 0 | legged/raibert |" in md and "| q_mpc | 0 | legged/mpc |" in md
+    part = md.split("## Where the two stacks disagree")[1].split("## ")[0]
+    assert "| quick | 0 | q_mpc: FAIL" in part and "q_raibert: ok" in part
+    assert "Where the two stacks disagree" in _check_html(out / "report.html")
+
+
+def test_a_bad_controller_in_a_suite_is_one_line(tmp_path: Path) -> None:
+    p = _suite(tmp_path, "name: s\nruns: [{scenario: quick, seeds: 0, controller: pid}]\n"
+                         "criteria: {max_falls: 0}\n")
+    with pytest.raises(InputError, match=r"runs\[0\]\.controller"):
+        load_suite(p, FRONTIER)
