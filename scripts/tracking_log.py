@@ -82,6 +82,7 @@ def log_stack(controller: str, seconds: float, seed: int) -> tuple[np.ndarray, d
     return arr, {"controller": controller, "fell": fell, "sim_s": round(sim, 2),
                  "real_time_factor": round(sim / wall, 2),
                  "real_time_factor_cpu": round(sim / cpu, 2),
+                 "cpu_ms_per_control_step": round(1000.0 * cpu / max(1, len(rows)), 3),
                  "rms_error": [round(float(math.sqrt(np.mean(e * e))), 4) for e in err.T]}
 
 
