@@ -92,3 +92,24 @@ def test_identity_tracking_moves_like_the_plain_walker() -> None:
             w.control_step(np.array([0.3, -0.2, 0.4]))
         out.append(data.qpos.copy())
     assert np.array_equal(out[0], out[1])
+
+
+def test_a_planar_run_applies_robot_tracking_end_to_end() -> None:
+    from trailblaze.resources import SCENARIOS_DIR
+    from trailblaze.sim.run.runner import run_scenario
+    from trailblaze.sim.run.scenario import load_scenario, override
+
+    quick = SCENARIOS_DIR / "quick.yaml"
+    base = {"locomotion": "planar", "limits.max_decisions": 3, "explorer.name": "frontier"}
+    out = []
+    for extra in ({}, {"robot.tracking": {"gain": [0.7, 0.7, 0.9], "lag_s": 0.15,
+                                          "bias": [0.01, 0.0, 0.0],
+                                          "noise_std": [0.02, 0.02, 0.02]}}):
+        s = override(load_scenario(quick), {**base, **extra})
+        out.append(run_scenario(s, scenario_path=quick, handle_signals=False).summary)
+    plain, tracked = out
+    assert plain["controller"] == tracked["controller"] == "planar"
+    assert tracked["scenario_effective"]["robot"]["tracking"]["lag_s"] == 0.15
+    assert plain["decisions"] == tracked["decisions"] == 3
+    # A slower, lagging robot takes longer for the same moves.
+    assert tracked["sim_time_s"] > plain["sim_time_s"]
