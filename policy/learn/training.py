@@ -5,7 +5,7 @@ Writes into ``out``: ``policy.pt`` (plain state-dict tensors) and ``policy.json`
 ``training_curve.png`` (``policy.learn.logs``), ``resume.pt`` (``policy.learn.resume``),
 ``eval.csv`` and ``best.pt`` with ``eval_every`` (``policy.learn.held_out``), ``snapshots/``
 with ``save_every`` or imitation. The command line is ``trailblaze train``
-(``trailblaze.sim.cli.train``, generated from ``TrainConfig``).
+(``trailblaze.sim.cli.learning.train``, generated from ``TrainConfig``).
 """
 
 from __future__ import annotations

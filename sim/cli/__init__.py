@@ -29,7 +29,17 @@ from trailblaze import __version__, console
 from trailblaze.sim.errors import InputError
 
 COMMANDS = ("run", "scenarios", "inspect", "train", "eval", "bench", "sweep", "validate",
-            "export", "view", "render", "study", "replay")
+            "export", "view", "render", "study", "replay", "calibrate")
+"""The subcommands, in the order ``--help`` lists them."""
+GROUPS = {"train": "learning", "eval": "learning", "export": "learning", "inspect": "recordings",
+          "view": "recordings", "render": "recordings", "replay": "recordings"}
+"""Commands that live in a sub-package of the CLI (by what they act on); the others sit here."""
+
+
+def command_module(name: str) -> str:
+    """The module that implements the subcommand ``name``."""
+    group = GROUPS.get(name)
+    return f"trailblaze.sim.cli.{group}.{name}" if group else f"trailblaze.sim.cli.{name}"
 
 log = console.logger(__name__)
 EPILOG = """examples:
@@ -84,9 +94,9 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     for name in COMMANDS:
         try:
-            mod = importlib.import_module(f"trailblaze.sim.cli.{name}")
+            mod = importlib.import_module(command_module(name))
         except ModuleNotFoundError as err:
-            if err.name and err.name.startswith(f"trailblaze.sim.cli.{name}"):
+            if err.name and err.name.startswith(command_module(name)):
                 continue  # not built yet
             raise
         add = mod.add_parser

@@ -70,7 +70,7 @@ def test_paper_network_is_the_gatv2_table() -> None:
 @pytest.mark.parametrize("field", ["n_steps", "mini_batches", "learning_rate", "n_epochs",
                                    "gamma", "timesteps", "clip_range"])
 def test_every_training_value_is_a_cli_default(field: str) -> None:
-    from trailblaze.sim.cli.train import options_table
+    from trailblaze.sim.cli.learning.train import options_table
 
     value = getattr(TrainConfig(), field)
     shown = f"{value:,}" if isinstance(value, int) and value >= 10_000 else str(value)

@@ -10,7 +10,7 @@ import pytest
 
 from trailblaze.policy.learn.config import ConfigError, TrainConfig
 from trailblaze.sim.cli import main
-from trailblaze.sim.cli.train import (
+from trailblaze.sim.cli.learning.train import (
     ALIASES,
     add_arguments,
     checked_config,
@@ -121,7 +121,7 @@ def test_unknown_choice_and_bad_extra_are_usage_errors(capsys):
 
 
 def test_docs_list_every_option_as_generated():
-    from trailblaze.sim.cli.train import options_table
+    from trailblaze.sim.cli.learning.train import options_table
 
     doc = (Path(__file__).resolve().parents[3] / "docs" / "TRAINING.md").read_text()
     table = doc.split("<!-- options:begin -->\n")[1].split("<!-- options:end -->")[0]

@@ -17,7 +17,7 @@ import pytest
 
 from trailblaze.resources import SCENARIOS_DIR
 from trailblaze.sim.cli import main
-from trailblaze.sim.cli.view import viewer_command, write_blueprint
+from trailblaze.sim.cli.recordings.view import viewer_command, write_blueprint
 from trailblaze.sim.episode.runner import run_scenario
 from trailblaze.sim.recording.live import answers, free_port, has_display, rerun_executable
 from trailblaze.sim.recording.reader import read_recording, read_summary

@@ -1,0 +1,1 @@
+"""Commands on the learned policy: training, grid-world evaluation, ONNX export."""

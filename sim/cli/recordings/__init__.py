@@ -1,0 +1,1 @@
+"""Commands on recordings: inspect, view, render, and replay of a robot's own log."""
