@@ -111,7 +111,8 @@ def test_observation_is_what_the_onnx_explorer_decides_on(sga_onnx: Path) -> Non
         pose = (wp.x_m, wp.y_m)
 
 
-def test_boxed_in_gets_the_null_move_never_an_exception() -> None:
+def test_boxed_in_gets_the_null_move_never_an_exception(tmp_path: Path, sga_onnx: Path) -> None:
+    (tmp_path / "my_policy.py").write_text(PLUGIN, encoding="utf-8")
     g = ros_map()
     # Occupied ring around the 1 m cell at x in [0, 1), y in [2, 3).
     ring = np.zeros_like(g, dtype=bool)
@@ -119,7 +120,8 @@ def test_boxed_in_gets_the_null_move_never_an_exception() -> None:
     ring[i0 - 1 : i0 + 5, j0 - 1 : j0 + 5] = True
     ring[i0 : i0 + 4, j0 : j0 + 4] = False
     g[ring] = 100
-    for spec in ("utility", "frontier", "random"):
+    for spec in ("utility", "frontier", "random", f"{tmp_path / 'my_policy.py'}:MyPolicy",
+                 str(sga_onnx)):
         p = Planner(spec)
         wp = p.plan(g, RES, ORIGIN, (0.5, 2.5))
         assert wp.move == 4 and wp.reason == "boxed in"
