@@ -143,19 +143,25 @@ def resample(grid: np.ndarray, resolution_m: float, origin_xy_m: tuple[float, fl
 
 def obstacle_points(grid: np.ndarray, resolution_m: float, origin_xy_m: tuple[float, float],
                     occupied_threshold: int = OCCUPIED_THRESHOLD) -> np.ndarray:
-    """(n, 2) map-frame points standing for the occupied ROS cells in the body checks: each
-    occupied cell's centre, corners and edge midpoints (the obstacle may fill the cell),
-    duplicates removed. What ``Planner.plan`` uses when it is given no obstacle points."""
-    src = np.asarray(grid)
-    ii, jj = np.nonzero(src >= occupied_threshold)
+    """(n, 2) map-frame points standing for the occupied ROS cells in the body checks: the
+    centre, corners and edge midpoints of each occupied cell on an obstacle's outline (one
+    with a non-occupied 4-neighbour, or on the map's edge: a swept box that reaches an
+    obstacle's inside crosses its outline first), duplicates removed. What ``Planner.plan``
+    uses when it is given no obstacle points."""
+    occ = np.asarray(grid) >= occupied_threshold
+    inner = np.zeros_like(occ)
+    inner[1:-1, 1:-1] = (occ[1:-1, 1:-1] & occ[:-2, 1:-1] & occ[2:, 1:-1] & occ[1:-1, :-2]
+                         & occ[1:-1, 2:])
+    ii, jj = np.nonzero(occ & ~inner)
     if not len(ii):
         return np.zeros((0, 2))
-    r = float(resolution_m)
-    offs = np.array([(a, b) for a in (0.0, 0.5, 1.0) for b in (0.0, 0.5, 1.0)])
-    x = origin_xy_m[0] + (jj[:, None] + offs[None, :, 0]) * r
-    y = origin_xy_m[1] + (ii[:, None] + offs[None, :, 1]) * r
-    pts = np.stack([x.ravel(), y.ravel()], axis=1)
-    return np.unique(np.round(pts, 6), axis=0)
+    # On the half-cell lattice: integer keys, so shared corners and edges merge exactly.
+    hi = (2 * ii[:, None] + np.repeat([0, 1, 2], 3)[None, :]).ravel()
+    hj = (2 * jj[:, None] + np.tile([0, 1, 2], 3)[None, :]).ravel()
+    key = np.unique(hi.astype(np.int64) * (2 * occ.shape[1] + 3) + hj)
+    hi, hj = np.divmod(key, 2 * occ.shape[1] + 3)
+    half = float(resolution_m) / 2
+    return np.column_stack([origin_xy_m[0] + hj * half, origin_xy_m[1] + hi * half])
 
 
 def to_occupancy_grid(state: np.ndarray) -> np.ndarray:
