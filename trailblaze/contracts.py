@@ -202,6 +202,14 @@ class BenchFigures(TypedDict, total=False):
     decision_latency_ms_sga_paper_p95: float
     decision_latency_ms_frontier: float
     decision_latency_ms_frontier_p95: float
+    decision_latency_ms_utility: float
+    decision_latency_ms_utility_p95: float
+    decision_latency_ms_mmpf: float
+    decision_latency_ms_mmpf_p95: float
+    decision_latency_ms_tour: float
+    decision_latency_ms_tour_p95: float
+    decision_latency_ms_oracle: float
+    decision_latency_ms_oracle_p95: float
     # part "world" (trailblaze.sim.bench.world.world_benchmarks)
     arena_build_ms: float
     lidar_scan_ms: float

@@ -91,6 +91,9 @@ def latency_ms(name: str, decisions: int = 300, seed: int = 123) -> dict[str, fl
     env = GridExploreEnv(GridEnvConfig(terminate_on_coverage=False))
     env.reset(seed=seed)
     explorer.reset(np.random.default_rng(0))
+    if hasattr(explorer, "bind_world"):  # the oracle: its per-world set-up is not a decision
+        explorer.bind_world(env.world.occupied, env.world.grid, env.cfg.lidar_range,
+                            env.cfg.lidar_beams)
     times = []
     for _ in range(decisions):
         view = env.view()
@@ -163,7 +166,11 @@ def run_all(quick: bool = False) -> dict[str, float]:
     n = 100 if quick else 300
     for name, key in (("sga", "decision_latency_ms"),
                       ("sga-paper", "decision_latency_ms_sga_paper"),
-                      ("frontier", "decision_latency_ms_frontier")):
+                      ("frontier", "decision_latency_ms_frontier"),
+                      ("utility", "decision_latency_ms_utility"),
+                      ("mmpf", "decision_latency_ms_mmpf"),
+                      ("tour", "decision_latency_ms_tour"),
+                      ("oracle", "decision_latency_ms_oracle")):
         lat = latency_ms(name, n)
         out[key] = lat["median"]
         out[key + "_p95"] = lat["p95"]

@@ -98,6 +98,10 @@ def run_episodes(cfg: EvalConfig, seeds: list[int], explorer: Explorer | None = 
         env.reset(seed=s)
     for ex, s in zip(explorers, seeds, strict=False):
         ex.reset(np.random.default_rng([s, 7]))
+    for ex, env in zip(explorers, envs, strict=False):
+        if hasattr(ex, "bind_world"):  # the oracle: the true map, eval only
+            ex.bind_world(env.world.occupied, env.world.grid, env_cfg.lidar_range,
+                          env_cfg.lidar_beams)
     cov = np.zeros((len(seeds), cfg.steps))
     for t in range(cfg.steps):
         views = [env.view() for env in envs]

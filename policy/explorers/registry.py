@@ -5,28 +5,35 @@ from __future__ import annotations
 from trailblaze.policy.explorers.base import Explorer
 from trailblaze.policy.explorers.classical import FrontierExplorer, RandomExplorer
 from trailblaze.policy.explorers.mmpf import MMPFExplorer
-from trailblaze.policy.explorers.names import BASELINES, EXPLORER_NAMES, LEARNED
+from trailblaze.policy.explorers.names import BASELINES, EVAL_ONLY, EXPLORER_NAMES, LEARNED
+from trailblaze.policy.explorers.oracle import OracleExplorer
 from trailblaze.policy.explorers.plugin import is_plugin_spec, load_plugin
+from trailblaze.policy.explorers.tour import TourExplorer
 from trailblaze.policy.explorers.utility import UtilityFrontierExplorer
 
-__all__ = ["BASELINES", "EXPLORER_NAMES", "LEARNED", "make_explorer"]
+__all__ = ["BASELINES", "EVAL_ONLY", "EXPLORER_NAMES", "LEARNED", "make_explorer"]
 
 _CLASSICAL: dict[str, type[Explorer]] = {
     "frontier": FrontierExplorer,
     "utility": UtilityFrontierExplorer,
     "mmpf": MMPFExplorer,
     "random": RandomExplorer,
+    "tour": TourExplorer,
 }
 assert tuple(_CLASSICAL) == BASELINES, "policy/explorers/names.py lists the classical names"
 
 
 def make_explorer(name: str, **kwargs) -> Explorer:
-    """An explorer by name: a baseline (``frontier``, ``utility``, ``mmpf``, ``random``; with
-    keyword parameters for ``utility`` (``lam``, ``range_m``) and ``mmpf`` (``k_attract``,
-    ``link``, ``river``), their tuned defaults otherwise), or a GNN (``sga``, ``sga-paper``,
-    a checkpoint path; ``greedy``), an exported ``*.onnx`` policy (``greedy``), or a plugin
+    """An explorer by name: a baseline (``frontier``, ``utility``, ``mmpf``, ``random``,
+    ``tour``; with keyword parameters for ``utility`` (``lam``, ``range_m``), ``mmpf``
+    (``k_attract``, ``link``, ``river``) and ``tour`` (``cluster_extent``, ``lam``,
+    ``max_nodes``, ``prize``, ``replan``), their tuned defaults otherwise), or a GNN (``sga``,
+    ``sga-paper``, a checkpoint path; ``greedy``), an exported ``*.onnx`` policy (``greedy``), or a plugin
     ``package.module:attr`` / ``path/file.py:attr`` (``policy/explorers/plugin.py``; keywords
-    ignored; raises ``PluginLoadError``)."""
+    ignored; raises ``PluginLoadError``). ``oracle`` (eval only, ``OracleExplorer``: it
+    needs ``bind_world`` with the true map before it acts)."""
+    if name == "oracle":
+        return OracleExplorer(**{k: v for k, v in kwargs.items() if k != "greedy"})
     if name in _CLASSICAL:
         cls = _CLASSICAL[name]
         if name in ("frontier", "random"):

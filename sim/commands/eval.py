@@ -7,7 +7,7 @@ import json
 from pathlib import Path
 
 from trailblaze import console
-from trailblaze.policy.explorers.names import EXPLORER_NAMES
+from trailblaze.policy.explorers.names import EVAL_ONLY, EXPLORER_NAMES
 from trailblaze.policy.explorers.plugin import FORMS, is_plugin_spec, resolve_spec
 from trailblaze.sim.errors import InputError
 
@@ -37,9 +37,10 @@ def add_parser(sub) -> argparse.ArgumentParser:
         epilog=EXAMPLES, formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("--explorer", default="frontier",
-                   help=f"{' | '.join(EXPLORER_NAMES)} | a checkpoint path | an exported policy "
+                   help=f"{' | '.join(EXPLORER_NAMES + EVAL_ONLY)} | a checkpoint path | an exported policy "
                    "(*.onnx) | a plugin package.module:attr or path/to/file.py:attr "
-                   "(docs/PLUGINS.md); several comma-separated (default: frontier)")
+                   "(docs/PLUGINS.md); several comma-separated (default: frontier); oracle "
+                   "knows the true map: a reference, never a policy (docs/EXPLORATION.md)")
     p.add_argument("--episodes", type=int, default=100, help="worlds per explorer (default 100)")
     p.add_argument("--steps", type=int, default=2500, help="decisions per episode (default 2500)")
     p.add_argument("--size", type=int, nargs=2, default=(50, 50), metavar=("H", "W"),
@@ -72,7 +73,7 @@ def _validate(args: argparse.Namespace) -> list[str]:
                 load_plugin(names[k])
             except PluginLoadError as err:
                 raise InputError(str(err), field="--explorer") from None
-        elif n not in EXPLORER_NAMES and not Path(n).is_file():
+        elif n not in EXPLORER_NAMES + EVAL_ONLY and not Path(n).is_file():
             raise InputError(
                 f"unknown explorer {n!r}; allowed: {', '.join(EXPLORER_NAMES)}, an "
                 f"existing checkpoint file, or a plugin {FORMS}", field="--explorer")

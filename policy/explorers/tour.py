@@ -1,0 +1,183 @@
+"""Tour planner: a travelling-salesman order over frontier clusters, re-planned on change.
+
+The exploration planners of record (FUEL, TARE) do not pick the next frontier alone: they
+order all of them into one tour and follow its first leg, so the robot clears the small
+pockets it passes instead of coming back for them. ``TourExplorer`` does that on the grid:
+
+1. goals: the frontier cells not visited yet that a path reaches (all frontiers if none);
+2. clusters: their 8-connected groups, each cut by a grid of tiles ``cluster_extent`` cells
+   wide;
+3. a viewpoint per cluster: its cell minimising d - lambda * g (d: moves from the agent, g:
+   unknown cells within the LiDAR's range, the utility explorer's two terms); the cluster's
+   information gain is its viewpoint's g;
+4. the order: an open-path TSP from the agent's cell through the viewpoints of the
+   ``max_nodes`` nearest clusters (path lengths by the planners' wavefront over known free
+   cells), solved by OR-Tools (``policy/explorers/tsp.py``); with ``prize`` > 0 a cluster
+   may be left out at a penalty of ``prize`` x its gain (a prize-collecting tour);
+5. the move: the first of a shortest path to the tour's first viewpoint.
+
+Re-planned at every decision whose goal cells differ from the last plan's (the map changed
+where it matters); otherwise the last plan's first viewpoint stays the target. Parameters
+tuned on training worlds only (``scripts/tune_tour.py``).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy import ndimage
+
+from trailblaze.policy.explorers.base import AgentView, Explorer
+from trailblaze.policy.explorers.classical import bfs_distance, descend
+from trailblaze.policy.explorers.tsp import open_path
+from trailblaze.policy.explorers.utility import (
+    DEFAULT_LAMBDA,
+    DEFAULT_RANGE_M,
+    _from_feasible_neighbours,
+    unknown_within,
+)
+from trailblaze.policy.mapping.actions import NULL_ACTION
+from trailblaze.policy.mapping.grid import FREE, UNKNOWN
+
+DEFAULT_EXTENT = 6
+"""Largest span of a cluster, cells (tuned on training worlds, ``scripts/tune_tour.py``)."""
+DEFAULT_MAX_NODES = 24
+"""Clusters in one TSP: the nearest ones by path length (latency stays a few ms)."""
+DEFAULT_REPLAN = 1
+"""Decisions between re-plans while the target stays a goal (1: at every change)."""
+DEFAULT_PRIZE = 0.0
+"""Penalty per unit of gain for leaving a cluster out of the tour; 0: every cluster is in."""
+
+_EIGHT = np.ones((3, 3), dtype=bool)
+
+
+def frontier_clusters(goal: np.ndarray, extent: int) -> list[np.ndarray]:
+    """The goal cells' 8-connected groups, each cut by a grid of ``extent`` x ``extent``
+    tiles (so no cluster spans more than ``extent`` cells either way); each a (k, 2) array
+    of cells, ordered by (group, tile)."""
+    labels, n = ndimage.label(goal, structure=_EIGHT)
+    if n == 0:
+        return []
+    ii, jj = np.nonzero(labels)
+    tiles_per_row = -(-goal.shape[1] // extent)
+    key = (labels[ii, jj].astype(np.int64) * (tiles_per_row * (-(-goal.shape[0] // extent)))
+           + (ii // extent) * tiles_per_row + jj // extent)
+    order = np.argsort(key, kind="stable")
+    key, cells = key[order], np.stack([ii[order], jj[order]], axis=1)
+    bounds = np.flatnonzero(np.diff(key)) + 1
+    return np.split(cells, bounds)
+
+
+class TourExplorer(Explorer):
+    """Frontier clusters with their information gain, visited in an open-path TSP order from
+    the agent's cell (module docstring). Same move rules, paths and fallbacks as
+    ``utility``: visited frontiers are no goals while unvisited ones remain; with none
+    reachable, any frontier; with none, the null move."""
+
+    name = "tour"
+
+    def __init__(self, cluster_extent: int = DEFAULT_EXTENT, lam: float = DEFAULT_LAMBDA,
+                 max_nodes: int = DEFAULT_MAX_NODES, prize: float = DEFAULT_PRIZE,
+                 replan: int = DEFAULT_REPLAN, range_m: float = DEFAULT_RANGE_M) -> None:
+        if int(cluster_extent) < 1:
+            raise ValueError(f"tour cluster_extent must be >= 1 cell, got {cluster_extent}")
+        if not lam >= 0:
+            raise ValueError(f"tour lambda must be >= 0, got {lam}")
+        if int(max_nodes) < 1:
+            raise ValueError(f"tour max_nodes must be >= 1, got {max_nodes}")
+        if not prize >= 0:
+            raise ValueError(f"tour prize must be >= 0, got {prize}")
+        if int(replan) < 1:
+            raise ValueError(f"tour replan must be >= 1 decision, got {replan}")
+        if not range_m > 0:
+            raise ValueError(f"tour gain range must be > 0 m, got {range_m}")
+        self.cluster_extent = int(cluster_extent)
+        self.lam = float(lam)
+        self.max_nodes = int(max_nodes)
+        self.prize = float(prize)
+        self.replan = int(replan)
+        self.range_m = float(range_m)
+        self.reset(np.random.default_rng(0))
+
+    def reset(self, rng: np.random.Generator) -> None:
+        self._key: bytes | None = None
+        self._target: tuple[int, int] | None = None
+        self.tour: list[tuple[int, int]] = []
+        """The viewpoints of the current plan, in visiting order (the first is the target)."""
+        self.gains: list[int] = []
+        """Each viewpoint's information gain (unknown cells within range), tour order."""
+        self.plans = 0
+        """TSPs solved this episode."""
+        self._age = 0
+
+    def plan(self, view: AgentView) -> tuple[int, int] | None:
+        """The target viewpoint: the first of the current tour (re-planned when the goal
+        cells changed); None when no frontier is reachable."""
+        ctx = view.context
+        free = ctx.state == FREE
+        src = free.copy()
+        src[view.cell] = True  # the wavefront leaves the agent's cell even if nav marks it
+        start = np.zeros_like(free)
+        start[view.cell] = True
+        d_agent = bfs_distance(src, start, None, view.edges)
+        if not (ctx.frontier & (d_agent >= 0)).any():
+            d_agent = _from_feasible_neighbours(view, src)
+        reach = d_agent >= 0
+        goal = ctx.frontier & (view.visits == 0) & reach
+        if not goal.any():
+            goal = ctx.frontier & reach
+        if not goal.any():
+            self._key, self._target, self.tour, self.gains = None, None, [], []
+            return None
+        key = np.packbits(goal).tobytes()
+        self._age += 1
+        if (self._target is not None and goal[self._target] and self._target != view.cell
+                and (key == self._key or self._age < self.replan)):
+            return self._target
+        self._age = 0
+        gain = unknown_within(ctx.state == UNKNOWN, self.range_m / view.map.grid.resolution)
+        vps, gs, ds = [], [], []
+        for cells in frontier_clusters(goal, self.cluster_extent):
+            d = d_agent[cells[:, 0], cells[:, 1]].astype(float)
+            g = gain[cells[:, 0], cells[:, 1]]
+            k = int(np.lexsort((d, d - self.lam * g))[0])
+            vps.append((int(cells[k, 0]), int(cells[k, 1])))
+            gs.append(int(g[k]))
+            ds.append(int(d[k]))
+        near = np.argsort(np.asarray(ds), kind="stable")[: self.max_nodes]
+        vps = [vps[k] for k in near]
+        gs = [gs[k] for k in near]
+        n = len(vps)
+        dist = np.zeros((n + 1, n + 1), dtype=np.int64)
+        dist[0, 1:] = dist[1:, 0] = [ds[k] for k in near]
+        for a in range(n):
+            mask = np.zeros_like(free)
+            mask[vps[a]] = True
+            da = bfs_distance(src, mask, None, view.edges)
+            for b in range(n):
+                if b != a:
+                    dist[a + 1, b + 1] = da[vps[b]]
+        dist[1:, 0] = 0  # the path never returns to the start
+        pen = None
+        if self.prize > 0:
+            pen = np.concatenate([[0], np.rint(self.prize * np.asarray(gs))]).astype(np.int64)
+        order = open_path(dist, pen)
+        self.plans += 1
+        if not order:  # every cluster left out: the one of least d - lambda * g
+            order = [int(np.argmin([ds[k] - self.lam * g for k, g in zip(near, gs,
+                                                                          strict=True)])) + 1]
+        self.tour = [vps[k - 1] for k in order]
+        self.gains = [gs[k - 1] for k in order]
+        self._target = self.tour[0]
+        self._key = key
+        return self._target
+
+    def act(self, view: AgentView) -> int:
+        ctx = view.context
+        target = self.plan(view)
+        if target is None:
+            return NULL_ACTION
+        mask = np.zeros(ctx.state.shape, dtype=bool)
+        mask[target] = True
+        dist = bfs_distance(ctx.state == FREE, mask, view.cell, view.edges)
+        a = descend(dist, view.cell, ctx.feasible)
+        return NULL_ACTION if a is None else a

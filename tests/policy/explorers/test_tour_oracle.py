@@ -1,0 +1,165 @@
+"""The tour planner (policy.explorers.tour), the omniscient reference and its lower bound
+(policy.explorers.oracle), and their open-path TSP (policy.explorers.tsp)."""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+import pytest
+
+from trailblaze.policy.explorers.oracle import (
+    OracleExplorer,
+    OracleNotBound,
+    lower_bound,
+    visibility,
+)
+from trailblaze.policy.explorers.registry import BASELINES, EVAL_ONLY, make_explorer
+from trailblaze.policy.explorers.tour import TourExplorer, frontier_clusters
+from trailblaze.policy.explorers.tsp import open_path, path_cost
+from trailblaze.policy.learn.env import GridEnvConfig, GridExploreEnv
+from trailblaze.policy.mapping.grid import FREE
+from trailblaze.policy.mapping.worlds import WorldConfig, generate_world
+
+
+def _small_connected_world(seed: int):
+    cfg = WorldConfig(rows=16, cols=16, circles=6, radius=(0.5, 1.5))
+    rng = np.random.default_rng(seed)
+    while True:  # every free cell reachable, so full coverage is possible
+        w = generate_world(rng, cfg)
+        if np.count_nonzero(w.largest_region()) == w.n_free:
+            return w
+
+
+def _env(steps: int = 400) -> GridExploreEnv:
+    return GridExploreEnv(GridEnvConfig(world=WorldConfig(rows=16, cols=16), lidar_range=3.0,
+                                        max_frontiers=64, max_steps=steps,
+                                        terminate_on_coverage=False))
+
+
+def _run(ex, seed: int, steps: int = 400) -> list[float]:
+    env = _env(steps)
+    env.reset(seed=seed, options={"world": _small_connected_world(seed)})
+    ex.reset(np.random.default_rng(seed))
+    if hasattr(ex, "bind_world"):
+        ex.bind_world(env.world.occupied, env.world.grid, env.cfg.lidar_range,
+                      env.cfg.lidar_beams)
+    cov = []
+    for _ in range(steps):
+        view = env.view()
+        a = ex.act(view)
+        feas = view.context.feasible.copy()
+        feas[4] = False
+        if feas.any():  # a feasible non-null move exists: the proposal is one of them
+            assert view.context.feasible[a]
+        _, _, _, _, info = env.step(a)
+        cov.append(info["coverage"])
+    return cov
+
+
+def _first(cov: list[float], level: float) -> float:
+    return next((t + 1 for t, c in enumerate(cov) if c >= level), np.inf)
+
+
+def test_open_path_is_near_optimal_on_small_instances() -> None:
+    """A local optimum of OR-Tools' greedy descent: the best path on most instances, within
+    10 % of it on all (measured: 8 of these 10 optimal, the other two 3 moves longer)."""
+    rng = np.random.default_rng(0)
+    optimal = 0
+    for _ in range(10):
+        pts = rng.uniform(0, 30, (7, 2))
+        d = np.rint(np.hypot(*(pts[:, None] - pts[None]).transpose(2, 0, 1))).astype(int)
+        order = open_path(d)
+        assert sorted(order) == list(range(1, 7))
+        assert open_path(d) == order  # no time limit: the same matrix, the same order
+        best = min(path_cost(d, list(p)) for p in itertools.permutations(range(1, 7)))
+        assert path_cost(d, order) <= 1.1 * best
+        optimal += path_cost(d, order) == best
+    assert optimal >= 7
+
+
+def test_open_path_drops_a_far_node_whose_prize_does_not_pay() -> None:
+    d = np.array([[0, 1, 2, 50], [1, 0, 1, 49], [2, 1, 0, 48], [50, 49, 48, 0]])
+    assert open_path(d) == [1, 2, 3]
+    assert open_path(d, np.array([0, 100, 100, 5])) == [1, 2]
+    assert open_path(d, np.array([0, 100, 100, 500])) == [1, 2, 3]
+
+
+def test_clusters_partition_the_goal_cells_within_the_extent() -> None:
+    rng = np.random.default_rng(1)
+    goal = rng.random((30, 30)) < 0.3
+    parts = frontier_clusters(goal, 5)
+    cells = np.concatenate(parts)
+    assert len(cells) == np.count_nonzero(goal)
+    assert len({tuple(c) for c in cells}) == len(cells)
+    assert goal[cells[:, 0], cells[:, 1]].all()
+    for p in parts:
+        assert (p.max(axis=0) - p.min(axis=0)).max() < 5
+    assert frontier_clusters(np.zeros((4, 4), bool), 5) == []
+
+
+def test_names() -> None:
+    assert "tour" in BASELINES and "oracle" in EVAL_ONLY and "oracle" not in BASELINES
+    assert isinstance(make_explorer("tour", cluster_extent=4), TourExplorer)
+    assert isinstance(make_explorer("oracle"), OracleExplorer)
+    with pytest.raises(ValueError):
+        TourExplorer(cluster_extent=0)
+
+
+@pytest.mark.parametrize("seed", [1, 2])
+def test_tour_explores_a_small_world_fully(seed: int) -> None:
+    ex = TourExplorer()
+    cov = _run(ex, seed)
+    assert cov[-1] == 1.0
+    assert _first(cov, 1.0) < 300
+    assert ex.plans > 0
+
+
+def test_tour_targets_an_unvisited_frontier_first_in_its_tour() -> None:
+    env = _env()
+    env.reset(seed=3, options={"world": _small_connected_world(3)})
+    ex = TourExplorer()
+    ex.reset(np.random.default_rng(0))
+    for _ in range(5):
+        view = env.view()
+        target = ex.plan(view)
+        assert target == ex.tour[0]
+        assert view.frontier[target] and view.visits[target] == 0
+        assert len(ex.tour) == len(ex.gains) >= 1
+        env.step(ex.act(view))
+
+
+def test_oracle_refuses_without_the_true_map() -> None:
+    env = _env()
+    env.reset(seed=1, options={"world": _small_connected_world(1)})
+    ex = make_explorer("oracle")
+    ex.reset(np.random.default_rng(0))
+    with pytest.raises(OracleNotBound, match="eval. only"):
+        ex.act(env.view())
+
+
+def test_visibility_is_the_grid_worlds_own_scan() -> None:
+    env = _env()
+    env.reset(seed=4, options={"world": _small_connected_world(4)})
+    w = env.world
+    vis = visibility(w.occupied, w.grid, env.cfg.lidar_range, env.cfg.lidar_beams)
+    i, j = env.cell
+    row = np.zeros(w.occupied.size, bool)
+    row[vis[i * w.grid.cols + j].indices] = True
+    assert np.array_equal(row, (env.map.state == FREE).ravel() & ~w.occupied.ravel())
+    assert vis[np.flatnonzero(w.occupied.ravel())].nnz == 0
+
+
+@pytest.mark.parametrize("seed", [1, 2, 5])
+def test_oracle_beats_nearest_frontier_and_respects_the_bound(seed: int) -> None:
+    oracle = OracleExplorer()
+    cov_o = _run(oracle, seed, 300)
+    cov_f = _run(make_explorer("frontier"), seed, 300)
+    assert _first(cov_o, 0.95) <= _first(cov_f, 0.95)
+    env = _env()
+    env.reset(seed=seed, options={"world": _small_connected_world(seed)})
+    w = env.world
+    vis = visibility(w.occupied, w.grid, env.cfg.lidar_range, env.cfg.lidar_beams)
+    bound = lower_bound(vis, ~w.occupied, env.cell, 0.95)
+    assert 0 < bound <= _first(cov_o, 0.95)
+    assert cov_o[-1] == 1.0  # past the goal it plans for everything that can be seen
