@@ -28,10 +28,10 @@ def make_explorer(name: str, **kwargs) -> Explorer:
     ``tour``; with keyword parameters for ``utility`` (``lam``, ``range_m``), ``mmpf``
     (``k_attract``, ``link``, ``river``) and ``tour`` (``cluster_extent``, ``lam``,
     ``max_nodes``, ``prize``, ``replan``), their tuned defaults otherwise), or a GNN (``sga``,
-    ``sga-paper``, a checkpoint path; ``greedy``), an exported ``*.onnx`` policy (``greedy``), or a plugin
-    ``package.module:attr`` / ``path/file.py:attr`` (``policy/explorers/plugin.py``; keywords
-    ignored; raises ``PluginLoadError``). ``oracle`` (eval only, ``OracleExplorer``: it
-    needs ``bind_world`` with the true map before it acts)."""
+    ``sga-paper``, a checkpoint path; ``greedy``), an exported ``*.onnx`` policy
+    (``greedy``), or a plugin ``package.module:attr`` / ``path/file.py:attr``
+    (``policy/explorers/plugin.py``; keywords ignored; raises ``PluginLoadError``).
+    ``oracle``: eval only (``OracleExplorer`` needs ``bind_world``, the true map)."""
     if name == "oracle":
         return OracleExplorer(**{k: v for k, v in kwargs.items() if k != "greedy"})
     if name in _CLASSICAL:

@@ -37,10 +37,11 @@ def add_parser(sub) -> argparse.ArgumentParser:
         epilog=EXAMPLES, formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("--explorer", default="frontier",
-                   help=f"{' | '.join(EXPLORER_NAMES + EVAL_ONLY)} | a checkpoint path | an exported policy "
-                   "(*.onnx) | a plugin package.module:attr or path/to/file.py:attr "
-                   "(docs/PLUGINS.md); several comma-separated (default: frontier); oracle "
-                   "knows the true map: a reference, never a policy (docs/EXPLORATION.md)")
+                   help=f"{' | '.join(EXPLORER_NAMES + EVAL_ONLY)} | a checkpoint path | an "
+                   "exported policy (*.onnx) | a plugin package.module:attr or "
+                   "path/to/file.py:attr (docs/PLUGINS.md); several comma-separated "
+                   "(default: frontier); oracle knows the true map: a reference, never a "
+                   "policy (docs/EXPLORATION.md)")
     p.add_argument("--episodes", type=int, default=100, help="worlds per explorer (default 100)")
     p.add_argument("--steps", type=int, default=2500, help="decisions per episode (default 2500)")
     p.add_argument("--size", type=int, nargs=2, default=(50, 50), metavar=("H", "W"),
