@@ -43,14 +43,17 @@ def _env(a: argparse.Namespace) -> GridExploreEnv:
         terminate_on_coverage=False, max_steps=a.steps))
 
 
-def world_row(job: tuple[argparse.Namespace, int]) -> dict:
-    """Every explorer's steps to each level on world ``seed``, the bound and wall times."""
+def world_row(job: tuple[argparse.Namespace, int, dict | None]) -> dict:
+    """The steps to each level on world ``seed`` of every explorer the stored ``row`` (if
+    any) lacks, the bound and wall times, merged into it."""
     import torch
 
     torch.set_num_threads(1)
-    a, seed = job
-    row: dict = {"seed": seed, "steps": {}, "wall_s": {}}
+    a, seed, row = job
+    row = row or {"seed": seed, "steps": {}, "wall_s": {}}
     for name in a.explorers:
+        if name in row["steps"]:
+            continue
         env = _env(a)
         env.reset(seed=seed)
         ex = make_explorer(name)
@@ -140,16 +143,16 @@ def main(argv: list[str] | None = None) -> int:
     first, _, end = a.worlds.partition(":")
     seeds = list(range(int(first), int(end)))
     a.out.mkdir(parents=True, exist_ok=True)
-    part = a.out / "worlds.jsonl"  # resumable: one finished world per line
-    done = {}
+    part = a.out / "worlds.jsonl"  # resumable: one world per line, the latest line wins
+    done: dict[int, dict] = {}
     if part.exists():
         for line in part.read_text().splitlines():
             r = json.loads(line)
-            if all(n in r["steps"] for n in a.explorers):
-                done[r["seed"]] = r
-    todo = [s for s in seeds if s not in done]
+            done[r["seed"]] = r
+    todo = [s for s in seeds if not all(n in done.get(s, {"steps": {}})["steps"]
+                                        for n in a.explorers)]
     with part.open("a") as f:
-        jobs = [(a, s) for s in todo]
+        jobs = [(a, s, done.get(s)) for s in todo]
         it = (mp.get_context("fork").Pool(a.workers).imap_unordered(world_row, jobs)
               if a.workers > 1 and len(jobs) > 1 else map(world_row, jobs))
         for r in it:

@@ -16,9 +16,9 @@ pockets it passes instead of coming back for them. ``TourExplorer`` does that on
    may be left out at a penalty of ``prize`` x its gain (a prize-collecting tour);
 5. the move: the first of a shortest path to the tour's first viewpoint.
 
-Re-planned at every decision whose goal cells differ from the last plan's (the map changed
-where it matters); otherwise the last plan's first viewpoint stays the target. Parameters
-tuned on training worlds only (``scripts/tune_tour.py``).
+Re-planned when the target is reached or stops being a goal, and otherwise at most every
+``replan`` decisions while the goal cells change; in between the last plan's first viewpoint
+stays the target. Parameters tuned on training worlds only (docs/EXPLORATION.md).
 """
 
 from __future__ import annotations
@@ -38,14 +38,17 @@ from trailblaze.policy.explorers.utility import (
 from trailblaze.policy.mapping.actions import NULL_ACTION
 from trailblaze.policy.mapping.grid import FREE, UNKNOWN
 
-DEFAULT_EXTENT = 6
-"""Largest span of a cluster, cells (tuned on training worlds, ``scripts/tune_tour.py``)."""
-DEFAULT_MAX_NODES = 24
-"""Clusters in one TSP: the nearest ones by path length (latency stays a few ms)."""
-DEFAULT_REPLAN = 1
-"""Decisions between re-plans while the target stays a goal (1: at every change)."""
-DEFAULT_PRIZE = 0.0
-"""Penalty per unit of gain for leaving a cluster out of the tour; 0: every cluster is in."""
+# Tuned on training worlds 0-9 (nominal, steps to 95 %; docs/EXPLORATION.md, "Tuning").
+DEFAULT_EXTENT = 9
+"""Tile width that cuts the frontier groups into clusters, cells."""
+DEFAULT_MAX_NODES = 16
+"""Clusters in one TSP: the nearest ones by path length (keeps a plan to a few ms)."""
+DEFAULT_REPLAN = 8
+"""Decisions between re-plans while the target stays a goal and the goal cells change (1:
+at every change); reaching the target or losing it re-plans at once."""
+DEFAULT_PRIZE = 0.3
+"""Penalty, in moves per unit of gain, for leaving a cluster out of the tour (0: every
+cluster is in)."""
 
 _EIGHT = np.ones((3, 3), dtype=bool)
 

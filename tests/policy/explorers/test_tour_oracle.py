@@ -163,3 +163,28 @@ def test_oracle_beats_nearest_frontier_and_respects_the_bound(seed: int) -> None
     bound = lower_bound(vis, ~w.occupied, env.cell, 0.95)
     assert 0 < bound <= _first(cov_o, 0.95)
     assert cov_o[-1] == 1.0  # past the goal it plans for everything that can be seen
+
+
+def test_bench_times_the_decisions_of_tour_and_oracle() -> None:
+    from trailblaze.policy.evaluation.benchmarks import latency_ms
+
+    for name in ("tour", "oracle"):
+        lat = latency_ms(name, decisions=15)
+        assert 0 < lat["median"] <= lat["p95"]
+
+
+def test_eval_runs_the_oracle_on_the_true_map_and_run_refuses_it(tmp_path) -> None:
+    import json
+
+    from trailblaze.sim.cli import main
+
+    rc = main(["eval", "--explorer", "oracle,tour", "--episodes", "2", "--steps", "200",
+               "--size", "14", "14", "--obstacles", "3", "--lidar-range", "3", "--seed", "7",
+               "--workers", "1", "--quiet", "--out", str(tmp_path)])
+    assert rc == 0
+    o = json.loads((tmp_path / "oracle" / "metrics.json").read_text())
+    t = json.loads((tmp_path / "tour" / "metrics.json").read_text())
+    assert o["explorer"] == "oracle" and o["steps_to_coverage"]["0.95"]["never"] == 0
+    assert o["steps_to_coverage"]["0.95"]["median"] <= t["steps_to_coverage"]["0.95"]["median"]
+    # A physics run cannot know the true map: bad input, nothing run.
+    assert main(["run", "quick", "--explorer", "oracle", "--quiet"]) == 2
