@@ -158,8 +158,13 @@ def build_setting(scenario: Scenario, file: str = "<scenario>", sensing: bool = 
         np.random.default_rng(s) for s in np.random.SeedSequence(scenario.seed).spawn(4)
     )
     try:
-        arena = build_arena(scenario.arena, rng_arena, ground_rng=realism_rngs(scenario.seed)[0])
-        if scenario.start == "random":
+        base = Path(file).resolve().parent if file != "<scenario>" else None
+        arena = build_arena(scenario.arena, rng_arena, ground_rng=realism_rngs(scenario.seed)[0],
+                            base=base)
+        if arena.start_cell is not None:  # the map's own start (arena.map.start_m)
+            start = arena.start_cell
+            check_start(arena.world, start)
+        elif scenario.start == "random":
             # A start where the body fits: otherwise it spawns touching an obstacle and its
             # LiDAR, or the body-aware filter, can leave it no way out.
             start = random_start(arena.world, rng_start, tuple(scenario.robot.footprint_m))
@@ -265,7 +270,7 @@ def log_setting(rec: Recorder, st: RunState, spec: ArenaSpec, text: str) -> None
     rec.log_text("scenario", (text.rstrip() + "\n\n" if text else "") +
                  "# ---- as run (after command-line / sweep overrides, defaults filled in)\n"
                  + "\n".join("# " + line if line else "#" for line in effective.splitlines()))
-    rec.log_arena(spec.size_m, *st.arena.placed(), ground=st.arena.ground)
+    rec.log_arena(st.arena.spec.size_m, *st.arena.placed(), ground=st.arena.ground)
     rec.log_map_legend()
 
 

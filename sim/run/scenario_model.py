@@ -207,7 +207,7 @@ class Scenario(StrictModel):
                 f"arena.terrain.kind: {kind!r} needs locomotion legged (the planar body keeps "
                 "its height over z = 0 and would pass through the ground); planar allows flat"
             )
-        if self.start != "random":
+        if self.start != "random" and self.arena.kind == "forest":  # a map's size: its file
             rows, cols = self.arena.shape
             i, j = self.start
             if i >= rows or j >= cols:

@@ -18,6 +18,7 @@ from __future__ import annotations
 import math
 import warnings
 from dataclasses import dataclass
+from pathlib import Path
 from typing import NamedTuple
 
 import mujoco
@@ -37,6 +38,7 @@ from trailblaze.sim.go1 import constants as C
 from trailblaze.sim.go1.model import RobotMode, attach_robot, place_robot
 from trailblaze.sim.go1.revision import ModelRevision
 from trailblaze.sim.world.lidar import add_rangefinder_ring, park_rangefinders, ring_sensor_ids
+from trailblaze.sim.world.maps import load_map, wall_boxes_of
 from trailblaze.sim.world.spec import ArenaSpec
 from trailblaze.sim.world.terrain import FLOOR_GEOM_GROUP, Ground, draw_ground
 
@@ -66,6 +68,14 @@ class Arena:
     world: World
     ground: Ground | None = None
     """The drawn ground (None: flat, the plane z = 0)."""
+    box_z: np.ndarray | None = None
+    """(n, 2) bottom and top z of each ``world.boxes`` row, metres (None: each stands on
+    the ground, ``obstacles.boxes.height_m`` tall): map walls, indoor parts."""
+    offset_m: tuple[float, float] = (0.0, 0.0)
+    """Where the arena's lower-left corner (world (0, 0)) lies in the map's own frame
+    (``kind: map``; map = world + offset), metres."""
+    start_cell: tuple[int, int] | None = None
+    """A start the arena itself gives (``arena.map.start_m``); None: the scenario's."""
 
     @property
     def grid(self) -> GridSpec:
@@ -148,6 +158,9 @@ class Arena:
                          dtype=float).reshape(-1, 6)
         for b in boxes:
             b[2], b[5] = self._on_ground(b[0], b[1], hb)
+        if self.box_z is not None:  # flat ground only (spec: a built arena needs it)
+            lo, top = self.box_z[:, 0], self.box_z[:, 1]
+            boxes[:, 2], boxes[:, 5] = (lo + top) / 2, (top - lo) / 2
         walls = wall_boxes(s)
         if walls is not None:
             lo, top = self.ground.z_range() if self.ground is not None else (0.0, 0.0)
@@ -191,7 +204,8 @@ def _obstacle(
 
 
 def build_arena(spec: ArenaSpec, rng: np.random.Generator, *, max_tries: int = 50,
-                ground_rng: np.random.Generator | None = None) -> Arena:
+                ground_rng: np.random.Generator | None = None, base: Path | None = None
+                ) -> Arena:
     """Draw the arena's random obstacles from ``rng`` and rasterize the ground truth.
 
     A pure function of (spec, rng state). Cell-snapped obstacles are drawn first (distinct
@@ -200,7 +214,11 @@ def build_arena(spec: ArenaSpec, rng: np.random.Generator, *, max_tries: int = 5
     noise comes from ``ground_rng``, a stream of its own); explicit ones
     come first in each list and the union is rasterized with the centre rule. Raises
     ``WorldError`` with a scenario field path (``arena.obstacles``) when they leave no room.
+    ``kind: map`` builds from the map file instead (``base``: the scenario file's folder,
+    where a relative map path is looked up first).
     """
+    if spec.kind == "map":
+        return _map_arena(spec, base)
     ob = spec.obstacles
     grid = spec.grid()
     circles = [(e.center_m[0], e.center_m[1], float(e.radius_m or 0.0))
@@ -246,6 +264,35 @@ def build_arena(spec: ArenaSpec, rng: np.random.Generator, *, max_tries: int = 5
     ground = None if spec.terrain.kind == "flat" else draw_ground(spec.terrain, spec.size_m,
                                                                   ground_rng)
     return Arena(spec, world, ground)
+
+
+def _map_arena(spec: ArenaSpec, base: Path | None) -> Arena:
+    """The arena of a map file: its solid cells as merged wall boxes, size from the map."""
+    src = spec.map
+    assert src is not None
+    grid_map = load_map(src, float(spec.cell_size_m), base)
+    rows, cols = grid_map.free.shape
+    sized = spec.model_copy(update={"size_m": grid_map.size_m})
+    grid = GridSpec(rows, cols, float(spec.cell_size_m), (0.0, 0.0))
+    boxes = wall_boxes_of(grid_map)
+    world = world_from_obstacles(grid, None, boxes)
+    if not np.array_equal(world.occupied, grid_map.solid):  # the boxes are the cells
+        raise AssertionError("map walls do not rasterize to the map's solid cells")
+    need = max(1.0, spec.min_free_fraction * rows * cols)
+    if np.count_nonzero(largest_free_region(world.occupied)) < need:
+        raise WorldError("arena.map.file", f"the map's largest connected free region is under "
+                         f"arena.min_free_fraction {spec.min_free_fraction:.0%} of its "
+                         f"{rows} x {cols} cells")
+    box_z = np.tile([0.0, float(src.wall_height_m)], (len(boxes), 1))
+    start = None
+    if src.start_m is not None:
+        x, y = (float(v) - o for v, o in zip(src.start_m, grid_map.offset_m, strict=True))
+        i, j = grid.world_to_cell(np.array([x, y]))
+        if not (0 <= i < rows and 0 <= j < cols) or not grid_map.free[i, j]:
+            raise WorldError("arena.map.start_m", f"{list(src.start_m)} (map frame) is not on a "
+                             "free cell of the map")
+        start = (int(i), int(j))
+    return Arena(sized, world, None, box_z, grid_map.offset_m, start)
 
 
 def wall_boxes(spec: ArenaSpec) -> np.ndarray | None:

@@ -153,9 +153,33 @@ class Terrain(StrictModel):
         return self.kind != "flat" if self.body_contact is None else self.body_contact
 
 
+class MapSource(StrictModel):
+    """A map the arena is built from (``kind: map``; ``trailblaze.sim.world.maps``): a ROS
+    map_server YAML (``image``, ``resolution``, ``origin``, ``negate``, ``occupied_thresh``,
+    ``free_thresh``) or a plain PGM / PNG image with ``resolution_m``."""
+
+    file: Annotated[str, Field(min_length=1)]
+    """The map: a map_server .yaml (its image relative to it) or a .pgm / .png image; a
+    relative path is taken from the scenario file's folder, else the working directory."""
+    wall_height_m: PosFloat = 1.0
+    """Height of the wall geoms built from the occupied (and unknown) cells, metres."""
+    resolution_m: PosFloat | None = None
+    """A plain image only: metres per pixel (a YAML gives its own ``resolution``)."""
+    origin_m: tuple[float, float] = (0.0, 0.0)
+    """A plain image only: map-frame (x, y) of the image's lower-left corner, metres."""
+    start_m: tuple[float, float] | None = None
+    """The start, map-frame (x, y) metres (ROS convention: the frame of the YAML's
+    ``origin``); None: the scenario's ``start`` (a cell, or random)."""
+
+
 class ArenaSpec(StrictModel):
     """The arena: a w x h metre rectangle with its corner at the world origin, cut into cells."""
 
+    kind: Literal["forest", "map"] = "forest"
+    """forest: the random and explicit obstacles of ``obstacles`` (the paper's forest, the
+    lab's blocks); map: walls from a map file (``map``; the arena's size comes from it)."""
+    map: MapSource | None = None
+    """The map of ``kind: map``."""
     size_m: tuple[PosFloat, PosFloat] = (8.0, 8.0)
     """[width along x, height along y], metres; each a whole number of cells."""
     cell_size_m: Annotated[float, Field(gt=0, le=10)] = 1.0
@@ -171,6 +195,12 @@ class ArenaSpec(StrictModel):
 
     @model_validator(mode="after")
     def _check(self) -> ArenaSpec:
+        if (self.kind == "map") != (self.map is not None):
+            raise ValueError("map: needed by kind map and only by it" if self.kind == "map"
+                             else f"map: only for kind map, got kind {self.kind!r}")
+        if self.kind != "forest":
+            self._check_built()
+            return self
         for axis, v in zip(("width", "height"), self.size_m, strict=True):
             n = v / self.cell_size_m
             if abs(n - round(n)) > 1e-6 or round(n) < 1:
@@ -208,6 +238,16 @@ class ArenaSpec(StrictModel):
                     f"{w} x {h} m arena"
                 )
         return self
+
+    def _check_built(self) -> None:
+        """A map or indoor arena: what it cannot combine with."""
+        ob = self.obstacles
+        if ob.cylinders.count or ob.boxes.count or ob.explicit:
+            raise ValueError(f"obstacles: only for kind forest; kind {self.kind!r} builds "
+                             "its own (leave obstacles out)")
+        if self.terrain.kind != "flat":
+            raise ValueError(f"terrain.kind: kind {self.kind!r} needs flat ground, got "
+                             f"{self.terrain.kind!r}")
 
     @property
     def shape(self) -> tuple[int, int]:
