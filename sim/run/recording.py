@@ -104,10 +104,13 @@ class Recorder:
         self.rec.log(entity, rr.TextDocument(text, media_type=media), static=True)
 
     def log_arena(self, size_m: tuple[float, float], cylinders: np.ndarray, boxes: np.ndarray,
-                  walls: np.ndarray | None, ground: Any = None) -> None:
+                  walls: np.ndarray | None, ground: Any = None, *,
+                  box_rgba: np.ndarray | None = None, tops: np.ndarray | None = None) -> None:
         """Floor (``ground``: a ``terrain.Ground`` drawn as its mesh; None: the plane z = 0),
         obstacles and walls where they stand (``Arena.placed``: cylinders (n, 5) x, y, radius,
-        centre z, half height; boxes and walls centre xyz + half sizes), all static."""
+        centre z, half height; boxes and walls centre xyz + half sizes), all static;
+        ``box_rgba``: a colour (0-255) per box (indoor materials), ``tops``: table tops and
+        seats (k, 6), ``world/arena/furniture``."""
         w, h = size_m
         rec = self.rec
         rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
@@ -128,10 +131,12 @@ class Recorder:
                     rr.Cylinders3D(lengths=2 * c[:, 4], radii=c[:, 2], centers=c[:, [0, 1, 3]],
                                    colors=[_OBSTACLE_RGB], fill_mode="solid"), static=True)
         for path, b, rgb in (("world/arena/boxes", boxes, _OBSTACLE_RGB),
-                             ("world/arena/walls", walls, _WALL_RGB)):
+                             ("world/arena/walls", walls, _WALL_RGB),
+                             ("world/arena/furniture", tops, _OBSTACLE_RGB)):
             if b is not None and len(b):
                 b = np.asarray(b, dtype=float)
-                rec.log(path, rr.Boxes3D(centers=b[:, :3], half_sizes=b[:, 3:6], colors=[rgb],
+                colors = box_rgba if box_rgba is not None and path.endswith("boxes") else [rgb]
+                rec.log(path, rr.Boxes3D(centers=b[:, :3], half_sizes=b[:, 3:6], colors=colors,
                                          fill_mode="solid"), static=True)
 
     def log_map_legend(self) -> None:

@@ -61,12 +61,14 @@ from trailblaze.sim.run.summary import (
 )
 from trailblaze.sim.world.arena import (
     FLOOR_GEOM_GROUP,
+    MATERIAL_RGBA,
     ArenaSpec,
     build_arena,
     build_world,
 )
 from trailblaze.sim.world.collisions import CollisionMonitor
 from trailblaze.sim.world.lidar import MujocoLidar
+from trailblaze.sim.world.surfaces import SurfaceModel
 from trailblaze.sim.world.terrain import GroundContactMonitor, SupportPlane, ground_below
 
 __all__ = ["EXIT_CODES", "MAX_EVENTS", "STATUSES", "Progress", "RunResult", "effective_scenario",
@@ -222,6 +224,7 @@ def make_robot(st: RunState, explorer: Any, rec: Recorder | None,
                         floor_clearance=lid.floor_filter_m, noise_std_m=lid.noise_std_m,
                         dropout=lid.dropout, quantization_m=lid.quantization_m,
                         tilt_with_body=lid.tilt_with_body, rng=rng_sensing)
+    lidar.surfaces = SurfaceModel.of_arena(arena, model)  # dark surfaces (indoor)
     trunk = model.body(info.prefix + C.TRUNK_BODY).id
     monitor = CollisionMonitor(model, info.obstacles.keys(), trunk_body=trunk, cull_far=True)
     walker = Walker(model, data, s.locomotion, prefix=info.prefix)
@@ -270,7 +273,10 @@ def log_setting(rec: Recorder, st: RunState, spec: ArenaSpec, text: str) -> None
     rec.log_text("scenario", (text.rstrip() + "\n\n" if text else "") +
                  "# ---- as run (after command-line / sweep overrides, defaults filled in)\n"
                  + "\n".join("# " + line if line else "#" for line in effective.splitlines()))
-    rec.log_arena(st.arena.spec.size_m, *st.arena.placed(), ground=st.arena.ground)
+    a = st.arena
+    rgba = (np.array([[255 * v for v in MATERIAL_RGBA[m]] for m in a.materials], dtype=np.uint8)
+            if a.materials else None)
+    rec.log_arena(a.spec.size_m, *a.placed(), ground=a.ground, box_rgba=rgba, tops=a.tops)
     rec.log_map_legend()
 
 

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import math
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import NamedTuple
 
@@ -37,6 +37,7 @@ from trailblaze.policy.mapping.worlds import (
 from trailblaze.sim.go1 import constants as C
 from trailblaze.sim.go1.model import RobotMode, attach_robot, place_robot
 from trailblaze.sim.go1.revision import ModelRevision
+from trailblaze.sim.world.indoor import GLASS_GEOM_GROUP, draw_building
 from trailblaze.sim.world.lidar import add_rangefinder_ring, park_rangefinders, ring_sensor_ids
 from trailblaze.sim.world.maps import load_map, wall_boxes_of
 from trailblaze.sim.world.spec import ArenaSpec
@@ -48,6 +49,10 @@ FLOOR_FRICTION: tuple[float, float, float] = (1.0, 0.02, 0.01)
 OBSTACLE_RGBA: tuple[float, float, float, float] = (0.55, 0.45, 0.35, 1.0)
 WALL_RGBA: tuple[float, float, float, float] = (0.6, 0.6, 0.65, 1.0)
 FLOOR_RGBA: tuple[float, float, float, float] = (0.85, 0.85, 0.8, 1.0)
+MATERIAL_RGBA: dict[str, tuple[float, float, float, float]] = {
+    "matte": (0.7, 0.68, 0.62, 1.0), "dark": (0.12, 0.12, 0.14, 1.0),
+    "glass": (0.55, 0.75, 0.9, 0.35)}
+"""Colours of the indoor materials (``Arena.materials``)."""
 WALL_NAMES: tuple[str, str, str, str] = ("wall_west", "wall_east", "wall_south", "wall_north")
 _EPS = 1e-9
 
@@ -76,6 +81,16 @@ class Arena:
     (``kind: map``; map = world + offset), metres."""
     start_cell: tuple[int, int] | None = None
     """A start the arena itself gives (``arena.map.start_m``); None: the scenario's."""
+    circle_z: np.ndarray | None = None
+    """(n, 2) bottom and top z of each ``world.circles`` row (indoor furniture legs); None:
+    each stands on the ground, ``obstacles.cylinders.height_m`` tall."""
+    tops: np.ndarray = field(default_factory=lambda: np.zeros((0, 6)))
+    """(k, 6) centre xyz + half sizes of geoms above the ground truth's plane (table tops,
+    chair seats): obstacles to the body, not cells of the grid; geoms ``top_{k}``."""
+    materials: tuple[str, ...] = ()
+    """Per ``world.boxes`` row: matte, dark or glass (empty: all matte)."""
+    box_kinds: tuple[str, ...] = ()
+    """Per ``world.boxes`` row, what it is (indoor: wall, glass, low; empty: box)."""
 
     @property
     def grid(self) -> GridSpec:
@@ -101,6 +116,7 @@ class Arena:
         """Every obstacle and wall geom the arena builds, in build order."""
         refs = [ObstacleRef("cylinder", k, f"cylinder_{k}") for k in range(len(self.world.circles))]
         refs += [ObstacleRef("box", k, f"box_{k}") for k in range(len(self.world.boxes))]
+        refs += [ObstacleRef("furniture", k, f"top_{k}") for k in range(len(self.tops))]
         if self.spec.walls.enabled:
             refs += [ObstacleRef("wall", k, n) for k, n in enumerate(WALL_NAMES)]
         return refs
@@ -137,7 +153,12 @@ class Arena:
             _obstacle(spec, f"cylinder_{k}", mujoco.mjtGeom.mjGEOM_CYLINDER, [cx, cy, cz],
                       [r, hz, 0.0], OBSTACLE_RGBA)
         for k, box in enumerate(boxes.tolist()):
+            mat = self.materials[k] if self.materials else "matte"
             _obstacle(spec, f"box_{k}", mujoco.mjtGeom.mjGEOM_BOX, box[:3], box[3:],
+                      MATERIAL_RGBA.get(mat, OBSTACLE_RGBA),
+                      GLASS_GEOM_GROUP if mat == "glass" else C.WORLD_GEOM_GROUP)
+        for k, box in enumerate(self.tops.tolist()):
+            _obstacle(spec, f"top_{k}", mujoco.mjtGeom.mjGEOM_BOX, box[:3], box[3:],
                       OBSTACLE_RGBA)
         if walls is not None:
             for name, box in zip(WALL_NAMES, walls, strict=True):
@@ -154,6 +175,8 @@ class Arena:
         hc, hb = s.obstacles.cylinders.height_m, s.obstacles.boxes.height_m
         cyls = np.array([[cx, cy, r, *self._on_ground(cx, cy, hc)]
                          for cx, cy, r in self.world.circles], dtype=float).reshape(-1, 5)
+        if self.circle_z is not None:
+            cyls[:, 3], cyls[:, 4] = self.circle_z.mean(axis=1), np.ptp(self.circle_z, axis=1) / 2
         boxes = np.array([[cx, cy, 0.0, hx, hy, 0.0] for cx, cy, hx, hy in self.world.boxes],
                          dtype=float).reshape(-1, 6)
         for b in boxes:
@@ -187,8 +210,10 @@ def _obstacle(
     pos: list[float],
     size: list[float],
     rgba: tuple[float, ...],
+    group: int = C.WORLD_GEOM_GROUP,
 ) -> None:
-    """A static world geom with the obstacle collision bits in the LiDAR's geom group."""
+    """A static world geom with the obstacle collision bits in the LiDAR's geom group (glass:
+    ``group`` outside it)."""
     spec.worldbody.add_geom(
         name=name,
         type=gtype,
@@ -196,7 +221,7 @@ def _obstacle(
         size=[float(v) for v in size],
         contype=C.OBSTACLE_CONTYPE,
         conaffinity=C.OBSTACLE_CONAFFINITY,
-        group=C.WORLD_GEOM_GROUP,
+        group=group,
         condim=3,
         friction=[0.5, 0.005, 0.0001],
         rgba=list(rgba),
@@ -219,6 +244,8 @@ def build_arena(spec: ArenaSpec, rng: np.random.Generator, *, max_tries: int = 5
     """
     if spec.kind == "map":
         return _map_arena(spec, base)
+    if spec.kind == "indoor":
+        return _indoor_arena(spec, rng)
     ob = spec.obstacles
     grid = spec.grid()
     circles = [(e.center_m[0], e.center_m[1], float(e.radius_m or 0.0))
@@ -293,6 +320,20 @@ def _map_arena(spec: ArenaSpec, base: Path | None) -> Arena:
                              "free cell of the map")
         start = (int(i), int(j))
     return Arena(sized, world, None, box_z, grid_map.offset_m, start)
+
+
+def _indoor_arena(spec: ArenaSpec, rng: np.random.Generator) -> Arena:
+    """A generated building (``trailblaze.sim.world.indoor``) on the arena's grid."""
+    b = draw_building(spec, rng)
+    grid = spec.grid()
+    world = world_from_obstacles(grid, b.circles, b.boxes)
+    need = max(1.0, spec.min_free_fraction * grid.rows * grid.cols)
+    if np.count_nonzero(largest_free_region(world.occupied)) < need:
+        raise WorldError("arena.indoor", f"the building leaves no connected free region of "
+                         f"{spec.min_free_fraction:.0%} of the {grid.rows} x {grid.cols} arena "
+                         "(fewer low obstacles, or a lower arena.min_free_fraction)")
+    return Arena(spec, world, None, b.box_z, circle_z=b.circle_z, tops=b.tops,
+                 materials=tuple(b.materials), box_kinds=tuple(b.kinds))
 
 
 def wall_boxes(spec: ArenaSpec) -> np.ndarray | None:

@@ -181,6 +181,9 @@ class MujocoLidar:
         self.quantization_m, self.tilt_with_body = float(quantization_m), bool(tilt_with_body)
         self.rng = rng if rng is not None else np.random.default_rng(0)
         self.ground = ground
+        self.surfaces = None
+        """Per-surface effects (``trailblaze.sim.world.surfaces.SurfaceModel``: dark
+        surfaces), applied to multiray scans; None: every surface matte."""
         self._groups = np.zeros(6, dtype=np.uint8)
         self._groups[list(geomgroups)] = 1
         if method == "rangefinder":
@@ -228,6 +231,8 @@ class MujocoLidar:
         )
         ranges = self._dist.copy()
         ranges[(ranges < 0) | (ranges >= self.max_range)] = self.max_range
+        if self.surfaces is not None:
+            ranges = self.surfaces.apply(self.geomid, ranges, self.max_range, self.rng)
         if not (self.noise_std_m or self.dropout or self.quantization_m or self.tilt_with_body):
             return Scan(origin[:2], angles, ranges, self.max_range)
         return self._realistic(origin, ranges, float(angles[0]))

@@ -172,14 +172,86 @@ class MapSource(StrictModel):
     ``origin``); None: the scenario's ``start`` (a cell, or random)."""
 
 
+class Furniture(StrictModel):
+    """Tables and chairs in the rooms (``kind: indoor``): thin legs the LiDAR may miss between
+    beams, tops above the scan plane (the robot walks under a table, not through its legs)."""
+
+    tables_per_room: tuple[Annotated[int, Field(ge=0, le=20)],
+                           Annotated[int, Field(ge=0, le=20)]] = (0, 0)
+    """[min, max] tables per room, drawn uniformly (0, 0: none)."""
+    chairs_per_table: Annotated[int, Field(ge=0, le=6)] = 2
+    """Chairs beside each table."""
+    leg_radius_m: Annotated[float, Field(ge=0.005, le=0.1)] = 0.015
+    """Radius of every table and chair leg, metres (2-3 cm legs: 0.01-0.015)."""
+    table_height_m: Annotated[float, Field(ge=0.3, le=1.5)] = 0.72
+    """Height of a table's top, metres (above the LiDAR's scan plane, 0.385 m on the Go1)."""
+    seat_height_m: Annotated[float, Field(ge=0.2, le=1.0)] = 0.45
+    """Height of a chair's seat, metres."""
+
+    @model_validator(mode="after")
+    def _check(self) -> Furniture:
+        _range(*self.tables_per_room, "tables_per_room")
+        return self
+
+
+class Dark(StrictModel):
+    """Dark surfaces (``kind: indoor``): walls a LiDAR sees only from near, and whose
+    dropouts come by surface (``trailblaze.sim.world.surfaces``)."""
+
+    fraction: Annotated[float, Field(ge=0, le=1)] = 0.0
+    """Share of the wall segments that are dark (0: none)."""
+    range_m: Annotated[float, Field(gt=0, le=100)] = 2.0
+    """Farthest return a dark surface gives, metres (beyond: no return)."""
+    dropout: Annotated[float, Field(ge=0, lt=1)] = 0.3
+    """Probability, per scan and per dark surface hit, that all its beams give no return."""
+
+
+class Indoor(StrictModel):
+    """A generated building (``kind: indoor``; ``trailblaze.sim.world.indoor``): a corridor
+    along x with rooms on both sides, each with a door onto it; walls one cell thick on the
+    cells, so the grid is exact. Every hazard is off unless set."""
+
+    corridor_m: Annotated[float, Field(gt=0, le=20)] = 2.0
+    """Corridor width, metres (rounded to whole cells)."""
+    room_m: tuple[PosFloat, PosFloat] = (3.0, 5.0)
+    """[min, max] room width along x, metres, drawn uniformly (rounded to whole cells)."""
+    wall_height_m: PosFloat = 1.0
+    """Height of every wall, metres."""
+    door_m: PosFloat = 1.5
+    """Width of a passable door, metres (rounded to whole cells; the Go1's 0.9 m footprint
+    needs 3 cells of 0.5 m: from a cell centre, 0.75 m to either jamb)."""
+    narrow_doors: Annotated[float, Field(ge=0, le=1)] = 0.0
+    """Share of the rooms whose door is one cell wide: the LiDAR sees through it, the body
+    does not fit (those rooms are seen only through the door)."""
+    furniture: Furniture = Furniture()
+    """Tables and chairs."""
+    glass_panels: Annotated[int, Field(ge=0, le=100)] = 0
+    """Stretches of room wall that are glass (no LiDAR return: the robot takes them for
+    free space), each 1-3 cells of a room's corridor wall beside its door."""
+    dark: Dark = Dark()
+    """Dark walls."""
+    low_obstacles: Annotated[int, Field(ge=0, le=200)] = 0
+    """Boxes under the LiDAR's scan plane (never seen), one per drawn free room cell."""
+    low_height_m: Annotated[float, Field(gt=0, le=1)] = 0.12
+    """Height of the low obstacles, metres."""
+
+    @model_validator(mode="after")
+    def _check(self) -> Indoor:
+        _range(*self.room_m, "room_m")
+        return self
+
+
 class ArenaSpec(StrictModel):
     """The arena: a w x h metre rectangle with its corner at the world origin, cut into cells."""
 
-    kind: Literal["forest", "map"] = "forest"
+    kind: Literal["forest", "map", "indoor"] = "forest"
     """forest: the random and explicit obstacles of ``obstacles`` (the paper's forest, the
-    lab's blocks); map: walls from a map file (``map``; the arena's size comes from it)."""
+    lab's blocks); map: walls from a map file (``map``; the arena's size comes from it);
+    indoor: a generated building (``indoor``) of ``size_m``, drawn from the seed."""
     map: MapSource | None = None
     """The map of ``kind: map``."""
+    indoor: Indoor = Indoor()
+    """The building of ``kind: indoor``."""
     size_m: tuple[PosFloat, PosFloat] = (8.0, 8.0)
     """[width along x, height along y], metres; each a whole number of cells."""
     cell_size_m: Annotated[float, Field(gt=0, le=10)] = 1.0
@@ -200,6 +272,7 @@ class ArenaSpec(StrictModel):
                              else f"map: only for kind map, got kind {self.kind!r}")
         if self.kind != "forest":
             self._check_built()
+        if self.kind == "map":
             return self
         for axis, v in zip(("width", "height"), self.size_m, strict=True):
             n = v / self.cell_size_m
@@ -248,6 +321,18 @@ class ArenaSpec(StrictModel):
         if self.terrain.kind != "flat":
             raise ValueError(f"terrain.kind: kind {self.kind!r} needs flat ground, got "
                              f"{self.terrain.kind!r}")
+        if self.kind == "indoor":
+            rows, cols = (round(v / self.cell_size_m) for v in self.size_m[::-1])
+            c = self.cell_size_m
+            need = 2 + round(self.indoor.corridor_m / c) + round(self.indoor.room_m[0] / c)
+            if rows < need or cols < round(self.indoor.room_m[0] / c) + 1:
+                raise ValueError(
+                    f"size_m: {list(self.size_m)} m is too small for a corridor of "
+                    f"{self.indoor.corridor_m} m and rooms of {self.indoor.room_m[0]} m "
+                    f"({need} x {round(self.indoor.room_m[0] / c) + 1} cells of {c} m)")
+            if round(self.indoor.door_m / c) < 1:
+                raise ValueError(f"indoor.door_m: {self.indoor.door_m} m is under one "
+                                 f"{c} m cell")
 
     @property
     def shape(self) -> tuple[int, int]:
