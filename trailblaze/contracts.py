@@ -105,6 +105,8 @@ class RunSummary(_RunSummaryRequired, total=False):
     start_cell: list[int]
     final_cell: list[int]
     ground_contacts: int
+    people_collisions: int
+    """Contact episodes between the robot and the walking people (``arena.people``)."""
     terrain: str
     randomized: dict[str, Any]
     control: dict[str, Any]

@@ -139,6 +139,14 @@ class Recorder:
                 rec.log(path, rr.Boxes3D(centers=b[:, :3], half_sizes=b[:, 3:6], colors=colors,
                                          fill_mode="solid"), static=True)
 
+    def log_people(self, xy: np.ndarray, radius: float, height: float) -> None:
+        """The walking people now (``world/people``: a cylinder each)."""
+        n = len(xy)
+        centres = np.column_stack([xy, np.full(n, height / 2)])
+        self.rec.log("world/people", rr.Cylinders3D(
+            lengths=np.full(n, height), radii=np.full(n, radius), centers=centres,
+            colors=[(215, 90, 50)], fill_mode="solid"))
+
     def log_map_legend(self) -> None:
         """Class colours of the map image (static)."""
         self.rec.log(

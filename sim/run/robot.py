@@ -66,6 +66,11 @@ class RobotPlatform:
     def on_step(self) -> None:
         """Collisions, and the body poses at the recording's rate."""
         st, data, rec = self.st, self.data, self.rec
+        if st.people is not None and st.people.update(data) and rec is not None:
+            rec.set_time(float(data.time), st.decisions)
+            rec.log_event("collision", "collision: the robot touched a person",
+                          body="robot", obstacle="person",
+                          position=tuple(float(v) for v in data.xpos[self.trunk]))
         if self.support is not None:
             self.support.update(data)
         if self.estimator is not None:
@@ -93,6 +98,9 @@ class RobotPlatform:
             self.next_pose = max(self.next_pose + self.period, float(data.time))
             rec.set_time(float(data.time), st.decisions)
             rec.log_robot(data, self.geoms)
+            if st.people is not None:
+                ppl = st.scenario.arena.people
+                rec.log_people(st.people.xy, ppl.radius_m, ppl.height_m)
             rec.add_trail_point(data.xpos[self.trunk], data.xquat[self.trunk])
 
     # ------------------------------------------------------------------ Platform hooks

@@ -68,6 +68,7 @@ from trailblaze.sim.world.arena import (
 )
 from trailblaze.sim.world.collisions import CollisionMonitor
 from trailblaze.sim.world.lidar import MujocoLidar
+from trailblaze.sim.world.people import People, people_rng
 from trailblaze.sim.world.surfaces import SurfaceModel
 from trailblaze.sim.world.terrain import GroundContactMonitor, SupportPlane, ground_below
 
@@ -228,6 +229,11 @@ def make_robot(st: RunState, explorer: Any, rec: Recorder | None,
     trunk = model.body(info.prefix + C.TRUNK_BODY).id
     monitor = CollisionMonitor(model, info.obstacles.keys(), trunk_body=trunk, cull_far=True)
     walker = Walker(model, data, s.locomotion, prefix=info.prefix)
+    if s.arena.people.count:  # walking people, seen through the LiDAR only
+        ppl = s.arena.people
+        st.people = People(model, arena.world, ppl.count, ppl.speed_mps, ppl.pause_s,
+                           people_rng(s.seed), tuple(start_xy))
+        st.people.place(data)
     walker.physics_hooks.append(monitor)  # contacts at the physics rate near obstacles
     support = None
     if arena.ground is not None and s.locomotion == "legged":  # falls relative to the ground

@@ -78,6 +78,8 @@ class RunState:
     """The ``randomize.Pusher`` (randomize.push set, legged), else None."""
     control: Any = None
     """The ``control.ControlRealism`` (robot.control set, legged), else None."""
+    people: Any = None
+    """The walking ``people.People`` (arena.people.count > 0), else None."""
     """The ``GroundContactMonitor`` (terrain with body-ground contact), else None."""
     stuck_cell: tuple[int, int] | None = None
     """Where the run stopped making progress (status stuck, or nothing left to explore)."""
@@ -163,6 +165,7 @@ def build_summary(s: Scenario, file: str, sha: str, explorer: Any, base: Path | 
         "false_free_cells": _false_free(st),
         "false_occupied_cells": _false_occupied(st),
         "ground_contacts": 0 if st.ground is None else st.ground.count,
+        "people_collisions": 0 if st.people is None else st.people.collisions,
         "terrain": s.arena.terrain.kind,
         "randomized": ({**st.randomized, "pushes": st.pusher.count} if st.pusher is not None
                        else dict(st.randomized)),

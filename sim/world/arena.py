@@ -40,6 +40,7 @@ from trailblaze.sim.go1.revision import ModelRevision
 from trailblaze.sim.world.indoor import GLASS_GEOM_GROUP, draw_building
 from trailblaze.sim.world.lidar import add_rangefinder_ring, park_rangefinders, ring_sensor_ids
 from trailblaze.sim.world.maps import load_map, wall_boxes_of
+from trailblaze.sim.world.people import add_people
 from trailblaze.sim.world.spec import ArenaSpec
 from trailblaze.sim.world.terrain import FLOOR_GEOM_GROUP, Ground, draw_ground
 
@@ -163,6 +164,9 @@ class Arena:
         if walls is not None:
             for name, box in zip(WALL_NAMES, walls, strict=True):
                 _obstacle(spec, name, mujoco.mjtGeom.mjGEOM_BOX, box[:3], box[3:], WALL_RGBA)
+        ppl = s.people
+        if ppl.count:
+            add_people(spec, ppl.count, ppl.radius_m, ppl.height_m)
         return spec
 
     def placed(self) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:

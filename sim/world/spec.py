@@ -241,6 +241,28 @@ class Indoor(StrictModel):
         return self
 
 
+class People(StrictModel):
+    """Walking people (``trailblaze.sim.world.people``): seen only through the LiDAR; a
+    contact with one counts in the summary's ``people_collisions``."""
+
+    count: Annotated[int, Field(ge=0, le=50)] = 0
+    """Number of people (0: none)."""
+    speed_mps: tuple[PosFloat, PosFloat] = (0.5, 1.4)
+    """[min, max] walking speed, m/s, drawn per leg of a route."""
+    pause_s: tuple[NonNegFloat, NonNegFloat] = (0.5, 3.0)
+    """[min, max] standing time at each end of a leg, seconds."""
+    radius_m: Annotated[float, Field(ge=0.1, le=0.5)] = 0.2
+    """Body radius, metres."""
+    height_m: Annotated[float, Field(ge=0.5, le=2.5)] = 1.7
+    """Body height, metres."""
+
+    @model_validator(mode="after")
+    def _check(self) -> People:
+        _range(*self.speed_mps, "speed_mps")
+        _range(*self.pause_s, "pause_s")
+        return self
+
+
 class ArenaSpec(StrictModel):
     """The arena: a w x h metre rectangle with its corner at the world origin, cut into cells."""
 
@@ -252,6 +274,8 @@ class ArenaSpec(StrictModel):
     """The map of ``kind: map``."""
     indoor: Indoor = Indoor()
     """The building of ``kind: indoor``."""
+    people: People = People()
+    """Walking people (any kind; none by default)."""
     size_m: tuple[PosFloat, PosFloat] = (8.0, 8.0)
     """[width along x, height along y], metres; each a whole number of cells."""
     cell_size_m: Annotated[float, Field(gt=0, le=10)] = 1.0
