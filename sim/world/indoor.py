@@ -3,7 +3,8 @@
 Drawn from the arena's random stream, on the arena's cells (``arena.indoor``, docs/WORLDS.md):
 
 * **Walls** are whole cells (one cell thick), merged into few boxes (``maps.merge_cells``),
-  so the rasterized ground truth is exactly the wall cells. The corridor runs the arena's
+  so the rasterized ground truth is exactly the wall cells; the outer walls are the grid's
+  border cells (so a start's footprint check sees them). The corridor runs the building's
   whole width; the rooms on each side are ``room_m`` wide (the last takes the remainder),
   split by one-cell walls; the corridor lies in the middle, a cell up or down at random.
 * **Doors**: one per room in its corridor wall, ``door_m`` wide, at a random place along the
@@ -79,7 +80,8 @@ def _split(n: int, lo: int, hi: int, rng: np.random.Generator) -> list[tuple[int
 def draw_building(spec: ArenaSpec, rng: np.random.Generator) -> Building:
     """The building of ``spec.indoor`` on ``spec``'s grid, drawn from ``rng``."""
     ind, c = spec.indoor, float(spec.cell_size_m)
-    rows, cols = spec.shape
+    full_rows, full_cols = spec.shape
+    rows, cols = full_rows - 2, full_cols - 2  # inside the outer walls' ring of cells
     k = max(1, round(ind.corridor_m / c))
     lo = max(2, round(ind.room_m[0] / c))
     hi = max(lo, round(ind.room_m[1] / c))
@@ -118,6 +120,12 @@ def draw_building(spec: ArenaSpec, rng: np.random.Generator) -> Building:
             for j in range(start, start + n):
                 if j in cand:
                     glass[wr, j], wall[wr, j] = True, False
+    ring = np.ones((full_rows, full_cols), dtype=bool)
+    ring[1:-1, 1:-1] = wall
+    wall = ring
+    glass = np.pad(glass, 1)
+    rooms = [(i0 + 1, j0 + 1, i1 + 1, j1 + 1) for i0, j0, i1, j1 in rooms]
+    doors = [(wr + 1, jd + 1, w) for wr, jd, w in doors]
     boxes, box_z, materials, kinds = [], [], [], []
     for i0, j0, i1, j1 in merge_cells(wall):
         boxes.append([(j0 + j1) * c / 2, (i0 + i1) * c / 2, (j1 - j0) * c / 2, (i1 - i0) * c / 2])

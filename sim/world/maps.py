@@ -13,8 +13,9 @@ Resampling to the arena's cells (any pixel size, finer or coarser): a cell is oc
 any pixel overlapping it is occupied (a thin wall never vanishes), free when more than half of
 the pixels overlapping it are free and none is occupied, unknown otherwise. Unknown cells are
 outside the arena: they are solid like walls (the robot cannot go where the map does not
-know), and the grid is cropped to the cells the map knows. The solid cells are merged into
-few axis-aligned boxes (``merge_cells``), the arena's wall geoms; the ground truth rasterized
+know), and the grid is cropped to the cells the map knows plus a ring of one unknown cell.
+The solid cells are merged into few axis-aligned boxes (``merge_cells``), the arena's wall
+geoms; the ground truth rasterized
 from those boxes is exactly the solid cells. The arena's lower-left corner is world (0, 0);
 ``MapGrid.offset_m`` is where that corner lies in the map frame (map = world + offset).
 """
@@ -259,9 +260,11 @@ def load_map(src: MapSource, cell: float, base: Path | None = None) -> MapGrid:
     known = free | occupied
     ii, jj = np.nonzero(known)
     i0, i1, j0, j1 = ii.min(), ii.max() + 1, jj.min(), jj.max() + 1
-    offset = (float(origin[0]) + float(j0) * cell, float(origin[1]) + float(i0) * cell)
-    return MapGrid(free[i0:i1, j0:j1].copy(), occupied[i0:i1, j0:j1].copy(), float(cell),
-                   offset, source)
+    # one unknown (solid) cell around what the map knows: nothing free on the grid's border,
+    # so a start's footprint check sees the edge as it sees a wall
+    offset = (float(origin[0]) + float(j0 - 1) * cell, float(origin[1]) + float(i0 - 1) * cell)
+    return MapGrid(np.pad(free[i0:i1, j0:j1], 1), np.pad(occupied[i0:i1, j0:j1], 1),
+                   float(cell), offset, source)
 
 
 def wall_boxes_of(grid: MapGrid) -> np.ndarray:

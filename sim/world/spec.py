@@ -348,12 +348,13 @@ class ArenaSpec(StrictModel):
         if self.kind == "indoor":
             rows, cols = (round(v / self.cell_size_m) for v in self.size_m[::-1])
             c = self.cell_size_m
-            need = 2 + round(self.indoor.corridor_m / c) + round(self.indoor.room_m[0] / c)
-            if rows < need or cols < round(self.indoor.room_m[0] / c) + 1:
+            room = max(2, round(self.indoor.room_m[0] / c))
+            need, need_x = 4 + round(self.indoor.corridor_m / c) + room, 2 + room
+            if rows < need or cols < need_x:
                 raise ValueError(
                     f"size_m: {list(self.size_m)} m is too small for a corridor of "
-                    f"{self.indoor.corridor_m} m and rooms of {self.indoor.room_m[0]} m "
-                    f"({need} x {round(self.indoor.room_m[0] / c) + 1} cells of {c} m)")
+                    f"{self.indoor.corridor_m} m and rooms of {self.indoor.room_m[0]} m inside "
+                    f"the outer walls (at least {need_x} x {need} cells of {c} m)")
             if round(self.indoor.door_m / c) < 1:
                 raise ValueError(f"indoor.door_m: {self.indoor.door_m} m is under one "
                                  f"{c} m cell")

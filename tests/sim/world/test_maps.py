@@ -109,10 +109,12 @@ def test_floor_plan_arena(tmp_path: Path) -> None:
     sc = _scenario(tmp_path, extra=", start_m: [-1.0, 4.0]")
     s = load_scenario(sc)
     arena, start, _ = build_setting(s, str(sc))
-    # size and frame from the map: the known part (walls and rooms), 10.3 x 4.2 m at 0.05 m
-    # pixels, in 0.5 m cells; the corner where the unknown margin ends
-    assert arena.grid.shape == (9, 21) and arena.spec.size_m == (10.5, 4.5)
-    assert arena.offset_m == pytest.approx((ORIGIN[0] + 0.5, ORIGIN[1] + 0.5))
+    # size and frame from the map: the known part (walls and rooms, 10.3 x 4.2 m at 0.05 m
+    # pixels) in 0.5 m cells and a ring of one unknown cell; the corner one cell before the
+    # unknown margin ends
+    assert arena.grid.shape == (11, 23) and arena.spec.size_m == (11.5, 5.5)
+    assert arena.offset_m == pytest.approx((ORIGIN[0], ORIGIN[1]))
+    assert arena.world.occupied[[0, -1]].all() and arena.world.occupied[:, [0, -1]].all()
     assert len(arena.world.boxes) <= 12
     x, y = arena.grid.cell_center(*start)
     assert abs(x + arena.offset_m[0] + 1.0) <= 0.25 and abs(y + arena.offset_m[1] - 4.0) <= 0.25
@@ -135,7 +137,7 @@ def test_plain_image(tmp_path: Path) -> None:
     Image.fromarray(floor_plan()).save(tmp_path / "plan.png")
     sc = _scenario(tmp_path, file="plan.png", extra=", resolution_m: 0.05")
     arena, _, _ = build_setting(load_scenario(sc), str(sc))
-    assert arena.grid.shape == (9, 21)
+    assert arena.grid.shape == (11, 23)
 
 
 @pytest.mark.parametrize(("case", "field", "needle"), [
