@@ -15,6 +15,7 @@ import json
 import multiprocessing as mp
 import os
 import time
+from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
@@ -25,10 +26,16 @@ from trailblaze.policy.evaluation.stats import quartiles
 from trailblaze.policy.explorers.base import Explorer
 from trailblaze.policy.explorers.registry import make_explorer
 from trailblaze.policy.learn.env import GridEnvConfig, GridExploreEnv
-from trailblaze.policy.mapping.worlds import WorldConfig
+from trailblaze.policy.mapping.worlds import World, WorldConfig
 
 THRESHOLDS = (0.8, 0.9, 0.95)
 REPORT_STEPS = (250, 500, 1000, 2500)
+
+
+WORLD_SOURCES: dict[str, Callable[[int], World]] = {}
+"""Makers of episode worlds other than the forest, by ``EvalConfig.worlds`` name: each takes
+an episode's seed. The physics side registers them (``trailblaze eval --worlds indoor`` or a
+folder of maps, ``sim/world/worldsets.py``) before ``evaluate``; forked workers inherit them."""
 
 
 @dataclass(frozen=True)
@@ -57,6 +64,9 @@ class EvalConfig:
     """Learned policies take the most probable move instead of sampling."""
     max_frontiers: int = 256
     """Frontier cap of the graph observation (learned policies)."""
+    worlds: str = "forest"
+    """forest (the paper's random circles, ``size`` / ``obstacles`` / ``radius``) or the name
+    of a registered ``WORLD_SOURCES`` maker (indoor floor plans, a folder of maps)."""
 
     def env_config(self, observation: str = "paper") -> GridEnvConfig:
         rows, cols = self.size
@@ -95,7 +105,8 @@ def run_episodes(cfg: EvalConfig, seeds: list[int], explorer: Explorer | None = 
     explorers = [explorer] if batch else [make_explorer(cfg.explorer) for _ in seeds]
     t0 = time.perf_counter()
     for env, s in zip(envs, seeds, strict=True):
-        env.reset(seed=s)
+        env.reset(seed=s, options=None if cfg.worlds == "forest" else
+                  {"world": WORLD_SOURCES[cfg.worlds](s)})
     for ex, s in zip(explorers, seeds, strict=False):
         ex.reset(np.random.default_rng([s, 7]))
     cov = np.zeros((len(seeds), cfg.steps))

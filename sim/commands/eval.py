@@ -26,6 +26,8 @@ examples:
   trailblaze eval --explorer frontier --episodes 100 --out runs/eval/frontier
   trailblaze eval --explorer sga,sga-paper,frontier,random --episodes 100 --out runs/eval/nominal
   trailblaze eval --explorer sga --size 75 75 --obstacles 100 --out runs/eval/large
+  trailblaze eval --explorer utility,sga --worlds indoor --size 20 40 --out runs/eval/indoor
+  trailblaze eval --explorer utility --worlds maps/ --episodes 10 --out runs/eval/my_maps
   trailblaze eval --explorer my_policy.py:MyPolicy,frontier --episodes 20 --out runs/eval/mine
   trailblaze eval --plot runs/eval/a runs/eval/b --out runs/eval/compare
 """
@@ -47,6 +49,10 @@ def add_parser(sub) -> argparse.ArgumentParser:
     p.add_argument("--obstacles", type=int, default=45, help="circles per world (default 45)")
     p.add_argument("--radius", type=float, nargs=2, default=(1.0, 3.0), metavar=("MIN", "MAX"),
                    help="circle radius range in metres (default 1 3)")
+    p.add_argument("--worlds", default="forest", metavar="forest|indoor|DIR",
+                   help="forest (default: the paper's circles), indoor (generated floor plans "
+                   "of --size cells of 1 m, one per seed: arena.kind indoor) or a folder of "
+                   "map_server YAMLs (episode seed mod n picks the map; 1 m cells)")
     p.add_argument("--lidar-range", type=float, default=5.0, help="LiDAR range in m (default 5)")
     p.add_argument("--seed", type=int, default=1000, help="episode e uses seed + e (default 1000)")
     p.add_argument("--workers", type=int, default=0, help="worker processes (default: all cores)")
@@ -120,6 +126,7 @@ def run(args: argparse.Namespace) -> int:
     from trailblaze.policy.evaluation.evaluate import EvalConfig, evaluate, save
     from trailblaze.policy.mapping.worlds import WorldConfig, WorldError, generate_world
 
+    worlds = _register_worlds(args)
     try:  # fail fast, with the option named, if no world of this kind can be drawn
         import numpy as np
 
@@ -135,7 +142,7 @@ def run(args: argparse.Namespace) -> int:
         cfg = EvalConfig(
             explorer=name, episodes=args.episodes, steps=args.steps, size=tuple(args.size),
             obstacles=args.obstacles, radius=tuple(args.radius), lidar_range=args.lidar_range,
-            seed=args.seed, workers=args.workers, greedy=args.greedy,
+            seed=args.seed, workers=args.workers, greedy=args.greedy, worlds=worlds,
         )
         try:
             results = evaluate(cfg, progress=console.interactive())
@@ -159,6 +166,35 @@ def run(args: argparse.Namespace) -> int:
         (out / "comparison.json").write_text(json.dumps(comp, indent=2) + "\n")
     print(f"plots: {out / 'fig_sim.png'}")
     return 0
+
+
+def _register_worlds(args: argparse.Namespace) -> str:
+    """The ``--worlds`` source, registered for the evaluation (exit 2 for a bad one)."""
+    if args.worlds == "forest":
+        return "forest"
+    from pydantic import ValidationError
+
+    from trailblaze.policy.evaluation.evaluate import WORLD_SOURCES
+    from trailblaze.policy.mapping.worlds import WorldError
+    from trailblaze.sim.world.worldsets import indoor_worlds, map_worlds
+
+    try:
+        if args.worlds == "indoor":
+            make = indoor_worlds(*args.size)
+            make(args.seed)  # fail fast: a grid too small for a building
+        elif Path(args.worlds).is_dir():
+            make, _ = map_worlds(Path(args.worlds))
+        else:
+            raise InputError(f"must be forest, indoor or a folder of map YAMLs, got "
+                             f"{args.worlds!r}", field="--worlds")
+    except ValidationError as err:
+        msg = err.errors(include_url=False)[0]
+        raise InputError(str(msg.get("ctx", {}).get("error", msg["msg"])),
+                         field="--size") from None
+    except (WorldError, FileNotFoundError) as err:
+        raise InputError(str(err), field="--worlds") from None
+    WORLD_SOURCES[args.worlds] = make
+    return args.worlds
 
 
 def _folder(name: str) -> str:
