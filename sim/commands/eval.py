@@ -127,12 +127,13 @@ def run(args: argparse.Namespace) -> int:
     from trailblaze.policy.mapping.worlds import WorldConfig, WorldError, generate_world
 
     worlds = _register_worlds(args)
-    try:  # fail fast, with the option named, if no world of this kind can be drawn
-        import numpy as np
+    import numpy as np
 
-        generate_world(np.random.default_rng(args.seed), WorldConfig(
-            rows=args.size[0], cols=args.size[1], circles=args.obstacles,
-            radius=tuple(args.radius)))
+    try:  # fail fast, with the option named, if no world of this kind can be drawn
+        if worlds == "forest":  # --obstacles and --radius apply to the forest only
+            generate_world(np.random.default_rng(args.seed), WorldConfig(
+                rows=args.size[0], cols=args.size[1], circles=args.obstacles,
+                radius=tuple(args.radius)))
     except WorldError as err:
         field = {"obstacles": "--obstacles", "size": "--size", "radius": "--radius"}.get(
             err.field, f"--{err.field}")
