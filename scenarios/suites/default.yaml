@@ -2,13 +2,14 @@
 # docs/VALIDATE.md). The paper's lab arenas walked by the legged Go1, with a decision budget
 # of one decision per cell (20 and 30: an explorer that needs more moves than the arena has
 # cells is not ready), whole runs of the nominal 50 x 50 m forest driven planar (4 seeds),
-# and the quick arena with odometry, a noisy tilting LiDAR and 30 ms latency, legged
-# (realism/quick_noisy). A few minutes on 2 cores.
+# the quick arena with odometry, a noisy tilting LiDAR and 30 ms latency, legged
+# (realism/quick_noisy), and a generated office floor (indoor/office, planar, 2 seeds). A
+# few minutes on 2 cores.
 name: default
 description: >-
   Lab arenas 4 x 5 m and 6 x 5 m (legged, 10 seeds each, one decision per cell), whole runs
   of the nominal forest (planar, 4 seeds), the quick arena with realistic sensing (legged,
-  3 seeds): no collision, no fall, no stuck move, no failed run; 95 % coverage.
+  3 seeds), a generated office floor (planar, 2 seeds): no collision, no fall, no stuck move, no failed run; 95 % coverage.
 runs:
   - {scenario: lab_4x5, seeds: "0:10", locomotion: legged, max_decisions: 20}
   - {scenario: lab_6x5, seeds: "0:10", locomotion: legged, max_decisions: 30}
@@ -18,6 +19,7 @@ runs:
     seeds: "0:3"
     locomotion: legged
     criteria: {min_coverage: 0.90}
+  - {name: indoor_office, scenario: indoor/office, seeds: "0:2", locomotion: planar}
 criteria:
   max_collisions_per_run: 0
   max_falls: 0
