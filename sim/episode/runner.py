@@ -61,12 +61,15 @@ from trailblaze.sim.scenario.loading import Scenario
 from trailblaze.sim.scenario.provenance import sha256_file
 from trailblaze.sim.world.arena import (
     FLOOR_GEOM_GROUP,
+    MATERIAL_RGBA,
     ArenaSpec,
     build_arena,
     build_world,
 )
 from trailblaze.sim.world.collisions import CollisionMonitor
 from trailblaze.sim.world.lidar import MujocoLidar
+from trailblaze.sim.world.people import People, people_rng
+from trailblaze.sim.world.surfaces import SurfaceModel
 from trailblaze.sim.world.terrain import GroundContactMonitor, SupportPlane, ground_below
 
 __all__ = ["EXIT_CODES", "MAX_EVENTS", "STATUSES", "Progress", "RunResult", "effective_scenario",
@@ -158,8 +161,13 @@ def build_setting(scenario: Scenario, file: str = "<scenario>", sensing: bool = 
         np.random.default_rng(s) for s in np.random.SeedSequence(scenario.seed).spawn(4)
     )
     try:
-        arena = build_arena(scenario.arena, rng_arena, ground_rng=realism_rngs(scenario.seed)[0])
-        if scenario.start == "random":
+        base = Path(file).resolve().parent if file != "<scenario>" else None
+        arena = build_arena(scenario.arena, rng_arena, ground_rng=realism_rngs(scenario.seed)[0],
+                            base=base)
+        if arena.start_cell is not None:  # the map's own start (arena.map.start_m)
+            start = arena.start_cell
+            check_start(arena.world, start)
+        elif scenario.start == "random":
             # A start where the body fits: otherwise it spawns touching an obstacle and its
             # LiDAR, or the body-aware filter, can leave it no way out.
             start = random_start(arena.world, rng_start, tuple(scenario.robot.footprint_m))
@@ -224,6 +232,7 @@ def make_robot(st: RunState, explorer: Any, rec: Recorder | None,
                         floor_clearance=lid.floor_filter_m, noise_std_m=lid.noise_std_m,
                         dropout=lid.dropout, quantization_m=lid.quantization_m,
                         tilt_with_body=lid.tilt_with_body, rng=rng_sensing)
+    lidar.surfaces = SurfaceModel.of_arena(arena, model)  # dark surfaces (indoor)
     trunk = model.body(info.prefix + C.TRUNK_BODY).id
     monitor = CollisionMonitor(model, info.obstacles.keys(), trunk_body=trunk, cull_far=True)
     if s.robot.tracking is not None and s.locomotion == "planar":  # the robot's own tracking
@@ -233,6 +242,11 @@ def make_robot(st: RunState, explorer: Any, rec: Recorder | None,
     else:
         walker = make_walker(model, data, s.locomotion, s.robot.controller, prefix=info.prefix)
     st.walker = walker
+    if s.arena.people.count:  # walking people, seen through the LiDAR only
+        ppl = s.arena.people
+        st.people = People(model, arena.world, ppl.count, ppl.speed_mps, ppl.pause_s,
+                           people_rng(s.seed), tuple(start_xy))
+        st.people.place(data)
     walker.physics_hooks.append(monitor)  # contacts at the physics rate near obstacles
     support = None
     if arena.ground is not None and s.locomotion == "legged":  # falls relative to the ground
@@ -278,7 +292,10 @@ def log_setting(rec: Recorder, st: RunState, spec: ArenaSpec, text: str) -> None
     rec.log_text("scenario", (text.rstrip() + "\n\n" if text else "") +
                  "# ---- as run (after command-line / sweep overrides, defaults filled in)\n"
                  + "\n".join("# " + line if line else "#" for line in effective.splitlines()))
-    rec.log_arena(spec.size_m, *st.arena.placed(), ground=st.arena.ground)
+    a = st.arena
+    rgba = (np.array([[255 * v for v in MATERIAL_RGBA[m]] for m in a.materials], dtype=np.uint8)
+            if a.materials else None)
+    rec.log_arena(a.spec.size_m, *a.placed(), ground=a.ground, box_rgba=rgba, tops=a.tops)
     rec.log_map_legend()
 
 
