@@ -43,7 +43,17 @@ def links(text: str) -> list[str]:
     text = re.sub(r"^```.*?^```", "", text, flags=re.MULTILINE | re.DOTALL)
     text = re.sub(r"`[^`\n]*`", "", text)
     return [t for t in LINK.findall(text)
-            if not re.match(r"[a-z][a-z0-9+.-]*:", t) and not t.startswith("#")]
+            if not re.match(r"[a-z][a-z0-9+.-]*:", t)]
+
+
+def anchors(text: str) -> set[str]:
+    """The heading anchors of a page, as GitHub and mkdocs spell them."""
+    text = re.sub(r"^```.*?^```", "", text, flags=re.MULTILINE | re.DOTALL)
+    found = set()
+    for heading in re.findall(r"^#{1,6}\s+(.+?)\s*$", text, flags=re.MULTILINE):
+        slug = re.sub(r"[^\w\s-]", "", heading.lower()).strip()
+        found.add(re.sub(r"\s+", "-", slug))
+    return found
 
 
 def test_the_pages_exist():
@@ -61,9 +71,13 @@ def test_no_page_cites_an_issue_or_a_work_item(page):
 def test_every_relative_link_points_to_a_file(page):
     broken = []
     for target in links(page.read_text(encoding="utf-8")):
-        path = (page.parent / target.split("#", 1)[0]).resolve()
+        file, _, anchor = target.partition("#")
+        path = (page.parent / file).resolve() if file else page
         if path.exists():
             assert ROOT in path.parents, f"{page.name} links outside the repository: {target}"
+            if anchor and path.suffix == ".md":
+                if anchor not in anchors(path.read_text(encoding="utf-8")):
+                    broken.append(target)
         elif path.name not in PENDING:
             broken.append(target)
     assert broken == [], f"{page.name}: links to missing files: {broken}"
@@ -75,7 +89,9 @@ def test_the_checks_catch_what_they_look_for():
     assert citations("the issue's target") and citations("fixed in #17")
     assert not citations("an issue with drift, 5 items, [see](#results), colour #ffaa00")
     text = "[a](docs/X.md) ![b](fig.png) [c](https://x.org/y) [d](#anchor) `[e](no.md)`"
-    assert links(text) == ["docs/X.md", "fig.png"]
+    assert links(text) == ["docs/X.md", "fig.png", "#anchor"]
+    assert anchors("# A page\n## The paper's `sga`: (a)-(c)\n```\n# not a heading\n```") == {
+        "a-page", "the-papers-sga-a-c"}
     assert links("```\n[f](in_code.md)\n```\n[g](G.md#part)") == ["G.md#part"]
 
 
