@@ -3,9 +3,11 @@ item a user cannot follow, and every relative link points to a file that exists.
 
 from __future__ import annotations
 
+import importlib.util
+import os
 import re
-import shutil
 import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -102,9 +104,46 @@ def test_the_readme_is_a_first_page():
         assert needed in text
 
 
-@pytest.mark.skipif(shutil.which("mkdocs") is None, reason="mkdocs not installed (docs extra)")
+def without_pending(nav, missing: set[str]):
+    """The nav of mkdocs.yml less the pending pages that are not there yet."""
+    kept = []
+    for entry in nav:
+        (title, value), = entry.items()
+        if isinstance(value, list):
+            kept.append({title: without_pending(value, missing)})
+        elif value not in missing:
+            kept.append(entry)
+    return kept
+
+
+def test_without_pending_drops_only_missing_pages():
+    nav = [{"Home": "index.md"}, {"Ref": [{"A": "REALISM.md"}, {"B": "DESIGN.md"}]}]
+    assert without_pending(nav, {"REALISM.md"}) == [{"Home": "index.md"},
+                                                   {"Ref": [{"B": "DESIGN.md"}]}]
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(importlib.util.find_spec("mkdocs") is None
+                    or importlib.util.find_spec("material") is None,
+                    reason="mkdocs-material not installed (the docs extra)")
 def test_the_site_builds(tmp_path):
-    done = subprocess.run(["mkdocs", "build", "--strict", "--site-dir", str(tmp_path / "site")],
-                          cwd=ROOT, capture_output=True, text=True, timeout=120)
-    assert done.returncode == 0, done.stderr[-2000:]
-    assert (tmp_path / "site" / "index.html").exists()
+    """`mkdocs build --strict` of the guide. While one of the pages that land in parallel is
+    missing, it is dropped from the nav and mkdocs reports links to it as info, not warnings
+    (test_every_relative_link_points_to_a_file checks every other link meanwhile)."""
+    import yaml
+
+    config = yaml.safe_load((ROOT / "mkdocs.yml").read_text(encoding="utf-8"))
+    missing = {name for name in PENDING if not (ROOT / "docs" / name).exists()}
+    if missing:
+        config["nav"] = without_pending(config["nav"], missing)
+        config["validation"] = {"links": {"not_found": "info"}}
+    config["docs_dir"] = str(ROOT / "docs")
+    config["site_dir"] = str(tmp_path / "site")
+    (tmp_path / "mkdocs.yml").write_text(yaml.safe_dump(config), encoding="utf-8")
+    command = [sys.executable, "-m", "mkdocs", "build", "--strict",
+               "-f", str(tmp_path / "mkdocs.yml")]
+    done = subprocess.run(command, cwd=tmp_path, capture_output=True, text=True, timeout=120,
+                          env={**os.environ, "NO_MKDOCS_2_WARNING": "1"})
+    assert done.returncode == 0, done.stderr[-3000:]
+    for page in ("index.html", "RESULTS/index.html", "GETTING_STARTED/index.html"):
+        assert (tmp_path / "site" / page).exists(), page
