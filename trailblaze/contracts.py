@@ -15,11 +15,12 @@ import types
 import typing
 from typing import Any, Literal, TypedDict, Union
 
-Status = Literal["target_reached", "budget_spent", "fell", "stuck", "interrupted", "error"]
+Status = Literal["target_reached", "explored", "budget_spent", "fell", "stuck", "interrupted",
+                 "error"]
 """How a physics run ended (``RunSummary.status``)."""
 STATUSES: tuple[str, ...] = typing.get_args(Status)
-EXIT_CODES: dict[str, int] = {"target_reached": 0, "budget_spent": 0, "fell": 1, "stuck": 1,
-                              "error": 1, "interrupted": 130}
+EXIT_CODES: dict[str, int] = {"target_reached": 0, "explored": 0, "budget_spent": 0, "fell": 1,
+                              "stuck": 1, "error": 1, "interrupted": 130}
 """Exit code of ``trailblaze run`` per status (2, bad input, has no status: nothing ran)."""
 Locomotion = Literal["legged", "planar"]
 
@@ -55,9 +56,14 @@ class StuckAt(TypedDict):
     """The decisions taken when it was declared (the summary's ``decisions``)."""
     idle_decisions: int
     frontier_cells: int
-    kind: Literal["still", "pacing"]
-    """``still``: nothing changed (``limits.stuck_decisions``); ``pacing``: the robot walked
-    among known cells, no scan finding anything new (``limits.stuck_map_decisions``)."""
+    kind: Literal["still", "pacing", "circling", "wandering"]
+    """With no scan finding anything new: ``still`` the robot stood in one cell, ``pacing``
+    it went to and fro between two cells, ``circling`` it kept to a few cells (at most a
+    third as many as decisions; ``limits.pacing_decisions``, or ``limits.stuck_decisions``
+    for standing still), ``wandering`` it walked known cells for
+    ``limits.stuck_map_decisions``."""
+    cells: int
+    """Distinct cells the robot was in over those idle decisions."""
 
 
 class FallExplained(TypedDict):
@@ -102,6 +108,17 @@ class RunSummary(_RunSummaryRequired, total=False):
     scenario_path: str
     greedy: bool
     checkpoint: CheckpointIdentity | None
+    explorer_sha256: str | None
+    """sha256 of the explorer's file: checkpoint / ``.onnx``, a plugin's ``.py`` or the module
+    file a ``module:attr`` plugin resolves to; null for a built-in baseline (identified by
+    ``versions.trailblaze``)."""
+    end_reason: str
+    """How the run ended, in words (the pattern of a ``stuck`` run, what an ``explored`` run
+    left out of reach, the frontier cells a ``budget_spent`` run left)."""
+    final_map: list[str] | None
+    """The robot's own map at the end, one string per grid row (row 0 first): ``?`` unknown,
+    ``.`` free, ``#`` occupied or too close for the body, ``F`` a frontier cell never scanned
+    from, ``f`` one scanned from; null when the robot never scanned."""
     start_cell: list[int]
     final_cell: list[int]
     ground_contacts: int

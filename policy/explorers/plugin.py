@@ -87,9 +87,10 @@ def _import_module(spec: str, module: str) -> Any:
 def _load_file(spec: str, path: Path) -> Any:
     if not path.is_file():
         raise PluginLoadError(f"plugin {spec!r}: no such file {str(path)!r}")
-    # One module per file (the same file loads once per process), under a name no user
-    # module can clash with.
-    name = "trailblaze_plugin_" + hashlib.sha1(str(path).encode()).hexdigest()[:12]
+    # One module per file and content (the same file loads once per process; an edited one
+    # loads anew), under a name no user module can clash with.
+    name = "trailblaze_plugin_" + hashlib.sha1(str(path).encode() + b"\0" + path.read_bytes()
+                                               ).hexdigest()[:12]
     if name in sys.modules:
         return sys.modules[name]
     mod_spec = importlib.util.spec_from_file_location(name, path)

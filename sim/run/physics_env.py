@@ -71,8 +71,8 @@ class ExplorePhysicsEnv(gym.Env):
     paper's rewards unchanged. A fall's decision discovers nothing (no scan after it).
 
     ## Episode end
-    Terminated when coverage reaches the scenario's ``limits.target_coverage`` or the robot
-    fell (``info["fell"]``); truncated when the decision budget (``max_decisions``, default
+    Terminated when coverage reaches the scenario's ``limits.target_coverage``, no reachable
+    frontier is left (``explored``) or the robot fell (``info["fell"]``); truncated when the decision budget (``max_decisions``, default
     the scenario's ``limits.max_decisions``) or ``limits.max_sim_time_s`` is spent: the
     runner's statuses ``target_reached`` / ``fell`` and ``budget_spent``
     (``info["status"]``, ``"running"`` before the end). Stepping an ended episode raises.
@@ -186,8 +186,8 @@ class ExplorePhysicsEnv(gym.Env):
         terms = reward_terms(self.reward_cfg, outcome)
         terms["reward_fall"] = self.fall_penalty if fell else 0.0
         reward = float(sum(terms.values()))
-        ended = fell or finished(st)  # finished() sets target_reached / budget_spent
-        terminated = fell or (ended and st.status == "target_reached")
+        ended = fell or finished(st)  # finished() sets target_reached / explored / ...
+        terminated = fell or (ended and st.status in ("target_reached", "explored"))
         truncated = ended and not terminated
         self._done = ended
         info = self._info(res.n_discovered, st.collisions - prev_collisions, res.a_pi,

@@ -154,6 +154,13 @@ class Limits(StrictModel):
     among known cells), with frontiers left, after which the run ends with status stuck
     (0: never). Longer than any trip through known cells to a reachable frontier: a 50 x 50
     map is crossed in under 100 moves."""
+    pacing_decisions: Annotated[int, Field(ge=0, le=1_000_000)] | None = None
+    """Decisions in a row whose scans found nothing new while the robot kept to a few cells
+    (at most a third as many distinct cells as decisions: standing still, pacing between two
+    cells, circling a short loop), with a reachable frontier left, after which the run ends
+    with status stuck (0: never). None (default): scaled to the arena, half its cell count
+    between 10 and 100 (``pacing_window``): a shortest trip through known cells visits each
+    cell once, so it never revisits a few cells like this."""
 
 
 class Recording(StrictModel):

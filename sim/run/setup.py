@@ -7,7 +7,7 @@ from pathlib import Path
 from typing import Any
 
 from trailblaze.policy.explorers.plugin import PluginLoadError, is_plugin_spec, resolve_spec
-from trailblaze.policy.explorers.registry import BASELINES, make_explorer
+from trailblaze.policy.explorers.registry import BASELINES, LEARNED, make_explorer
 from trailblaze.policy.mapping.worlds import WorldError
 from trailblaze.resources import CHECKPOINT_DIR
 from trailblaze.sim.errors import InputError
@@ -27,6 +27,38 @@ def resolve_checkpoint(s: Scenario, base: Path | None) -> Path:
     if not p.is_absolute() and base is not None and not p.exists():
         p = base / p
     return p
+
+
+def explorer_file(name: str, checkpoint: str | None = None, base: Path | None = None,
+                  ) -> tuple[Path | None, str | None]:
+    """(file, sha256) that identify an explorer: its checkpoint or ``.onnx`` (the shipped one
+    of a learned explorer named alone), a plugin's ``.py`` file, or the module file a
+    ``module:attr`` plugin resolves to; (None, None) for a built-in baseline (the package
+    version identifies it) and for a file that does not exist."""
+    import hashlib
+    import importlib.util
+
+    path: Path | None = None
+    if checkpoint is not None:
+        path = Path(checkpoint)
+        if not path.is_absolute() and base is not None and not path.exists():
+            path = base / path
+    elif name in LEARNED:
+        path = CHECKPOINT_DIR / f"{name}.pt"
+    elif is_plugin_spec(name):
+        target = resolve_spec(name, base).rpartition(":")[0]
+        if target.endswith(".py") or "/" in target or "\\" in target:
+            path = Path(target)
+        else:
+            try:
+                found = importlib.util.find_spec(target)
+            except (ImportError, ValueError):
+                found = None
+            origin = getattr(found, "origin", None)
+            path = Path(origin) if origin and Path(origin).is_file() else None
+    if path is None or not path.is_file():
+        return None, None
+    return path.resolve(), hashlib.sha256(path.read_bytes()).hexdigest()
 
 
 def load_explorer(s: Scenario, file: str, base: Path | None) -> Any:

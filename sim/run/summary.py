@@ -12,10 +12,10 @@ import numpy as np
 from trailblaze.contracts import RunSummary
 from trailblaze.policy.explorers.episode import Episode
 from trailblaze.policy.explorers.registry import LEARNED
-from trailblaze.policy.mapping.grid import FREE, OCCUPIED
+from trailblaze.policy.mapping.grid import FREE, OCCUPIED, UNKNOWN
 from trailblaze.sim.run.provenance import checkpoint_identity, versions
 from trailblaze.sim.run.scenario import Scenario
-from trailblaze.sim.run.setup import resolve_checkpoint
+from trailblaze.sim.run.setup import explorer_file, resolve_checkpoint
 from trailblaze.sim.run.status import EXIT_CODES
 
 MAX_EVENTS = 200
@@ -88,6 +88,8 @@ class RunState:
     """What preceded the fall (``FallWatch.explain``), status fell only."""
     stuck_at: dict[str, Any] | None = None
     """Where and when the run was declared stuck: cell, world position, decision."""
+    cells: list[tuple[int, int]] = field(default_factory=list)
+    """The agent's cell after each decision, the start cell first (the pacing detector's)."""
     pose_errors: list[float] = field(default_factory=list)
     """Planar error of the pose estimate each scan was mapped with, metres."""
     scan_ages_s: list[float] = field(default_factory=list)
@@ -148,7 +150,9 @@ def build_summary(s: Scenario, file: str, sha: str, explorer: Any, base: Path | 
         "reason": st.reason,
         "scenario_path": file,
         "greedy": s.explorer.greedy,
-        "checkpoint": _checkpoint(s, explorer, base),
+        "checkpoint": (ckpt := _checkpoint(s, explorer, base)),
+        "explorer_sha256": _explorer_sha256(s, ckpt, base),
+        "end_reason": end_reason(st),
         "start_cell": list(st.start),
         "final_cell": list(st.cell),
         "move_timeouts": st.timeouts,
@@ -162,6 +166,7 @@ def build_summary(s: Scenario, file: str, sha: str, explorer: Any, base: Path | 
         "pose_error_m": _pose_error(st),
         "false_free_cells": _false_free(st),
         "false_occupied_cells": _false_occupied(st),
+        "final_map": final_map(st),
         "ground_contacts": 0 if st.ground is None else st.ground.count,
         "terrain": s.arena.terrain.kind,
         "randomized": ({**st.randomized, "pushes": st.pusher.count} if st.pusher is not None
@@ -174,6 +179,61 @@ def build_summary(s: Scenario, file: str, sha: str, explorer: Any, base: Path | 
         # trailblaze.sim.run.scenario.parse_scenario to re-run the exact configuration.
         "scenario_effective": effective_scenario(s),
     }
+
+
+def end_reason(st: RunState) -> str:
+    """How the run ended, in words (the summary's ``end_reason``; ``reason`` is the short
+    form)."""
+    status, why, cov = st.status, st.reason, st.coverage
+    if status == "target_reached":
+        return (f"reached the target coverage {st.scenario.limits.target_coverage:g} "
+                f"(coverage {cov:.3f}) in {st.decisions} decisions")
+    if status in ("explored", "stuck"):
+        return why
+    if status == "budget_spent":
+        left = ""
+        if st.episode is not None and st.episode.map is not None:
+            from trailblaze.sim.run.runner import reachable_frontiers
+
+            left = f", {reachable_frontiers(st.episode, count=True)} reachable frontier cells left"
+        return f"spent its budget ({why}) at coverage {cov:.3f}{left}"
+    if status == "fell":
+        return f"fell after {st.decisions} decisions: {why}"
+    if status == "error":
+        return f"failed after {st.decisions} decisions: {why}"
+    return f"interrupted after {st.decisions} decisions: {why}"
+
+
+MAP_CHARS = {"unknown": "?", "free": ".", "occupied": "#", "frontier": "F",
+             "frontier_scanned": "f"}
+"""Characters of the summary's ``final_map``."""
+
+
+def final_map(st: RunState) -> list[str] | None:
+    """The robot's own map at the end, one string per grid row (row 0 first, the arena's
+    y = 0 side), as navigation saw it: ``?`` unknown, ``.`` free, ``#`` occupied (or too
+    close to an obstacle for the body), ``F`` a frontier cell it never scanned from, ``f``
+    a frontier cell it did scan from. None when the robot never got to scan."""
+    ep = st.episode
+    if ep is None or ep.map is None or ep.context is None:
+        return None
+    nav, frontier = ep.context.state, ep.context.frontier
+    chars = np.full(nav.shape, MAP_CHARS["free"], dtype="<U1")
+    chars[nav == UNKNOWN] = MAP_CHARS["unknown"]
+    chars[nav == OCCUPIED] = MAP_CHARS["occupied"]
+    chars[frontier] = MAP_CHARS["frontier_scanned"]
+    chars[frontier & (ep.visits == 0)] = MAP_CHARS["frontier"]
+    return ["".join(row) for row in chars]
+
+
+def _explorer_sha256(s: Scenario, ckpt: dict[str, str] | None, base: Path | None) -> str | None:
+    """sha256 of the file the explorer came from: its checkpoint / .onnx, a plugin's file or
+    the module file a ``module:attr`` plugin resolves to; None for a built-in baseline (the
+    package version, ``versions.trailblaze``, identifies it)."""
+    if ckpt is not None:
+        return None if ckpt["sha256"] == "missing" else ckpt["sha256"]
+    _, sha = explorer_file(s.explorer.name, None, base)
+    return sha
 
 
 def _pose_error(st: RunState) -> dict[str, float]:

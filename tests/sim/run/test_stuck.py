@@ -47,36 +47,68 @@ def _boxed_in(tmp_path: Path, stuck: int) -> Path:
     return p
 
 
-def test_a_boxed_in_robot_ends_stuck_within_the_configured_decisions(tmp_path: Path) -> None:
+def test_a_boxed_in_robot_has_explored_all_it_can_reach(tmp_path: Path) -> None:
+    """The frontiers seen through the gap are out of the body's reach: once every frontier
+    cell of the pocket is scanned from, nothing reachable is left (``explored``, exit 0),
+    however many decisions are left."""
     path = _boxed_in(tmp_path, 12)
     rrd = tmp_path / "boxed_in.rrd"
     s = run_scenario(load_scenario(path), scenario_path=path, rrd_path=rrd,
                      handle_signals=False).summary
-    assert s["status"] == "stuck" and EXIT_CODES["stuck"] == 1, s["reason"]
-    assert "frontier cells left" in s["reason"] and s["decisions"] < 100
-    i, j = s["stuck_cell"]
+    assert s["status"] == "explored" and EXIT_CODES["explored"] == 0, s["reason"]
+    assert "no reachable frontier left" in s["end_reason"] and s["decisions"] < 30
+    i, j = s["final_cell"]
     assert 2 <= i <= 4 and 2 <= j <= 4  # in the pocket
-    assert s["collisions"] == 0
-    # Where and when: the cell, its centre in the world, the decision it was declared at.
-    at = s["stuck"]
-    assert at["cell"] == [i, j] and at["decision"] == s["decisions"]
-    assert at["idle_decisions"] >= 12 and at["frontier_cells"] > 0
-    assert at["position_m"] == [j + 0.5, i + 0.5]  # 1 m cells, origin at the arena corner
+    assert s["collisions"] == 0 and s["stuck"] is None and s["coverage"] < 0.5
+    # Its own map: the pocket's frontier cells scanned from ("f"); the ones it never scanned
+    # from ("F") all lie outside the pocket, seen through the gap, out of the body's reach.
+    m = s["final_map"]
+    never = [(i, j) for i, row in enumerate(m) for j, c in enumerate(row) if c == "F"]
+    assert never and all(not (2 <= i <= 4 and 2 <= j <= 4) for i, j in never), m
     assert C.problems(s, C.RunSummary) == []
-    table, _ = event_table(read_recording(rrd, ("events",)))
-    k = table["kind"].index("stuck")
-    assert table["decision"][k] == s["decisions"] and f"cell {[i, j]}" in table["what"][k]
-    assert ended_where(s) == (f"stuck in cell {[i, j]} at ({j + 0.5:.2f}, {i + 0.5:.2f}) m, "
-                              f"declared at decision {s['decisions']}")
+
+
+PACER = """\
+import numpy as np
+
+
+class Pacer:
+    \"\"\"To and fro between the start cell and one neighbour (or nowhere: STILL).\"\"\"
+
+    def reset(self, rng):
+        self.first, self.out = None, True
+
+    def act(self, view):
+        if STILL:
+            return 4
+        if self.first is None:
+            self.first = next(a for a in range(9) if a != 4 and view.feasible[a])
+            self.back = int(np.flatnonzero((view.moves == -view.moves[self.first]).all(1))[0])
+        a = self.first if self.out else self.back
+        self.out = not self.out
+        return a
+"""
+
+
+def _pacer(tmp_path: Path, still: bool = False) -> str:
+    p = tmp_path / "pacer.py"
+    p.write_text(PACER.replace("STILL", str(still)))
+    return f"{p}:Pacer"
+
+
+def _lab(tmp_path: Path, explorer: str, rrd: Path | None = None, **more: object) -> dict:
+    sc = override(load_scenario(resolve_scenario("lab_6x5")), {
+        "explorer.name": explorer, "locomotion": "planar", "limits.max_decisions": 60,
+        "seed": 0, **more})
+    return run_scenario(sc, scenario_path=resolve_scenario("lab_6x5"), rrd_path=rrd,
+                        handle_signals=False).summary
 
 
 def test_stuck_detection_off_spends_the_budget(tmp_path: Path) -> None:
-    path = _boxed_in(tmp_path, 0)
-    sc = load_scenario(path)
-    sc = sc.model_copy(update={"limits": sc.limits.model_copy(update={"max_decisions": 30})})
-    s = run_scenario(sc, scenario_path=path, handle_signals=False).summary
-    assert s["status"] == "budget_spent" and s["decisions"] == 30 and s["stuck_cell"] is None
-    assert s["stuck"] is None
+    s = _lab(tmp_path, _pacer(tmp_path), **{"limits.pacing_decisions": 0,
+                                             "limits.stuck_decisions": 0})
+    assert s["status"] == "budget_spent" and s["decisions"] == 60 and s["stuck_cell"] is None
+    assert s["stuck"] is None and "reachable frontier cells left" in s["end_reason"]
 
 
 @pytest.mark.slow
@@ -97,19 +129,83 @@ def test_legged_seed_600_walks_back_out_of_the_cell_that_trapped_it() -> None:
     assert C.problems(s, C.RunSummary) == []
 
 
-def test_a_robot_pacing_known_cells_ends_stuck(tmp_path: Path) -> None:
-    """The random explorer walks to and fro in the pocket, so its cell keeps changing (the
-    ``stuck_decisions`` rule, switched off here, never fires); no scan finds anything new, so
-    ``stuck_map_decisions`` ends the run (legged nominal seed 628 paced a pocket it could not
-    leave for all 2,500 decisions before this rule)."""
-    path = _boxed_in(tmp_path, 0)
-    sc = override(load_scenario(path), {"explorer.name": "random",
-                                        "limits.stuck_map_decisions": 20})
-    s = run_scenario(sc, scenario_path=path, handle_signals=False).summary
-    assert s["status"] == "stuck", s["reason"]
+def test_a_two_cell_pacer_in_the_lab_arena_ends_stuck_within_its_budget(tmp_path: Path
+                                                                         ) -> None:
+    """lab_6x5 has 30 cells: the pacing window scales to 15 decisions (it was 300, more than
+    any lab budget, so a pacer spent its budget unflagged)."""
+    rrd = tmp_path / "pacer.rrd"
+    s = _lab(tmp_path, _pacer(tmp_path), rrd)
+    assert s["status"] == "stuck" and EXIT_CODES["stuck"] == 1, s["reason"]
     at = s["stuck"]
-    assert at["kind"] == "pacing" and at["idle_decisions"] == 20 and at["frontier_cells"] > 0
-    assert "paced known cells" in s["reason"] and s["decisions"] < 60
-    assert s["distance_m"] > 2.0  # it did walk about
-    assert s["collisions"] == 0
+    assert at["kind"] == "pacing" and at["cells"] == 2 and at["frontier_cells"] > 0
+    assert s["decisions"] <= 20 and at["idle_decisions"] == 15
+    assert s["end_reason"].startswith("pacing between 2 cells (")
+    assert "reachable frontier cells left" in s["end_reason"]
+    assert s["explorer_sha256"] and len(s["explorer_sha256"]) == 64
     assert C.problems(s, C.RunSummary) == []
+    i, j = at["cell"]  # where and when: in the recording and in words
+    table, _ = event_table(read_recording(rrd, ("events",)))
+    k = table["kind"].index("stuck")
+    assert table["decision"][k] == s["decisions"] and f"cell {[i, j]}" in table["what"][k]
+    assert ended_where(s) == (f"stuck in cell {[i, j]} at ({j + 0.5:.2f}, {i + 0.5:.2f}) m, "
+                              f"declared at decision {s['decisions']}")
+
+
+def test_standing_still_is_named(tmp_path: Path) -> None:
+    s = _lab(tmp_path, _pacer(tmp_path, still=True))
+    assert s["status"] == "stuck" and s["stuck"]["kind"] == "still", s["reason"]
+    assert s["end_reason"].startswith("standing still in cell ") and s["decisions"] <= 20
+
+
+def test_utility_is_not_flagged_in_the_lab_arenas() -> None:
+    """A shortest trip through known cells never revisits a cell: the explorer of record
+    finishes every lab seed it is gated on without a stuck end."""
+    for name in ("lab_4x5", "lab_6x5"):
+        for seed in range(3):
+            sc = override(load_scenario(resolve_scenario(name)), {
+                "seed": seed, "locomotion": "planar"})
+            s = run_scenario(sc, handle_signals=False).summary
+            assert s["status"] in ("target_reached", "explored"), (name, seed, s["reason"])
+
+
+POCKET = """\
+name: pocket
+seed: 0
+arena:
+  size_m: [8.0, 6.0]
+  cell_size_m: 1.0
+  obstacles:
+    boxes: {height_m: 0.6}
+    explicit:
+      - {shape: box, center_m: [6.5, 3.5], half_extent_m: [1.6, 0.45]}
+      - {shape: box, center_m: [5.5, 5.0], half_extent_m: [0.45, 1.1]}
+  walls: {enabled: true}
+robot:
+  lidar: {beams: 360, range_m: 4.0, mount_height_m: 0.1}
+start: [1, 1]
+explorer: {name: frontier}
+locomotion: planar
+limits: {max_decisions: 200, target_coverage: 0.99}
+"""
+
+
+def test_a_world_with_an_unreachable_pocket_ends_explored_exit_0(tmp_path: Path,
+                                                                 capsys) -> None:
+    """Four cells walled off in a corner: the robot sees everything else, finds no
+    reachable frontier and ends ``explored`` (a normal end), not ``stuck`` nor a spent
+    budget, with the pocket unknown in its own map."""
+    from trailblaze.sim.cli import main
+
+    p = tmp_path / "pocket.yaml"
+    p.write_text(POCKET)
+    summary = tmp_path / "s.json"
+    assert main(["run", str(p), "--summary", str(summary), "--rrd", str(tmp_path / "r.rrd")]
+                ) == 0
+    import json
+
+    s = json.loads(summary.read_text())
+    assert s["status"] == "explored", s["reason"]
+    assert 0.85 < s["coverage"] < 0.99 and s["decisions"] < 30
+    top = s["final_map"][-2:]  # rows 4-5, the pocket in columns 6-7
+    assert all(row[6:] == "??" for row in top), s["final_map"]
+    assert "explored" in capsys.readouterr().err
