@@ -11,9 +11,9 @@ from typing import Any
 from trailblaze.policy.explorers.plugin import is_plugin_spec, resolve_spec
 from trailblaze.policy.explorers.registry import LEARNED
 from trailblaze.sim.errors import InputError
-from trailblaze.sim.run.provenance import sha256_file
+from trailblaze.sim.run.provenance import sha256_file, versions
 from trailblaze.sim.run.scenario import load_scenario, override
-from trailblaze.sim.run.setup import load_explorer, resolve_checkpoint
+from trailblaze.sim.run.setup import explorer_file, load_explorer, resolve_checkpoint
 
 
 @dataclass(frozen=True)
@@ -32,11 +32,23 @@ class RunSpec:
     """sha256 of the scenario file's bytes when the sweep was planned."""
     rrd_path: str | None = None
     """Recording to write, or None."""
+    locomotion: str = ""
+    """The locomotion the run walks with (the scenario's, after the overrides)."""
+    explorer: str = ""
+    """The explorer it runs (name, plugin spec or checkpoint path, after the overrides)."""
+    explorer_sha256: str | None = None
+    """sha256 of the explorer's file when planned (``setup.explorer_file``; None: built-in)."""
+    version: str = ""
+    """The trailblaze version that planned it."""
 
     def identity(self) -> dict[str, Any]:
-        """What a stored result must match to be reused by a resumed sweep."""
+        """What a stored result must match to be reused by a resumed sweep: everything that
+        decides the run (the scenario file and its overrides, the seed, the locomotion, the
+        explorer and its file's digest, the package version)."""
         return {"scenario_sha256": self.scenario_sha256, "seed": self.seed,
-                "overrides": {k: v for k, v in self.overrides}}
+                "overrides": {k: v for k, v in self.overrides},
+                "locomotion": self.locomotion, "explorer": self.explorer,
+                "explorer_sha256": self.explorer_sha256, "trailblaze": self.version}
 
 
 def parse_seeds(text: str) -> range:
@@ -98,10 +110,14 @@ def plan(paths: Sequence[str | Path], seeds: Iterable[int], overrides: dict[str,
         names[s.name] = str(path)
         p = Path(path).resolve()
         sha = sha256_file(p)
+        ex = first.explorer.checkpoint or first.explorer.name
+        _, ex_sha = explorer_file(first.explorer.name, first.explorer.checkpoint, p.parent)
+        version = versions()["trailblaze"]
         for seed in seeds:
             rrd = out / "recordings" / s.name / f"{seed}.rrd" if recordings else None
             specs.append(RunSpec(str(p), s.name, seed, tuple(overrides.items()), sha,
-                                 str(rrd) if rrd else None))
+                                 str(rrd) if rrd else None, first.locomotion, ex, ex_sha,
+                                 version))
     return specs
 
 

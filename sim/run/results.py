@@ -36,6 +36,8 @@ def load_result(path: Path, spec: RunSpec, retry_errors: bool = False) -> dict[s
         return None
     if not isinstance(data, dict) or data.get("sweep") != spec.identity():
         return None
+    if data.get("explorer_sha256", spec.explorer_sha256) != spec.explorer_sha256:
+        return None  # the file changed between planning that run and its start
     status = data.get("status")
     if status not in STATUSES or status == "interrupted":
         return None
@@ -44,11 +46,14 @@ def load_result(path: Path, spec: RunSpec, retry_errors: bool = False) -> dict[s
     return data
 
 
-def pending(specs: Sequence[RunSpec], out_dir: str | Path,
-            retry_errors: bool = False) -> tuple[list[RunSpec], list[dict[str, Any]]]:
-    """(specs still to run, stored results of the others) for a sweep into ``out_dir``."""
+def pending(specs: Sequence[RunSpec], out_dir: str | Path, retry_errors: bool = False,
+            fresh: bool = False) -> tuple[list[RunSpec], list[dict[str, Any]]]:
+    """(specs still to run, stored results of the others) for a sweep into ``out_dir``
+    (``fresh``: every spec is still to run)."""
     todo: list[RunSpec] = []
     done: list[dict[str, Any]] = []
+    if fresh:
+        return list(specs), done
     for spec in specs:
         stored = load_result(result_path(out_dir, spec.name, spec.seed), spec, retry_errors)
         if stored is None:

@@ -46,6 +46,9 @@ class Criteria(StrictModel):
     """Waypoint moves the walker gave up on (robot stuck) allowed in each run."""
     max_error_runs: _Count = 0
     """Runs that failed to run (status error: nothing to judge) allowed in the suite."""
+    max_stuck_runs: _Count | None = 0
+    """Runs that ended stuck (no progress while a reachable frontier remained: pacing,
+    standing still, circling) allowed in each run entry; null: not gated."""
 
 
 CRITERIA: tuple[str, ...] = tuple(Criteria.model_fields)
@@ -86,7 +89,7 @@ class SuiteModel(StrictModel):
 
     @model_validator(mode="after")
     def _gated(self) -> SuiteModel:
-        if not self.criteria.model_fields_set - {"max_error_runs"}:
+        if not self.criteria.model_fields_set - {"max_error_runs", "max_stuck_runs"}:
             raise ValueError("criteria: gate on at least one criterion; allowed: "
                              + ", ".join(CRITERIA))
         return self

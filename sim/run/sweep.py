@@ -24,7 +24,7 @@ A second signal stops at once (runs in flight are killed).
 from __future__ import annotations
 
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -86,13 +86,16 @@ def run_sweep(
     retry_errors: bool = False,
     progress: bool = True,
     handle_signals: bool = True,
+    fresh: bool = False,
+    on_run: Callable[[RunSpec, dict[str, Any], int, int], None] | None = None,
 ) -> SweepOutcome:
     """Run every spec not already finished in ``out_dir``; writes the results table and summary.
 
     backend: "process" (local worker processes) or "ray". workers: parallel runs (default:
     CPU count; on a Ray cluster its CPUs decide). The caller's signals are handled here
     (first: stop after the current moves; second: KeyboardInterrupt) unless handle_signals
-    is False.
+    is False. fresh: run every spec, reusing nothing stored. on_run(spec, summary, done,
+    total) is called as each run finishes (``validate``'s line per run).
     """
     if backend not in ("process", "ray"):
         raise InputError(f"must be process or ray, got {backend!r}", field="--backend")
@@ -101,7 +104,7 @@ def run_sweep(
     workers = workers or default_workers()
     if workers < 1:
         raise InputError(f"must be >= 1, got {workers}", field="--workers")
-    todo, stored = pending(specs, out, retry_errors)
+    todo, stored = pending(specs, out, retry_errors, fresh)
     results = {(r["scenario"], int(r["seed"])): r for r in map(row_of, stored)}
     skipped = len(results)
     table = ResultsTable(out / "results.csv", list(results.values()))
@@ -122,6 +125,8 @@ def run_sweep(
             bar.update(1)
             bar.set_postfix_str(" ".join(f"{k} {v}" for k, v in counts.items() if v),
                                 refresh=False)
+        if on_run is not None:
+            on_run(spec, summary, len(results), len(specs))
 
     guard = SignalGuard(active=handle_signals)
     stop = guard.event

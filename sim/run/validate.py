@@ -12,6 +12,8 @@ from __future__ import annotations
 import datetime as dt
 import json
 import platform
+import shlex
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
@@ -20,6 +22,7 @@ from trailblaze.policy.evaluation.stats import quartiles
 from trailblaze.sim.run.plan import plan
 from trailblaze.sim.run.provenance import sha256_file, versions
 from trailblaze.sim.run.results import result_path
+from trailblaze.sim.run.setup import explorer_file
 from trailblaze.sim.run.status import FINISHED
 from trailblaze.sim.run.suite import Criteria, Entry, Suite
 from trailblaze.sim.run.sweep import RunSpec, run_sweep
@@ -46,6 +49,20 @@ class RunRecord:
     """Its recording, relative to the report's folder (None when none was written)."""
     error: str = ""
     summary: dict[str, Any] = field(default_factory=dict, repr=False)
+    reproduce: str = ""
+    """The one-line ``trailblaze run`` command that runs it again."""
+
+    @property
+    def end_reason(self) -> str:
+        return str(self.summary.get("end_reason") or self.summary.get("reason") or self.error)
+
+    @property
+    def min_clearance_m(self) -> float | None:
+        return self.summary.get("min_clearance_m")
+
+    @property
+    def traceback(self) -> str:
+        return str(self.summary.get("traceback") or "")
 
     @property
     def fell(self) -> bool:
@@ -82,6 +99,20 @@ class Report:
     wall_time_s: float = 0.0
     reused: int = 0
     """Runs whose stored results in the output folder were reused (a resumed gate)."""
+    stale: dict[str, int] = field(default_factory=dict)
+    """Stored runs not reused, by what differed from this call (``explorer_sha256``...)."""
+    fresh: bool = False
+    """``--fresh``: nothing stored was reused."""
+
+    def failing(self) -> list[RunRecord]:
+        """The runs at fault: failing a criterion, stuck or errored, in suite order."""
+        bad = {(f.label, s) for f in self.failures for s in f.seeds}
+        return [r for r in self.records if (r.label, r.seed) in bad]
+
+    def min_clearance(self) -> RunRecord | None:
+        """The run that came closest to an obstacle (None when no run came within 2 m)."""
+        near = [r for r in self.records if r.min_clearance_m is not None]
+        return min(near, key=lambda r: r.min_clearance_m) if near else None
 
     @property
     def verdict(self) -> str:
@@ -122,21 +153,88 @@ def specs_of(suite: Suite, out_dir: Path) -> list[RunSpec]:
 
 def validate(suite: Suite, explorer: str, out_dir: str | Path, *, command: str,
              backend: str = "process", workers: int | None = None, progress: bool = True,
-             handle_signals: bool = True) -> Report:
-    """Run the suite (resuming what ``out_dir`` already holds) and judge it."""
+             handle_signals: bool = True, fresh: bool = False,
+             lines: Callable[[str], None] | None = None) -> Report:
+    """Run the suite and judge it. A run stored in ``out_dir`` is reused only when
+    everything that decides it is identical (``RunSpec.identity``: the scenario's sha256
+    and overrides, seed, locomotion, the explorer and its file's sha256, the package
+    version); ``fresh`` reuses nothing. ``lines``: called with one line per finished run."""
     out = Path(out_dir)
     specs = specs_of(suite, out)
+    stale = {} if fresh else stale_runs(out, specs)
+
+    def on_run(spec: RunSpec, s: dict[str, Any], done: int, total: int) -> None:
+        if lines is not None:
+            lines(run_line(spec, s, done, total))
+
     outcome = run_sweep(specs, out, backend=backend, workers=workers, progress=progress,
-                        handle_signals=handle_signals)
-    records = [r for r in (_record(out, s) for s in specs) if r is not None]
+                        handle_signals=handle_signals, fresh=fresh, on_run=on_run)
+    entries = {e.label: e for e in suite.entries}
+    records = [r for r in (_record(out, s, entries[s.name], explorer) for s in specs)
+               if r is not None]
     failures = judge(suite.entries, records)
     prov = provenance(suite, explorer, records, command, backend, outcome.summary["workers"])
     return Report(suite, explorer, records, failures, prov, not_run=len(specs) - len(records),
                   interrupted=outcome.interrupted, wall_time_s=outcome.wall_time_s,
-                  reused=outcome.skipped)
+                  reused=outcome.skipped, stale=stale, fresh=fresh)
 
 
-def _record(out: Path, spec: RunSpec) -> RunRecord | None:
+def run_line(spec: RunSpec, s: dict[str, Any], done: int, total: int) -> str:
+    """One finished run as a log line: entry, seed, status, coverage, collisions, seconds."""
+    cov = s.get("coverage")
+    shown = f"{cov:.3f}" if isinstance(cov, float | int) else "-"
+    wall = s.get("wall_time_s")
+    secs = f"{wall:.1f} s" if isinstance(wall, float | int) else "- s"
+    return (f"validate: [{done}/{total}] {spec.name} seed {spec.seed}: {s.get('status')}, "
+            f"coverage {shown}, {s.get('collisions', '-')} collisions, {secs}")
+
+
+def stale_runs(out: Path, specs: list[RunSpec]) -> dict[str, int]:
+    """Stored runs in ``out`` for these specs that will not be reused, counted by the first
+    part of their identity that differs (``explorer_sha256``, ``trailblaze``...)."""
+    counts: dict[str, int] = {}
+    for spec in specs:
+        try:
+            stored = json.loads(result_path(out, spec.name, spec.seed).read_text(
+                encoding="utf-8"))
+        except (OSError, ValueError):
+            continue
+        if not isinstance(stored, dict) or stored.get("status") == "interrupted":
+            continue
+        old, new = stored.get("sweep") or {}, spec.identity()
+        if not isinstance(old, dict):
+            old = {}
+        diff = [k for k in new if old.get(k) != new[k]]
+        if not diff and stored.get("explorer_sha256", spec.explorer_sha256) != (
+                spec.explorer_sha256):
+            diff = ["explorer_sha256"]
+        if diff:
+            counts[diff[0]] = counts.get(diff[0], 0) + 1
+    return counts
+
+
+def reproduce(entry: Entry, seed: int, explorer: str) -> str:
+    """The ``trailblaze run`` line that runs one suite run again (a shipped scenario by its
+    name, the entry's overrides as options, the explorer as validated)."""
+    from trailblaze.resources import shipped_scenarios
+
+    shipped = {v.resolve(): k for k, v in shipped_scenarios().items()}
+    scen = shipped.get(entry.scenario_path.resolve(), str(entry.scenario_path))
+    ov = dict(entry.overrides)
+    name, ckpt = ov.pop("explorer.name", None), ov.pop("explorer.checkpoint", None)
+    ov.pop("explorer.greedy", None)
+    ex = ckpt or (name if name is not None else explorer)
+    args = ["trailblaze", "run", scen, "--seed", str(seed), "--explorer", str(ex)]
+    if "locomotion" in ov:
+        args += ["--locomotion", str(ov.pop("locomotion"))]
+    if "limits.max_decisions" in ov:
+        args += ["--max-decisions", str(ov.pop("limits.max_decisions"))]
+    for k, v in ov.items():
+        args += ["--set", f"{k}={v if isinstance(v, str) else json.dumps(v)}"]
+    return shlex.join(args)
+
+
+def _record(out: Path, spec: RunSpec, entry: Entry, explorer: str) -> RunRecord | None:
     path = result_path(out, spec.name, spec.seed)
     try:
         s = json.loads(path.read_text(encoding="utf-8"))
@@ -155,7 +253,8 @@ def _record(out: Path, spec: RunSpec) -> RunRecord | None:
         summary_file=path.relative_to(out).as_posix(),
         rrd_file=(rrd.relative_to(out.resolve()).as_posix()
                   if rrd is not None and rrd.is_file() else None),
-        error=str(s.get("error") or ""), summary=s)
+        error=str(s.get("error") or ""), summary=s,
+        reproduce=reproduce(entry, spec.seed, explorer))
 
 
 def judge(entries: tuple[Entry, ...] | list[Entry], records: list[RunRecord]) -> list[Failure]:
@@ -193,6 +292,12 @@ def _judge_entry(label: str, c: Criteria, runs: list[RunRecord]) -> list[Failure
             gt, "interventions per decision", "{:.3f}")
     per_run("max_move_timeouts_per_run", c.max_move_timeouts_per_run,
             lambda r: r.move_timeouts, gt, "move timeouts")
+    stuck = [r for r in runs if r.status == "stuck"]
+    if c.max_stuck_runs is not None and len(stuck) > c.max_stuck_runs:
+        first = stuck[0].end_reason[:200]
+        out.append(Failure("max_stuck_runs", label, tuple(r.seed for r in stuck),
+                           f"{len(stuck)} of {len(runs)} runs stuck > {c.max_stuck_runs} "
+                           f"allowed (seed {stuck[0].seed}: {first})"))
     falls = [r for r in runs if r.fell]
     if c.max_falls is not None and len(falls) > c.max_falls:
         out.append(Failure("max_falls", label, tuple(r.seed for r in falls),
@@ -216,14 +321,13 @@ def provenance(suite: Suite, explorer: str, records: list[RunRecord], command: s
                backend: str, workers: int) -> dict[str, Any]:
     """What makes the result citable: explorer and file digests, versions, date, command."""
     ex: dict[str, Any] = {"name": explorer}
-    p = Path(explorer)
-    if p.is_file():
-        ex.update(path=str(p.resolve()), sha256=sha256_file(p))
-    else:
-        ckpt = next((r.summary.get("checkpoint") for r in records
-                     if r.summary.get("checkpoint")), None)
-        if ckpt:
-            ex.update(path=ckpt.get("path"), sha256=ckpt.get("sha256"))
+    fields = suite.entries[0].overrides if suite.entries else {}
+    path, sha = explorer_file(str(fields.get("explorer.name") or explorer),
+                              fields.get("explorer.checkpoint"))
+    if sha is not None:
+        ex.update(path=str(path), sha256=sha)
+    ex["runs_sha256"] = sorted({str(r.summary.get("explorer_sha256")) for r in records
+                                if r.summary.get("explorer_sha256")})
     scenarios = {str(e.scenario_path): sha256_file(e.scenario_path) for e in suite.entries}
     now = versions()
     return {

@@ -238,3 +238,92 @@ def test_ctrl_c_leaves_a_partial_report_exit_130(tmp_path: Path) -> None:
     md = (out / "report.md").read_text()
     assert "**INCOMPLETE: 1 of 2 runs judged (interrupted)" in md, md[:300]
     _check_html(out / "report.html")
+
+
+GOOD_PLUGIN = """\
+from trailblaze.policy.explorers.classical import FrontierExplorer
+
+
+class Mine(FrontierExplorer):
+    \"\"\"Nearest frontier: explores the lab arena.\"\"\"
+"""
+PACING_PLUGIN = """\
+import numpy as np
+
+
+class Mine:
+    \"\"\"The same name, edited: to and fro between the start cell and one neighbour.\"\"\"
+
+    def reset(self, rng):
+        self.first, self.out = None, True
+
+    def act(self, view):
+        if self.first is None:
+            self.first = next(a for a in range(9) if a != 4 and view.feasible[a])
+            self.back = int(np.flatnonzero((view.moves == -view.moves[self.first]).all(1))[0])
+        a = self.first if self.out else self.back
+        self.out = not self.out
+        return a
+"""
+LAB = """\
+name: lab
+runs:
+  - {scenario: lab_6x5, seeds: 0, locomotion: planar, max_decisions: 60}
+criteria: {max_collisions_per_run: 0, min_coverage: 0.95}
+"""
+
+
+@pytest.mark.slow
+def test_an_edited_plugin_is_validated_again_not_reused(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """A plugin validated, then replaced at the same path by a pacing one and validated into
+    the same --out: the second call re-runs (the file's sha256 changed) and exits 1, the
+    report carries the new sha256 and the `trailblaze run` line of the failing run."""
+    import hashlib
+    import json
+
+    plugin = tmp_path / "my_policy.py"
+    plugin.write_text(GOOD_PLUGIN)
+    suite = _suite(tmp_path, LAB)
+    out = tmp_path / "gate"
+    args = ["validate", f"{plugin}:Mine", "--suite", str(suite), "--out", str(out),
+            "--workers", "1", "--no-progress"]
+    assert main(args) == 0, capsys.readouterr().err
+    first = capsys.readouterr().err
+    assert first.count("validate: [") == 1  # one line per finished run, stderr no terminal
+    # The same file again: the run is reused, and the report says why it matched.
+    assert main(args) == 0
+    md = (out / "report.md").read_text()
+    assert "1 runs reused from an earlier call" in md and "explorer file sha256" in md
+    capsys.readouterr()
+
+    plugin.write_text(PACING_PLUGIN)  # the same path, another policy
+    sha = hashlib.sha256(plugin.read_bytes()).hexdigest()
+    assert main(args) == 1
+    err = capsys.readouterr().err
+    assert err.count("validate: [") == 1 and "stuck" in err and "0 reused" in err
+    md = (out / "report.md").read_text()
+    head = md.split("## Criteria")[0]
+    assert "**FAIL" in head and "max_stuck_runs" in head and "min_coverage" in head
+    assert f"sha256 {sha}" in md
+    assert "1 stored runs were run again: explorer_sha256 differed (1)" in md
+    assert "pacing between 2 cells" in head
+    line = next(ln for ln in head.splitlines() if ln.startswith("trailblaze run "))
+    assert line.startswith("trailblaze run lab_6x5 --seed 0 --explorer ")
+    assert f"{plugin}:Mine" in line and "--locomotion planar --max-decisions 60" in line
+    s = json.loads((out / "runs" / "lab_6x5" / "0.json").read_text())
+    assert s["explorer_sha256"] == sha and s["status"] == "stuck"
+    # The line reproduces it: the same run, the same end.
+    import shlex
+
+    redo = tmp_path / "redo.json"
+    assert main([*shlex.split(line)[1:], "--summary", str(redo)]) == 1
+    again = json.loads(redo.read_text())
+    assert (again["status"], again["decisions"], again["end_reason"]) == (
+        s["status"], s["decisions"], s["end_reason"])
+    text = _check_html(out / "report.html")
+    assert "Failing runs (1)" in text and "pacing between 2 cells" in text
+    assert text.count("data:image/png;base64,") == 3 + 1  # and the failing run's map
+    # --fresh reuses nothing.
+    assert main([*args, "--fresh"]) == 1
+    assert "--fresh: every run was run again" in (out / "report.md").read_text()
