@@ -72,9 +72,10 @@ class ExplorePhysicsEnv(gym.Env):
 
     ## Episode end
     Terminated when coverage reaches the scenario's ``limits.target_coverage``, no reachable
-    frontier is left (``explored``) or the robot fell (``info["fell"]``); truncated when the decision budget (``max_decisions``, default
-    the scenario's ``limits.max_decisions``) or ``limits.max_sim_time_s`` is spent: the
-    runner's statuses ``target_reached`` / ``fell`` and ``budget_spent``
+    frontier is left (``explored``) or the robot fell (``info["fell"]``); truncated when the
+    decision budget (``max_decisions``, default the scenario's ``limits.max_decisions``) or
+    ``limits.max_sim_time_s`` is spent or the robot is stuck: the runner's statuses
+    ``target_reached`` / ``explored`` / ``fell``, ``budget_spent`` and ``stuck``
     (``info["status"]``, ``"running"`` before the end). Stepping an ended episode raises.
 
     ## Info

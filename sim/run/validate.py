@@ -190,8 +190,8 @@ def run_line(spec: RunSpec, s: dict[str, Any], done: int, total: int) -> str:
 
 
 def stale_runs(out: Path, specs: list[RunSpec]) -> dict[str, int]:
-    """Stored runs in ``out`` for these specs that will not be reused, counted by the first
-    part of their identity that differs (``explorer_sha256``, ``trailblaze``...)."""
+    """Stored runs in ``out`` for these specs that will not be reused, counted by the parts
+    of their identity that differ (``explorer_sha256``, ``trailblaze``...)."""
     counts: dict[str, int] = {}
     for spec in specs:
         try:
@@ -209,7 +209,8 @@ def stale_runs(out: Path, specs: list[RunSpec]) -> dict[str, int]:
                 spec.explorer_sha256):
             diff = ["explorer_sha256"]
         if diff:
-            counts[diff[0]] = counts.get(diff[0], 0) + 1
+            key = " and ".join(diff)
+            counts[key] = counts.get(key, 0) + 1
     return counts
 
 

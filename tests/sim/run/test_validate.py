@@ -149,13 +149,22 @@ def test_frontier_passes_a_tiny_suite(tmp_path: Path, capsys: pytest.CaptureFixt
     p = _suite(tmp_path, TINY.format(decisions=6, criteria=PASSING))
     out = tmp_path / "out"
     assert main(["validate", "frontier", "--suite", str(p), "--out", str(out), "--workers",
-                 "2", "--no-progress"]) == 0
-    assert "PASS" in capsys.readouterr().err
+                 "2"]) == 0
+    err = capsys.readouterr().err
+    assert "PASS" in err
+    # stderr is no terminal: no bar, one line per finished run (entry, seed, status, coverage,
+    # collisions, seconds).
+    runs = [ln for ln in err.splitlines() if ln.startswith("validate: [")]
+    assert len(runs) == 2 and all(re.fullmatch(
+        r"validate: \[[12]/2\] quick seed [01]: \w+, coverage \d\.\d{3}, \d+ collisions, "
+        r"\d+\.\d s", ln) for ln in runs), runs
     md = (out / "report.md").read_text()
     assert md.index("**PASS") < md.index("## Criteria") < md.index("## Coverage per decision")
     for section in ("## Collisions and falls per run", "## Worst run", "## Runs",
-                    "## Provenance", "sha256", "trailblaze validate frontier"):
+                    "## Provenance", "sha256", "trailblaze validate frontier",
+                    "min_clearance_m", "built-in: identified by the trailblaze version"):
         assert section in md
+    assert "## Failing runs" not in md
     assert md.count("| quick | ") == 2 + 1  # two runs and the criteria row
     for f in ("coverage.png", "safety.png", "worst_run.png"):
         assert (out / "figures" / f).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
@@ -179,8 +188,16 @@ def test_random_fails_a_coverage_demand_and_the_report_says_where(
     assert "**FAIL: min_coverage in quick (2 of 2 runs)**" in head
     assert "| min_coverage | quick | 0, 1 |" in head
     assert "coverage < 0.9 (seed 0: " in head
+    # Each failing run: why it ended, the command that reproduces it, its files and map.
+    assert "## Failing runs (2)" in head and head.count("Why it ended: spent its budget") == 2
+    assert "trailblaze run quick --seed 1 --explorer random --locomotion planar " \
+        "--max-decisions 3" in head
+    assert "[recording](recordings/quick/0.rrd)" in head
+    for seed in (0, 1):
+        assert (out / "figures" / f"fail_quick_{seed}.png").read_bytes()[:4] == b"\x89PNG"
     text = _check_html(out / "report.html")
     assert 'class="verdict FAIL"' in text and '<tr class="bad">' in text
+    assert text.count("data:image/png;base64,") == 3 + 2
 
 
 def test_report_renders_in_a_headless_browser(tmp_path: Path) -> None:
@@ -235,6 +252,7 @@ def test_ctrl_c_leaves_a_partial_report_exit_130(tmp_path: Path) -> None:
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == 130, err
+    assert "validate: [1/2] quick seed 0: budget_spent, coverage " in err  # stderr a pipe
     md = (out / "report.md").read_text()
     assert "**INCOMPLETE: 1 of 2 runs judged (interrupted)" in md, md[:300]
     _check_html(out / "report.html")
