@@ -434,8 +434,7 @@ def _map_figure(r: RunRecord, out: Path, path: Path) -> bool:
     keys = list(_MAP_COLOURS)
     grid = np.array([[keys.index(c) if c in keys else 0 for c in row] for row in rows])
     h, w = grid.shape[0] * cell, grid.shape[1] * cell
-    fig, ax = plt.subplots(figsize=(6.4, max(3.0, 6.4 * h / w + 0.8)) if w >= h
-                           else (max(3.5, 6.4 * w / h), 7.0))
+    fig, ax = plt.subplots(figsize=(min(9.0, 2.8 + 4.6 * w / h), 4.6))
     ax.imshow(grid, origin="lower", extent=(0, w, 0, h), interpolation="nearest",
               cmap=ListedColormap(list(_MAP_COLOURS.values())), vmin=0, vmax=len(keys) - 1)
     traj = []
@@ -469,7 +468,6 @@ def _map_figure(r: RunRecord, out: Path, path: Path) -> bool:
     ax.legend(handles=handles, fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     ax.set(xlim=(0, w), ylim=(0, h), aspect="equal", xlabel="x (m)", ylabel="y (m)",
            title=f"{r.label} seed {r.seed}: {r.status}, coverage {_fmt(r.coverage)}")
-    fig.tight_layout()
-    fig.savefig(path, dpi=100)
+    fig.savefig(path, dpi=100, bbox_inches="tight")
     plt.close(fig)
     return True
