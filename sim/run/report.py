@@ -15,12 +15,19 @@ from pathlib import Path
 from typing import Any
 
 from trailblaze.sim.run.readback import read_path
+from trailblaze.sim.run.report_failing import (
+    MAX_FAILING_FIGURES,
+    clearance_text,
+    fail_figure_name,
+    failing_html,
+    failing_markdown,
+    map_figure,
+    reuse_lines,
+)
 from trailblaze.sim.run.suite import CRITERIA
 from trailblaze.sim.run.validate import Report, RunRecord, curve_band
 
 FIGURES = ("coverage.png", "safety.png", "worst_run.png")
-MAX_FAILING_FIGURES = 12
-"""Failing runs drawn (map, frontiers, path); the others are listed with reason and command."""
 _CSS = """
 body{font:15px/1.45 system-ui,-apple-system,Segoe UI,sans-serif;max-width:1180px;margin:24px auto;
 padding:0 16px;color:#1d2330}h1{font-size:24px;margin:0 0 4px}h2{font-size:19px;margin:28px 0 8px;
@@ -46,8 +53,8 @@ def write_reports(rep: Report, out_dir: str | Path) -> tuple[Path, Path]:
             "safety.png": _safety_figure(rep, out / "figures" / "safety.png"),
             "worst_run.png": _path_figure(rep, worst, out, out / "figures" / "worst_run.png")}
     for r in rep.failing()[:MAX_FAILING_FIGURES]:
-        name = _fail_figure_name(r)
-        figs[name] = _map_figure(r, out, out / "figures" / name)
+        name = fail_figure_name(r)
+        figs[name] = map_figure(r, out, out / "figures" / name)
     md, page = out / "report.md", out / "report.html"
     md.write_text(_markdown(rep, worst, figs), encoding="utf-8")
     page.write_text(_html(rep, worst, figs, out), encoding="utf-8")
@@ -64,7 +71,7 @@ def _fmt(v: Any, digits: int = 3) -> str:
 def _headline(rep: Report) -> str:
     runs = len(rep.records)
     if rep.verdict == "PASS":
-        return f"PASS: every criterion holds in all {runs} runs" + _clearance_text(rep)
+        return f"PASS: every criterion holds in all {runs} runs" + clearance_text(rep)
     if rep.verdict == "INCOMPLETE":
         return (f"INCOMPLETE: {runs} of {runs + rep.not_run} runs judged (interrupted); "
                 "run the same command again to resume")
@@ -75,37 +82,6 @@ def _headline(rep: Report) -> str:
         parts.setdefault(f.criterion, []).append(f"{f.label} ({what})")
     cut = f" (interrupted: {rep.not_run} runs not run)" if rep.interrupted else ""
     return "FAIL: " + "; ".join(f"{c} in {', '.join(v)}" for c, v in parts.items()) + cut
-
-
-def _clearance_text(rep: Report) -> str:
-    near = rep.min_clearance()
-    if near is None:
-        return "; no run came within 2 m of an obstacle"
-    return (f"; smallest clearance {near.min_clearance_m:.3f} m ({near.label} seed "
-            f"{near.seed})")
-
-
-def _reuse_lines(rep: Report) -> list[str]:
-    """How many stored runs were reused, why they matched, and what made the others re-run."""
-    if rep.fresh:
-        return ["--fresh: every run was run again, nothing stored was reused"]
-    out = []
-    if rep.reused:
-        ex = rep.provenance["explorer"]
-        who = (f"explorer file sha256 {ex['sha256'][:16]}..." if ex.get("sha256")
-               else f"built-in explorer {ex['name']}")
-        out.append(f"{rep.reused} runs reused from an earlier call into this folder: each "
-                   "stored run's identity equals this call's (scenario sha256 and overrides, "
-                   f"seed, locomotion, {who}, trailblaze "
-                   f"{rep.provenance['versions'].get('trailblaze')})")
-    if rep.stale:
-        why = ", ".join(f"{k} differed ({n})" for k, n in rep.stale.items())
-        out.append(f"{sum(rep.stale.values())} stored runs were run again: {why}")
-    return out
-
-
-def _fail_figure_name(r: RunRecord) -> str:
-    return f"fail_{r.label}_{r.seed}.png"
 
 
 def _criteria_rows(rep: Report) -> list[list[str]]:
@@ -158,26 +134,12 @@ def _markdown(rep: Report, worst: RunRecord | None, figs: dict[str, bool]) -> st
              f"**{_headline(rep)}**", ""]
     if m.description:
         lines += [m.description, ""]
-    lines += [*(f"_{line}._" for line in _reuse_lines(rep)), ""] if _reuse_lines(rep) else []
+    lines += [*(f"_{line}._" for line in reuse_lines(rep)), ""] if reuse_lines(rep) else []
     if rep.failures:
         lines += _md_table(["criterion", "run", "seeds", "detail"],
                            [[f.criterion, f.label, ", ".join(map(str, f.seeds)), f.detail]
                             for f in rep.failures]) + [""]
-    failing = rep.failing()
-    if failing:
-        lines += [f"## Failing runs ({len(failing)})", ""]
-        for k, r in enumerate(failing):
-            lines += [f"### `{r.label}` seed {r.seed}: {r.status}", "",
-                      f"Why it ended: {r.end_reason}", "",
-                      "Reproduce:", "", "```", r.reproduce, "```", "",
-                      f"Files: [summary]({r.summary_file})"
-                      + (f", [recording]({r.rrd_file}) (`trailblaze view {r.rrd_file}`)"
-                         if r.rrd_file else ", no recording"), ""]
-            name = _fail_figure_name(r)
-            if k < MAX_FAILING_FIGURES and figs.get(name):
-                lines += [f"![map of {r.label} seed {r.seed}](figures/{name})", ""]
-            if r.traceback:
-                lines += ["Traceback:", "", "```", r.traceback.rstrip(), "```", ""]
+    lines += failing_markdown(rep, figs)
     lines += ["## Criteria", "", "Per run entry (`-`: not gated); docs/VALIDATE.md.", ""]
     lines += _md_table(["run", *CRITERIA], _criteria_rows(rep)) + [""]
     for title, name, caption in _figure_texts(rep, worst):
@@ -219,7 +181,7 @@ def _provenance_lines(rep: Report) -> list[str]:
     out += [f"scenario: {k}  sha256 {v}" for k, v in p["scenarios"].items()]
     out += [f"command:  {p['command']}", f"date:     {p['date']}", f"host:     {p['host']}",
             f"backend:  {p['backend']}; wall time {rep.wall_time_s:.1f} s",
-            *(f"reuse:    {line}" for line in _reuse_lines(rep)),
+            *(f"reuse:    {line}" for line in reuse_lines(rep)),
             "versions: " + ", ".join(f"{k} {v}" for k, v in p["versions"].items()),
             "          " + ("every run's summary records these versions"
                             if p["runs_versions_match"] else
@@ -254,29 +216,12 @@ def _html(rep: Report, worst: RunRecord | None, figs: dict[str, bool], out: Path
             f'<div class="verdict {rep.verdict}">{_h(_headline(rep))}</div>']
     if m.description:
         body.append(f'<p class="muted">{_h(m.description)}</p>')
-    body += [f'<p class="muted"><i>{_h(line)}.</i></p>' for line in _reuse_lines(rep)]
+    body += [f'<p class="muted"><i>{_h(line)}.</i></p>' for line in reuse_lines(rep)]
     if rep.failures:
         body.append(_html_table(["criterion", "run", "seeds", "detail"],
                                 [[f.criterion, f.label, ", ".join(map(str, f.seeds)), f.detail]
                                  for f in rep.failures]))
-    failing = rep.failing()
-    if failing:
-        body.append(f"<h2>Failing runs ({len(failing)})</h2>")
-        for k, r in enumerate(failing):
-            body += [f"<h3><code>{_h(r.label)}</code> seed {r.seed}: {_h(r.status)}</h3>",
-                     f'<p class="reason"><b>Why it ended:</b> {_h(r.end_reason)}</p>',
-                     f"<p><b>Reproduce:</b></p><pre>{_h(r.reproduce)}</pre>",
-                     f'<p>Files: <a href="{_h(r.summary_file)}">summary</a>'
-                     + (f', <a href="{_h(r.rrd_file)}">recording</a> (<code>trailblaze view '
-                        f"{_h(r.rrd_file)}</code>)" if r.rrd_file else ", no recording")
-                     + "</p>"]
-            name = _fail_figure_name(r)
-            if k < MAX_FAILING_FIGURES and figs.get(name):
-                data = base64.b64encode((out / "figures" / name).read_bytes()).decode("ascii")
-                body.append(f'<img alt="map of {_h(r.label)} seed {r.seed}" '
-                            f'src="data:image/png;base64,{data}">')
-            if r.traceback:
-                body.append(f"<p><b>Traceback:</b></p><pre>{_h(r.traceback.rstrip())}</pre>")
+    body += failing_html(rep, figs, out)
     body += ["<h2>Criteria</h2>", '<p class="muted">Per run entry (-: not gated); see '
              "docs/VALIDATE.md.</p>", _html_table(["run", *CRITERIA], _criteria_rows(rep))]
     for title, name, caption in _figure_texts(rep, worst):
@@ -414,60 +359,3 @@ def _path_figure(rep: Report, worst: RunRecord | None, out: Path, path: Path) ->
     plt.close(fig)
     return True
 
-
-_MAP_COLOURS = {"?": "#b9bec7", ".": "#ffffff", "#": "#3d4148", "F": "#ff8c00", "f": "#ffd08a"}
-
-
-def _map_figure(r: RunRecord, out: Path, path: Path) -> bool:
-    """A failing run: the robot's own map at the end (``final_map``) with the frontiers it
-    left, its body path from the recording, start, end and where it got stuck."""
-    import matplotlib.pyplot as plt
-    import numpy as np
-    from matplotlib.colors import ListedColormap
-    from matplotlib.patches import Patch
-
-    rows = r.summary.get("final_map")
-    if not rows:
-        return False
-    arena = (r.summary.get("scenario_effective") or {}).get("arena") or {}
-    cell = float(arena.get("cell_size_m") or 1.0)
-    keys = list(_MAP_COLOURS)
-    grid = np.array([[keys.index(c) if c in keys else 0 for c in row] for row in rows])
-    h, w = grid.shape[0] * cell, grid.shape[1] * cell
-    fig, ax = plt.subplots(figsize=(min(9.0, 2.8 + 4.6 * w / h), 4.6))
-    ax.imshow(grid, origin="lower", extent=(0, w, 0, h), interpolation="nearest",
-              cmap=ListedColormap(list(_MAP_COLOURS.values())), vmin=0, vmax=len(keys) - 1)
-    traj = []
-    if r.rrd_file:
-        try:
-            traj = read_path(out / r.rrd_file)["trajectory"]
-        except (ValueError, OSError):
-            traj = []
-    if traj:
-        xy = list(zip(*traj, strict=True))
-        ax.plot(xy[0], xy[1], color="#1f4f96", lw=1.5, zorder=3, label="body path")
-    for key, mark, color in (("start_cell", "o", "#13a15a"), ("final_cell", "s", "#e67e22")):
-        c = r.summary.get(key)
-        if c:
-            ax.plot((c[1] + 0.5) * cell, (c[0] + 0.5) * cell, mark, color=color, ms=9,
-                    zorder=4, mec="k", label=key.replace("_", " "))
-    st = r.summary.get("stuck")
-    if isinstance(st, dict):
-        ax.plot(*st["position_m"], "X", color="#c0392b", ms=12, mec="k", zorder=5,
-                label=f"stuck ({st.get('kind')})")
-    ev = r.summary.get("collision_events") or []
-    if ev:
-        ax.plot([e["position_m"][0] for e in ev], [e["position_m"][1] for e in ev], "x",
-                color="#d100b4", ms=8, mew=2, zorder=5, label=f"collisions ({r.collisions})")
-    n_f = sum(row.count("F") for row in rows)
-    handles, _ = ax.get_legend_handles_labels()
-    handles += [Patch(fc=_MAP_COLOURS["F"], label=f"frontier never scanned from ({n_f})"),
-                Patch(fc=_MAP_COLOURS["f"], label="frontier scanned from"),
-                Patch(fc=_MAP_COLOURS["?"], label="unknown"),
-                Patch(fc=_MAP_COLOURS["#"], label="occupied / too close")]
-    ax.legend(handles=handles, fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
-    ax.set(xlim=(0, w), ylim=(0, h), aspect="equal", xlabel="x (m)", ylabel="y (m)",
-           title=f"{r.label} seed {r.seed}: {r.status}, coverage {_fmt(r.coverage)}")
-    fig.savefig(path, dpi=100, bbox_inches="tight")
-    plt.close(fig)
-    return True

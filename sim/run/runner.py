@@ -34,15 +34,13 @@ import mujoco
 import numpy as np
 import yaml
 
-from trailblaze.policy.explorers.classical import bfs_distance, descend
 from trailblaze.policy.explorers.episode import Episode, StepResult
-from trailblaze.policy.mapping.actions import ACTIONS
-from trailblaze.policy.mapping.grid import FREE, UNKNOWN
 from trailblaze.policy.mapping.occupancy import OccupancyMap
 from trailblaze.policy.mapping.worlds import WorldError, check_start, random_start
 from trailblaze.sim.go1 import constants as C
 from trailblaze.sim.go1.walker import Walker
 from trailblaze.sim.run.control import ControlRealism
+from trailblaze.sim.run.ends import finished, pacing_window, reachable_frontiers
 from trailblaze.sim.run.estimator import PoseEstimator
 from trailblaze.sim.run.falls import FallWatch
 from trailblaze.sim.run.provenance import sha256_file
@@ -72,7 +70,7 @@ from trailblaze.sim.world.lidar import MujocoLidar
 from trailblaze.sim.world.terrain import GroundContactMonitor, SupportPlane, ground_below
 
 __all__ = ["EXIT_CODES", "MAX_EVENTS", "STATUSES", "Progress", "RunResult", "effective_scenario",
-           "run_scenario"]
+           "finished", "pacing_window", "reachable_frontiers", "run_scenario"]
 
 SETTLE_S = 0.4
 """Sim time the legged robot stands before the first scan, seconds."""
@@ -289,113 +287,6 @@ def start_episode(st: RunState, robot: RobotPlatform) -> Episode | None:
     robot.path.append(ep.cell)
     st.cells.append(ep.cell)
     return ep
-
-
-def pacing_window(scenario: Scenario, shape: tuple[int, int]) -> int:
-    """``limits.pacing_decisions``, with None scaled to the arena: half its cell count,
-    between 10 and 100 (a 30-cell lab arena: 15; the 50 x 50 forest: 100)."""
-    w = scenario.limits.pacing_decisions
-    return int(w) if w is not None else max(10, min(100, shape[0] * shape[1] // 2))
-
-
-def reachable_frontiers(ep: Episode, count: bool = False) -> int:
-    """Frontier cells the robot has not scanned from that it can still walk to (the nearest
-    frontier planner's targets: the safety filter's move rules, body clearance included).
-    Without ``count``: 1 if there is one, else 0 (the search stops at the robot's cell)."""
-    ctx = ep.context
-    targets = ctx.frontier & (ep.visits == 0)
-    if not targets.any():
-        return 0
-    free, edges = ctx.state == FREE, ep.view().edges
-    dist = bfs_distance(free, targets, ep.cell, edges)
-    if descend(dist, ep.cell, ctx.feasible) is None and dist[ep.cell] < 0:
-        return 0
-    if not count:
-        return 1
-    # From the robot: its cell, or the cells its feasible moves reach (with body clearance
-    # its own cell can read blocked while the filter still lets it leave).
-    src = np.zeros_like(free)
-    if free[ep.cell]:
-        src[ep.cell] = True
-    else:
-        for a in np.flatnonzero(ctx.feasible):
-            i, j = ep.cell[0] + ACTIONS[a][0], ep.cell[1] + ACTIONS[a][1]
-            if 0 <= i < free.shape[0] and 0 <= j < free.shape[1] and free[i, j]:
-                src[i, j] = True
-    return int(np.count_nonzero(targets & (bfs_distance(free, src, None, edges) >= 0)))
-
-
-def _cells_text(cells: list[tuple[int, int]]) -> str:
-    return ", ".join(str(list(c)) for c in cells)
-
-
-def _pattern(st: RunState, idle: int) -> tuple[str, str, int] | None:
-    """(kind, words, distinct cells) of the last ``idle`` moves when they kept to a few
-    cells (at most a third as many as moves), else None."""
-    window = st.cells[-(idle + 1):]
-    distinct = list(dict.fromkeys(window))
-    n = len(distinct)
-    if n > max(1, idle // 3):
-        return None
-    if n == 1:
-        return "still", f"standing still in cell {list(distinct[0])}", 1
-    if n == 2:
-        return "pacing", f"pacing between 2 cells ({_cells_text(distinct)})", 2
-    shown = _cells_text(distinct[:6]) + (", ..." if n > 6 else "")
-    return "circling", f"circling among {n} cells ({shown})", n
-
-
-def finished(st: RunState) -> bool:
-    """Whether the run ends before the next decision: the target coverage reached, nothing
-    reachable left to explore, a decision / sim-time budget spent or the robot stuck
-    (``st.status`` and ``st.reason`` then say which)."""
-    lim = st.scenario.limits
-    if st.coverage >= lim.target_coverage:
-        st.status, st.reason = "target_reached", f"coverage >= {lim.target_coverage}"
-        return True
-    ep = st.episode
-    if ep is not None and ep.map is not None and not reachable_frontiers(ep):
-        unknown = int(np.count_nonzero(ep.map.state == UNKNOWN))
-        st.status = "explored"
-        st.reason = (f"no reachable frontier left: every frontier cell the robot can walk to "
-                     f"was scanned from; coverage {st.coverage:.3f}, {unknown} cells still "
-                     "unknown are out of its reach or sight")
-        return True
-    if st.decisions >= lim.max_decisions:
-        st.status, st.reason = "budget_spent", f"{lim.max_decisions} decisions"
-        return True
-    if st.sim_time_s >= lim.max_sim_time_s:
-        st.status, st.reason = "budget_spent", f"{lim.max_sim_time_s} s sim time"
-        return True
-    if ep is None:
-        return False
-    still = bool(lim.stuck_decisions) and ep.idle >= lim.stuck_decisions
-    wander = bool(lim.stuck_map_decisions) and ep.map_idle >= lim.stuck_map_decisions
-    window = pacing_window(st.scenario, ep.map.state.shape)
-    pattern = (_pattern(st, ep.map_idle) if window and ep.map_idle >= window else None)
-    if still or wander or pattern is not None:
-        if pattern is not None:
-            kind, what, _ = pattern
-            idle = ep.map_idle
-            what += " without any scan finding a new cell"
-        elif still:
-            kind, idle = "still", ep.idle
-            what = f"standing still in cell {list(ep.cell)}: no move changed the map or the cell"
-        else:
-            kind, idle = "wandering", ep.map_idle
-            what = "no scan found anything new (the robot paced known cells)"
-        left = reachable_frontiers(ep, count=True)
-        st.status = "stuck"
-        st.reason = (f"{what} for {idle} decisions, at cell {list(ep.cell)}, {left} "
-                     "reachable frontier cells left")
-        xy = st.arena.grid.cell_center(*ep.cell)
-        cells = len(dict.fromkeys(st.cells[-(idle + 1):]))
-        st.stuck_at = {"cell": list(ep.cell), "position_m": [round(float(v), 3) for v in xy],
-                       "decision": st.decisions, "idle_decisions": idle,
-                       "frontier_cells": left, "kind": kind, "cells": cells}
-        st.stuck_cell = ep.cell
-        return True
-    return False
 
 
 def decide(st: RunState, robot: RobotPlatform, a_pi: int) -> StepResult:

@@ -193,7 +193,7 @@ def end_reason(st: RunState) -> str:
     if status == "budget_spent":
         left = ""
         if st.episode is not None and st.episode.map is not None:
-            from trailblaze.sim.run.runner import reachable_frontiers
+            from trailblaze.sim.run.ends import reachable_frontiers
 
             left = f", {reachable_frontiers(st.episode, count=True)} reachable frontier cells left"
         return f"spent its budget ({why}) at coverage {cov:.3f}{left}"
