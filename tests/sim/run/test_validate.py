@@ -345,3 +345,25 @@ def test_an_edited_plugin_is_validated_again_not_reused(
     # --fresh reuses nothing.
     assert main([*args, "--fresh"]) == 1
     assert "--fresh: every run was run again" in (out / "report.md").read_text()
+
+
+def test_help_and_docs_list_every_explorer_form_and_agree_on_the_default_suite(
+        capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit):
+        main(["validate", "--help"])
+    text = capsys.readouterr().out
+    doc = (Path(__file__).resolve().parents[3] / "docs" / "VALIDATE.md").read_text()
+    forms = ["trailblaze validate utility", "policy.pt", ".onnx", "my_pkg.policies:Mine",
+             "my_policy.py:Mine"]
+    for form in forms:
+        assert form in text and form in doc, form
+    # One go/no-go: the default suite, said in the first lines of both, with its run count.
+    assert "go/no-go" in text.split("EXPLORER is")[0] and "go/no-go" in doc[:400]
+    suite = load_suite("default", FRONTIER)
+    runs = sum(len(e.seeds) for e in suite.entries)
+    assert f"\n{runs} runs." in doc
+    labels = {e.label for e in suite.entries}
+    assert {"lab_4x5", "lab_6x5", "nominal", "hardware_like"} <= labels
+    nominal = next(e for e in suite.entries if e.label == "nominal")
+    assert "limits.max_decisions" not in nominal.overrides  # whole forest runs
+    assert load_suite("quick", FRONTIER).model.name == "quick"
