@@ -367,3 +367,41 @@ def test_help_and_docs_list_every_explorer_form_and_agree_on_the_default_suite(
     nominal = next(e for e in suite.entries if e.label == "nominal")
     assert "limits.max_decisions" not in nominal.overrides  # whole forest runs
     assert load_suite("quick", FRONTIER).model.name == "quick"
+
+
+def test_the_explorer_identity_of_every_form(tmp_path: Path) -> None:
+    """What a stored run's reuse is checked against: the sha256 of the file behind the
+    explorer (a plugin file, the module file of a module:attr plugin, a checkpoint or an
+    .onnx), none for a built-in baseline (the package version identifies it)."""
+    import hashlib
+
+    from trailblaze.resources import CHECKPOINT_DIR
+    from trailblaze.sim.run.setup import explorer_file
+
+    def sha(p: Path) -> str:
+        return hashlib.sha256(p.read_bytes()).hexdigest()
+
+    mine = tmp_path / "my_policy.py"
+    mine.write_text(GOOD_PLUGIN)
+    assert explorer_file(f"{mine}:Mine") == (mine.resolve(), sha(mine))
+    path, digest = explorer_file(
+        "trailblaze.policy.explorers.examples.greedy_unknown:GreedyUnknown")
+    assert path is not None and path.name == "greedy_unknown.py" and digest == sha(path)
+    assert explorer_file("sga") == ((CHECKPOINT_DIR / "sga.pt").resolve(),
+                                    sha(CHECKPOINT_DIR / "sga.pt"))
+    model = tmp_path / "policy.onnx"
+    model.write_bytes(b"not really a model, but a file with a digest")
+    assert explorer_file("sga", str(model)) == (model.resolve(), sha(model))
+    assert explorer_file("utility") == (None, None)
+    # A RunSpec's identity carries it; the edited file no longer matches.
+    from trailblaze.sim.run.plan import plan
+
+    (spec,) = plan([shipped_scenarios()["quick"]], [0], {"explorer.name": f"{mine}:Mine",
+                                                          "explorer.checkpoint": None},
+                   tmp_path / "out")
+    assert spec.identity()["explorer_sha256"] == sha(mine)
+    mine.write_text(GOOD_PLUGIN + "# edited\n")
+    (again,) = plan([shipped_scenarios()["quick"]], [0], {"explorer.name": f"{mine}:Mine",
+                                                           "explorer.checkpoint": None},
+                    tmp_path / "out")
+    assert again.identity() != spec.identity()
