@@ -71,7 +71,7 @@ def _fmt(v: Any, digits: int = 3) -> str:
 def _headline(rep: Report) -> str:
     runs = len(rep.records)
     if rep.verdict == "PASS":
-        return f"PASS: every criterion holds in all {runs} runs" + clearance_text(rep)
+        return f"PASS: every criterion holds in all {runs} runs; {clearance_text(rep)}"
     if rep.verdict == "INCOMPLETE":
         return (f"INCOMPLETE: {runs} of {runs + rep.not_run} runs judged (interrupted); "
                 "run the same command again to resume")
@@ -135,6 +135,8 @@ def _markdown(rep: Report, worst: RunRecord | None, figs: dict[str, bool]) -> st
     if m.description:
         lines += [m.description, ""]
     lines += [*(f"_{line}._" for line in reuse_lines(rep)), ""] if reuse_lines(rep) else []
+    if rep.verdict != "PASS":
+        lines += [f"Of the runs judged: {clearance_text(rep)}.", ""]
     if rep.failures:
         lines += _md_table(["criterion", "run", "seeds", "detail"],
                            [[f.criterion, f.label, ", ".join(map(str, f.seeds)), f.detail]
@@ -217,6 +219,8 @@ def _html(rep: Report, worst: RunRecord | None, figs: dict[str, bool], out: Path
     if m.description:
         body.append(f'<p class="muted">{_h(m.description)}</p>')
     body += [f'<p class="muted"><i>{_h(line)}.</i></p>' for line in reuse_lines(rep)]
+    if rep.verdict != "PASS":
+        body.append(f"<p>Of the runs judged: {_h(clearance_text(rep))}.</p>")
     if rep.failures:
         body.append(_html_table(["criterion", "run", "seeds", "detail"],
                                 [[f.criterion, f.label, ", ".join(map(str, f.seeds)), f.detail]

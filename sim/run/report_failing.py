@@ -28,10 +28,11 @@ def _fmt(v: Any, digits: int = 3) -> str:
 
 
 def clearance_text(rep: Report) -> str:
+    """"smallest clearance 0.073 m (entry seed N)": the run that came closest to an obstacle."""
     near = rep.min_clearance()
     if near is None:
-        return "; no run came within 2 m of an obstacle"
-    return (f"; smallest clearance {near.min_clearance_m:.3f} m ({near.label} seed "
+        return "no run came within 2 m of an obstacle"
+    return (f"smallest clearance {near.min_clearance_m:.3f} m ({near.label} seed "
             f"{near.seed})")
 
 

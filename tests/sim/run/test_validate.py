@@ -405,3 +405,33 @@ def test_the_explorer_identity_of_every_form(tmp_path: Path) -> None:
                                                            "explorer.checkpoint": None},
                     tmp_path / "out")
     assert again.identity() != spec.identity()
+
+
+RAISING_PLUGIN = """\
+class Mine:
+    def reset(self, rng):
+        pass
+
+    def act(self, view):
+        return helper(view.step)
+
+
+def helper(step):
+    raise ZeroDivisionError(f"no move at step {step}")
+"""
+
+
+def test_a_plugin_that_raises_shows_its_traceback_in_the_report(tmp_path: Path) -> None:
+    plugin = tmp_path / "broken.py"
+    plugin.write_text(RAISING_PLUGIN)
+    p = _suite(tmp_path, "name: s\nruns:\n  - {scenario: quick, seeds: 0, locomotion: planar, "
+               "max_decisions: 2}\ncriteria: {max_collisions_per_run: 0}\n")
+    out = tmp_path / "out"
+    assert main(["validate", f"{plugin}:Mine", "--suite", str(p), "--out", str(out),
+                 "--workers", "1", "--no-progress"]) == 1
+    md = (out / "report.md").read_text()
+    head = md.split("## Criteria")[0]
+    assert "max_error_runs" in head and "## Failing runs (1)" in head
+    assert "Traceback:" in head and "in helper" in head and "ZeroDivisionError" in head
+    assert "Of the runs judged: " in head
+    assert "Traceback" in _check_html(out / "report.html")
