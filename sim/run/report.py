@@ -16,8 +16,8 @@ from typing import Any
 
 from trailblaze.sim.run.readback import read_path
 from trailblaze.sim.run.report_failing import (
-    MAX_FAILING_FIGURES,
     clearance_text,
+    drawn,
     fail_figure_name,
     failing_html,
     failing_markdown,
@@ -52,7 +52,7 @@ def write_reports(rep: Report, out_dir: str | Path) -> tuple[Path, Path]:
     figs = {"coverage.png": _coverage_figure(rep, out / "figures" / "coverage.png"),
             "safety.png": _safety_figure(rep, out / "figures" / "safety.png"),
             "worst_run.png": _path_figure(rep, worst, out, out / "figures" / "worst_run.png")}
-    for r in rep.failing()[:MAX_FAILING_FIGURES]:
+    for r in drawn(rep):
         name = fail_figure_name(r)
         figs[name] = map_figure(r, out, out / "figures" / name)
     md, page = out / "report.md", out / "report.html"

@@ -14,7 +14,8 @@ from trailblaze.sim.run.readback import read_path
 from trailblaze.sim.run.validate import Report, RunRecord
 
 MAX_FAILING_FIGURES = 12
-"""Failing runs drawn (map, frontiers, path); the others are listed with reason and command."""
+"""Failing runs drawn (map, frontiers, path; ``drawn``); the others are listed with their
+reason and command."""
 
 
 def _h(text: Any) -> str:
@@ -55,6 +56,15 @@ def reuse_lines(rep: Report) -> list[str]:
     return out
 
 
+def drawn(rep: Report) -> list[RunRecord]:
+    """The failing runs that get a map: the first of each entry, then the others in order,
+    ``MAX_FAILING_FIGURES`` in all."""
+    failing = rep.failing()
+    firsts = list({r.label: r for r in reversed(failing)}.values())[::-1]
+    rest = [r for r in failing if r not in firsts]
+    return (firsts + rest)[:MAX_FAILING_FIGURES]
+
+
 def fail_figure_name(r: RunRecord) -> str:
     return f"fail_{r.label}_{r.seed}.png"
 
@@ -65,7 +75,7 @@ def failing_markdown(rep: Report, figs: dict[str, bool]) -> list[str]:
     failing = rep.failing()
     if failing:
         lines += [f"## Failing runs ({len(failing)})", ""]
-        for k, r in enumerate(failing):
+        for r in failing:
             lines += [f"### `{r.label}` seed {r.seed}: {r.status}", "",
                       f"Why it ended: {r.end_reason}", "",
                       "Reproduce:", "", "```", r.reproduce, "```", "",
@@ -73,7 +83,7 @@ def failing_markdown(rep: Report, figs: dict[str, bool]) -> list[str]:
                       + (f", [recording]({r.rrd_file}) (`trailblaze view {r.rrd_file}`)"
                          if r.rrd_file else ", no recording"), ""]
             name = fail_figure_name(r)
-            if k < MAX_FAILING_FIGURES and figs.get(name):
+            if figs.get(name):
                 lines += [f"![map of {r.label} seed {r.seed}](figures/{name})", ""]
             if r.traceback:
                 lines += ["Traceback:", "", "```", r.traceback.rstrip(), "```", ""]
@@ -86,7 +96,7 @@ def failing_html(rep: Report, figs: dict[str, bool], out: Path) -> list[str]:
     failing = rep.failing()
     if failing:
         body.append(f"<h2>Failing runs ({len(failing)})</h2>")
-        for k, r in enumerate(failing):
+        for r in failing:
             body += [f"<h3><code>{_h(r.label)}</code> seed {r.seed}: {_h(r.status)}</h3>",
                      f'<p class="reason"><b>Why it ended:</b> {_h(r.end_reason)}</p>',
                      f"<p><b>Reproduce:</b></p><pre>{_h(r.reproduce)}</pre>",
@@ -95,7 +105,7 @@ def failing_html(rep: Report, figs: dict[str, bool], out: Path) -> list[str]:
                         f"{_h(r.rrd_file)}</code>)" if r.rrd_file else ", no recording")
                      + "</p>"]
             name = fail_figure_name(r)
-            if k < MAX_FAILING_FIGURES and figs.get(name):
+            if figs.get(name):
                 data = base64.b64encode((out / "figures" / name).read_bytes()).decode("ascii")
                 body.append(f'<img alt="map of {_h(r.label)} seed {r.seed}" '
                             f'src="data:image/png;base64,{data}">')
