@@ -35,10 +35,10 @@ import numpy as np
 import yaml
 
 from trailblaze.policy.explorers.episode import Episode, StepResult
-from trailblaze.policy.mapping.frontiers import frontier_mask
 from trailblaze.policy.mapping.occupancy import OccupancyMap
 from trailblaze.policy.mapping.worlds import WorldError, check_start, random_start
 from trailblaze.sim.episode.build import input_error, load_explorer
+from trailblaze.sim.episode.ends import finished, pacing_window, reachable_frontiers
 from trailblaze.sim.episode.interrupts import SignalGuard
 from trailblaze.sim.episode.platform import RobotPlatform
 from trailblaze.sim.episode.status import EXIT_CODES, STATUSES
@@ -73,7 +73,7 @@ from trailblaze.sim.world.surfaces import SurfaceModel
 from trailblaze.sim.world.terrain import GroundContactMonitor, SupportPlane, ground_below
 
 __all__ = ["EXIT_CODES", "MAX_EVENTS", "STATUSES", "Progress", "RunResult", "effective_scenario",
-           "run_scenario"]
+           "finished", "pacing_window", "reachable_frontiers", "run_scenario"]
 
 SETTLE_S = 0.4
 """Sim time the legged robot stands before the first scan, seconds."""
@@ -315,49 +315,8 @@ def start_episode(st: RunState, robot: RobotPlatform) -> Episode | None:
     robot.on_step()
     ep.reset(amap, st.start)
     robot.path.append(ep.cell)
+    st.cells.append(ep.cell)
     return ep
-
-
-def finished(st: RunState) -> bool:
-    """Whether the run ends before the next decision: the target coverage reached, a
-    decision / sim-time budget spent or the robot stuck (``st.status`` and ``st.reason`` then
-    say which)."""
-    lim = st.scenario.limits
-    if st.coverage >= lim.target_coverage:
-        st.status, st.reason = "target_reached", f"coverage >= {lim.target_coverage}"
-        return True
-    if st.decisions >= lim.max_decisions:
-        st.status, st.reason = "budget_spent", f"{lim.max_decisions} decisions"
-        return True
-    if st.sim_time_s >= lim.max_sim_time_s:
-        st.status, st.reason = "budget_spent", f"{lim.max_sim_time_s} s sim time"
-        return True
-    ep = st.episode
-    if ep is None:
-        return False
-    still = bool(lim.stuck_decisions) and ep.idle >= lim.stuck_decisions
-    pacing = bool(lim.stuck_map_decisions) and ep.map_idle >= lim.stuck_map_decisions
-    if still or pacing:
-        # Frontiers of the map itself: cells navigation rules out still count as unexplored.
-        left = int(np.count_nonzero(frontier_mask(ep.map.state)))
-        idle = ep.idle if still else ep.map_idle
-        what = ("no move changed the map or the cell" if still else
-                "no scan found anything new (the robot paced known cells)")
-        if left:
-            st.status = "stuck"
-            st.reason = (f"{what} for {idle} decisions, at cell {list(ep.cell)}, {left} "
-                         "frontier cells left")
-            xy = st.arena.grid.cell_center(*ep.cell)
-            st.stuck_at = {"cell": list(ep.cell), "position_m": [round(float(v), 3) for v in xy],
-                           "decision": st.decisions, "idle_decisions": idle,
-                           "frontier_cells": left, "kind": "still" if still else "pacing"}
-        else:
-            st.status = "budget_spent"
-            st.reason = (f"nothing left to explore: no frontier, {idle} decisions "
-                         f"without a change at cell {list(ep.cell)}")
-        st.stuck_cell = ep.cell
-        return True
-    return False
 
 
 def decide(st: RunState, robot: RobotPlatform, a_pi: int) -> StepResult:
@@ -369,6 +328,7 @@ def decide(st: RunState, robot: RobotPlatform, a_pi: int) -> StepResult:
     step = ep.step(a_pi)
     if not step.ended:  # a fall ends the move, and the episode, where it happened
         robot.path.append(ep.cell)
+        st.cells.append(ep.cell)
     st.coverage_at_decision.append(st.coverage)
     return step
 

@@ -14,6 +14,17 @@ import html
 from pathlib import Path
 from typing import Any
 
+from trailblaze.sim.gate.report_failing import (
+    clearance_text,
+    disagreements,
+    drawn,
+    fail_figure_name,
+    failing_html,
+    failing_markdown,
+    map_figure,
+    reuse_lines,
+    stack,
+)
 from trailblaze.sim.gate.suite import CRITERIA
 from trailblaze.sim.gate.validate import Report, RunRecord, curve_band
 from trailblaze.sim.recording.reader import read_path
@@ -30,7 +41,8 @@ collapse;font-size:13px;margin:8px 0}th,td{border:1px solid #dde2ea;padding:3px 
 text-align:left}th{background:#f3f5f9}td.num{text-align:right;font-variant-numeric:tabular-nums}
 tr.bad td{background:#fdf0f0}img{max-width:100%;border:1px solid #eef0f4}code{font-size:12.5px;
 background:#f3f5f9;padding:1px 4px;border-radius:3px}.muted{color:#667085}.wide{overflow-x:auto}
-pre{background:#f6f7f9;padding:10px;overflow-x:auto;font-size:12px}
+pre{background:#f6f7f9;padding:10px;overflow-x:auto;font-size:12px}h3{font-size:16px;
+margin:20px 0 4px}.reason{background:#fdf0f0;border-left:4px solid #c0392b;padding:6px 10px}
 """
 
 
@@ -42,6 +54,9 @@ def write_reports(rep: Report, out_dir: str | Path) -> tuple[Path, Path]:
     figs = {"coverage.png": _coverage_figure(rep, out / "figures" / "coverage.png"),
             "safety.png": _safety_figure(rep, out / "figures" / "safety.png"),
             "worst_run.png": _path_figure(rep, worst, out, out / "figures" / "worst_run.png")}
+    for r in drawn(rep):
+        name = fail_figure_name(r)
+        figs[name] = map_figure(r, out, out / "figures" / name)
     md, page = out / "report.md", out / "report.html"
     md.write_text(_markdown(rep, worst, figs), encoding="utf-8")
     page.write_text(_html(rep, worst, figs, out), encoding="utf-8")
@@ -58,7 +73,7 @@ def _fmt(v: Any, digits: int = 3) -> str:
 def _headline(rep: Report) -> str:
     runs = len(rep.records)
     if rep.verdict == "PASS":
-        return f"PASS: every criterion holds in all {runs} runs"
+        return f"PASS: every criterion holds in all {runs} runs; {clearance_text(rep)}"
     if rep.verdict == "INCOMPLETE":
         return (f"INCOMPLETE: {runs} of {runs + rep.not_run} runs judged (interrupted); "
                 "run the same command again to resume")
@@ -83,35 +98,8 @@ def _run_rows(rep: Report) -> list[tuple[RunRecord, list[str]]]:
         rows.append((r, [r.label, str(r.seed), stack(r.summary) or r.locomotion or "-",
                          r.status, _fmt(r.coverage),
                          _fmt(r.decisions), _fmt(r.collisions), "1" if r.fell else "0",
-                         _fmt(r.interventions), "FAIL" if (r.label, r.seed) in bad else "ok"]))
-    return rows
-
-
-def stack(summary: dict[str, Any]) -> str:
-    """``legged/raibert``, ``legged/mpc`` or ``planar``: the locomotion stack of a run."""
-    loc, ctrl = summary.get("locomotion"), summary.get("controller")
-    if loc == "legged" and ctrl in ("raibert", "mpc"):
-        return f"legged/{ctrl}"
-    return str(loc) if loc else ""
-
-
-def disagreements(rep: Report) -> list[list[str]]:
-    """Runs of the same scenario and seed on both legged stacks where one meets every
-    criterion and the other does not: the verdict depends on the locomotion, not on the
-    explorer. Rows: scenario, seed, each stack's outcome."""
-    bad = {(f.label, s) for f in rep.failures for s in f.seeds}
-    by: dict[tuple[str, int], dict[str, tuple[bool, str]]] = {}
-    for r in rep.records:
-        st = stack(r.summary)
-        if st.startswith("legged/"):
-            fail = (r.label, r.seed) in bad
-            by.setdefault((r.scenario, r.seed), {})[st] = (fail, f"{r.label}: "
-                                                           f"{'FAIL' if fail else 'ok'} "
-                                                           f"({r.status})")
-    rows = []
-    for (scen, seed), got in sorted(by.items()):
-        if len(got) == 2 and len({f for f, _ in got.values()}) == 2:
-            rows.append([scen, str(seed), *(got[k][1] for k in sorted(got))])
+                         _fmt(r.interventions), _fmt(r.min_clearance_m),
+                         "FAIL" if (r.label, r.seed) in bad else "ok"]))
     return rows
 
 
@@ -132,7 +120,7 @@ def _ended_rows(rep: Report) -> list[list[str]]:
 
 
 _RUN_HEAD = ["run", "seed", "locomotion", "status", "coverage", "decisions", "collisions",
-             "falls", "interventions", "gate"]
+             "falls", "interventions", "min_clearance_m", "gate"]
 
 
 # --------------------------------------------------------------------------------- markdown
@@ -149,10 +137,14 @@ def _markdown(rep: Report, worst: RunRecord | None, figs: dict[str, bool]) -> st
              f"**{_headline(rep)}**", ""]
     if m.description:
         lines += [m.description, ""]
+    lines += [*(f"_{line}._" for line in reuse_lines(rep)), ""] if reuse_lines(rep) else []
+    if rep.verdict != "PASS":
+        lines += [f"Of the runs judged: {clearance_text(rep)}.", ""]
     if rep.failures:
         lines += _md_table(["criterion", "run", "seeds", "detail"],
                            [[f.criterion, f.label, ", ".join(map(str, f.seeds)), f.detail]
                             for f in rep.failures]) + [""]
+    lines += failing_markdown(rep, figs)
     lines += ["## Criteria", "", "Per run entry (`-`: not gated); docs/VALIDATE.md.", ""]
     lines += _md_table(["run", *CRITERIA], _criteria_rows(rep)) + [""]
     for title, name, caption in _figure_texts(rep, worst):
@@ -191,13 +183,16 @@ def _figure_texts(rep: Report, worst: RunRecord | None) -> list[tuple[str, str, 
 def _provenance_lines(rep: Report) -> list[str]:
     p = rep.provenance
     ex = p["explorer"]
+    runs_sha = [v for v in ex.get("runs_sha256", []) if v != ex.get("sha256")]
     out = [f"explorer: {ex['name']}" + (f"  file {ex['path']}  sha256 {ex['sha256']}"
-                                        if ex.get("sha256") else "  (no file)"),
+                                        if ex.get("sha256") else
+                                        "  (built-in: identified by the trailblaze version)"),
+           *(f"          a judged run used an explorer file of sha256 {v}" for v in runs_sha),
            f"suite:    {p['suite']['path']}  sha256 {p['suite']['sha256']}"]
     out += [f"scenario: {k}  sha256 {v}" for k, v in p["scenarios"].items()]
     out += [f"command:  {p['command']}", f"date:     {p['date']}", f"host:     {p['host']}",
-            f"backend:  {p['backend']}; wall time {rep.wall_time_s:.1f} s"
-            + (f" ({rep.reused} runs reused from an earlier call)" if rep.reused else ""),
+            f"backend:  {p['backend']}; wall time {rep.wall_time_s:.1f} s",
+            *(f"reuse:    {line}" for line in reuse_lines(rep)),
             "versions: " + ", ".join(f"{k} {v}" for k, v in p["versions"].items()),
             "          " + ("every run's summary records these versions"
                             if p["runs_versions_match"] else
@@ -232,10 +227,14 @@ def _html(rep: Report, worst: RunRecord | None, figs: dict[str, bool], out: Path
             f'<div class="verdict {rep.verdict}">{_h(_headline(rep))}</div>']
     if m.description:
         body.append(f'<p class="muted">{_h(m.description)}</p>')
+    body += [f'<p class="muted"><i>{_h(line)}.</i></p>' for line in reuse_lines(rep)]
+    if rep.verdict != "PASS":
+        body.append(f"<p>Of the runs judged: {_h(clearance_text(rep))}.</p>")
     if rep.failures:
         body.append(_html_table(["criterion", "run", "seeds", "detail"],
                                 [[f.criterion, f.label, ", ".join(map(str, f.seeds)), f.detail]
                                  for f in rep.failures]))
+    body += failing_html(rep, figs, out)
     body += ["<h2>Criteria</h2>", '<p class="muted">Per run entry (-: not gated); see '
              "docs/VALIDATE.md.</p>", _html_table(["run", *CRITERIA], _criteria_rows(rep))]
     for title, name, caption in _figure_texts(rep, worst):
@@ -378,3 +377,4 @@ def _path_figure(rep: Report, worst: RunRecord | None, out: Path, path: Path) ->
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return True
+

@@ -149,13 +149,22 @@ def test_frontier_passes_a_tiny_suite(tmp_path: Path, capsys: pytest.CaptureFixt
     p = _suite(tmp_path, TINY.format(decisions=6, criteria=PASSING))
     out = tmp_path / "out"
     assert main(["validate", "frontier", "--suite", str(p), "--out", str(out), "--workers",
-                 "2", "--no-progress"]) == 0
-    assert "PASS" in capsys.readouterr().err
+                 "2"]) == 0
+    err = capsys.readouterr().err
+    assert "PASS" in err
+    # stderr is no terminal: no bar, one line per finished run (entry, seed, status, coverage,
+    # collisions, seconds).
+    runs = [ln for ln in err.splitlines() if ln.startswith("validate: [")]
+    assert len(runs) == 2 and all(re.fullmatch(
+        r"validate: \[[12]/2\] quick seed [01]: \w+, coverage \d\.\d{3}, \d+ collisions, "
+        r"\d+\.\d s", ln) for ln in runs), runs
     md = (out / "report.md").read_text()
     assert md.index("**PASS") < md.index("## Criteria") < md.index("## Coverage per decision")
     for section in ("## Collisions and falls per run", "## Worst run", "## Runs",
-                    "## Provenance", "sha256", "trailblaze validate frontier"):
+                    "## Provenance", "sha256", "trailblaze validate frontier",
+                    "min_clearance_m", "built-in: identified by the trailblaze version"):
         assert section in md
+    assert "## Failing runs" not in md
     assert md.count("| quick | ") == 2 + 1  # two runs and the criteria row
     for f in ("coverage.png", "safety.png", "worst_run.png"):
         assert (out / "figures" / f).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
@@ -179,8 +188,16 @@ def test_random_fails_a_coverage_demand_and_the_report_says_where(
     assert "**FAIL: min_coverage in quick (2 of 2 runs)**" in head
     assert "| min_coverage | quick | 0, 1 |" in head
     assert "coverage < 0.9 (seed 0: " in head
+    # Each failing run: why it ended, the command that reproduces it, its files and map.
+    assert "## Failing runs (2)" in head and head.count("Why it ended: spent its budget") == 2
+    assert "trailblaze run quick --seed 1 --explorer random --locomotion planar " \
+        "--max-decisions 3" in head
+    assert "[recording](recordings/quick/0.rrd)" in head
+    for seed in (0, 1):
+        assert (out / "figures" / f"fail_quick_{seed}.png").read_bytes()[:4] == b"\x89PNG"
     text = _check_html(out / "report.html")
     assert 'class="verdict FAIL"' in text and '<tr class="bad">' in text
+    assert text.count("data:image/png;base64,") == 3 + 2
 
 
 def test_report_renders_in_a_headless_browser(tmp_path: Path) -> None:
@@ -235,6 +252,7 @@ def test_ctrl_c_leaves_a_partial_report_exit_130(tmp_path: Path) -> None:
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == 130, err
+    assert "validate: [1/2] quick seed 0: budget_spent, coverage " in err  # stderr a pipe
     md = (out / "report.md").read_text()
     assert "**INCOMPLETE: 1 of 2 runs judged (interrupted)" in md, md[:300]
     _check_html(out / "report.html")
@@ -270,3 +288,180 @@ def test_a_bad_controller_in_a_suite_is_one_line(tmp_path: Path) -> None:
                          "criteria: {max_falls: 0}\n")
     with pytest.raises(InputError, match=r"runs\[0\]\.controller"):
         load_suite(p, FRONTIER)
+GOOD_PLUGIN = """\
+from trailblaze.policy.explorers.classical import FrontierExplorer
+
+
+class Mine(FrontierExplorer):
+    \"\"\"Nearest frontier: explores the lab arena.\"\"\"
+"""
+PACING_PLUGIN = """\
+import numpy as np
+
+
+class Mine:
+    \"\"\"The same name, edited: to and fro between the start cell and one neighbour.\"\"\"
+
+    def reset(self, rng):
+        self.first, self.out = None, True
+
+    def act(self, view):
+        if self.first is None:
+            self.first = next(a for a in range(9) if a != 4 and view.feasible[a])
+            self.back = int(np.flatnonzero((view.moves == -view.moves[self.first]).all(1))[0])
+        a = self.first if self.out else self.back
+        self.out = not self.out
+        return a
+"""
+LAB = """\
+name: lab
+runs:
+  - {scenario: lab_6x5, seeds: 0, locomotion: planar, max_decisions: 60}
+criteria: {max_collisions_per_run: 0, min_coverage: 0.95}
+"""
+
+
+@pytest.mark.slow
+def test_an_edited_plugin_is_validated_again_not_reused(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """A plugin validated, then replaced at the same path by a pacing one and validated into
+    the same --out: the second call re-runs (the file's sha256 changed) and exits 1, the
+    report carries the new sha256 and the `trailblaze run` line of the failing run."""
+    import hashlib
+    import json
+
+    plugin = tmp_path / "my_policy.py"
+    plugin.write_text(GOOD_PLUGIN)
+    suite = _suite(tmp_path, LAB)
+    out = tmp_path / "gate"
+    args = ["validate", f"{plugin}:Mine", "--suite", str(suite), "--out", str(out),
+            "--workers", "1", "--no-progress"]
+    assert main(args) == 0, capsys.readouterr().err
+    first = capsys.readouterr().err
+    assert first.count("validate: [") == 1  # one line per finished run, stderr no terminal
+    # The same file again: the run is reused, and the report says why it matched.
+    assert main(args) == 0
+    md = (out / "report.md").read_text()
+    assert "1 runs reused from an earlier call" in md and "explorer file sha256" in md
+    capsys.readouterr()
+
+    plugin.write_text(PACING_PLUGIN)  # the same path, another policy
+    sha = hashlib.sha256(plugin.read_bytes()).hexdigest()
+    assert main(args) == 1
+    err = capsys.readouterr().err
+    assert err.count("validate: [") == 1 and "stuck" in err and "0 reused" in err
+    md = (out / "report.md").read_text()
+    head = md.split("## Criteria")[0]
+    assert "**FAIL" in head and "max_stuck_runs" in head and "min_coverage" in head
+    assert f"sha256 {sha}" in md
+    assert "1 stored runs were run again: explorer_sha256 differed (1)" in md
+    assert "pacing between 2 cells" in head
+    line = next(ln for ln in head.splitlines() if ln.startswith("trailblaze run "))
+    assert line.startswith("trailblaze run lab_6x5 --seed 0 --explorer ")
+    assert f"{plugin}:Mine" in line and "--locomotion planar --max-decisions 60" in line
+    s = json.loads((out / "runs" / "lab_6x5" / "0.json").read_text())
+    assert s["explorer_sha256"] == sha and s["status"] == "stuck"
+    # The line reproduces it: the same run, the same end.
+    import shlex
+
+    redo = tmp_path / "redo.json"
+    assert main([*shlex.split(line)[1:], "--summary", str(redo)]) == 1
+    again = json.loads(redo.read_text())
+    assert (again["status"], again["decisions"], again["end_reason"]) == (
+        s["status"], s["decisions"], s["end_reason"])
+    text = _check_html(out / "report.html")
+    assert "Failing runs (1)" in text and "pacing between 2 cells" in text
+    assert text.count("data:image/png;base64,") == 3 + 1  # and the failing run's map
+    # --fresh reuses nothing.
+    assert main([*args, "--fresh"]) == 1
+    assert "--fresh: every run was run again" in (out / "report.md").read_text()
+
+
+def test_help_and_docs_list_every_explorer_form_and_agree_on_the_default_suite(
+        capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit):
+        main(["validate", "--help"])
+    text = capsys.readouterr().out
+    doc = (Path(__file__).resolve().parents[3] / "docs" / "VALIDATE.md").read_text()
+    forms = ["trailblaze validate utility", "policy.pt", ".onnx", "my_pkg.policies:Mine",
+             "my_policy.py:Mine"]
+    for form in forms:
+        assert form in text and form in doc, form
+    # One go/no-go: the default suite, said in the first lines of both, with its run count.
+    assert "go/no-go" in text.split("EXPLORER is")[0] and "go/no-go" in doc[:400]
+    suite = load_suite("default", FRONTIER)
+    runs = sum(len(e.seeds) for e in suite.entries)
+    assert f"\n{runs} runs." in doc
+    labels = {e.label for e in suite.entries}
+    assert {"lab_4x5", "lab_6x5", "nominal", "hardware_like"} <= labels
+    nominal = next(e for e in suite.entries if e.label == "nominal")
+    assert "limits.max_decisions" not in nominal.overrides  # whole forest runs
+    assert load_suite("quick", FRONTIER).model.name == "quick"
+
+
+def test_the_explorer_identity_of_every_form(tmp_path: Path) -> None:
+    """What a stored run's reuse is checked against: the sha256 of the file behind the
+    explorer (a plugin file, the module file of a module:attr plugin, a checkpoint or an
+    .onnx), none for a built-in baseline (the package version identifies it)."""
+    import hashlib
+
+    from trailblaze.resources import CHECKPOINT_DIR
+    from trailblaze.sim.episode.build import explorer_file
+
+    def sha(p: Path) -> str:
+        return hashlib.sha256(p.read_bytes()).hexdigest()
+
+    mine = tmp_path / "my_policy.py"
+    mine.write_text(GOOD_PLUGIN)
+    assert explorer_file(f"{mine}:Mine") == (mine.resolve(), sha(mine))
+    path, digest = explorer_file(
+        "trailblaze.policy.explorers.examples.greedy_unknown:GreedyUnknown")
+    assert path is not None and path.name == "greedy_unknown.py" and digest == sha(path)
+    assert explorer_file("sga") == ((CHECKPOINT_DIR / "sga.pt").resolve(),
+                                    sha(CHECKPOINT_DIR / "sga.pt"))
+    model = tmp_path / "policy.onnx"
+    model.write_bytes(b"not really a model, but a file with a digest")
+    assert explorer_file("sga", str(model)) == (model.resolve(), sha(model))
+    assert explorer_file("utility") == (None, None)
+    # A RunSpec's identity carries it; the edited file no longer matches.
+    from trailblaze.sim.batch.plan import plan
+
+    (spec,) = plan([shipped_scenarios()["quick"]], [0], {"explorer.name": f"{mine}:Mine",
+                                                          "explorer.checkpoint": None},
+                   tmp_path / "out")
+    assert spec.identity()["explorer_sha256"] == sha(mine)
+    mine.write_text(GOOD_PLUGIN + "# edited\n")
+    (again,) = plan([shipped_scenarios()["quick"]], [0], {"explorer.name": f"{mine}:Mine",
+                                                           "explorer.checkpoint": None},
+                    tmp_path / "out")
+    assert again.identity() != spec.identity()
+
+
+RAISING_PLUGIN = """\
+class Mine:
+    def reset(self, rng):
+        pass
+
+    def act(self, view):
+        return helper(view.step)
+
+
+def helper(step):
+    raise ZeroDivisionError(f"no move at step {step}")
+"""
+
+
+def test_a_plugin_that_raises_shows_its_traceback_in_the_report(tmp_path: Path) -> None:
+    plugin = tmp_path / "broken.py"
+    plugin.write_text(RAISING_PLUGIN)
+    p = _suite(tmp_path, "name: s\nruns:\n  - {scenario: quick, seeds: 0, locomotion: planar, "
+               "max_decisions: 2}\ncriteria: {max_collisions_per_run: 0}\n")
+    out = tmp_path / "out"
+    assert main(["validate", f"{plugin}:Mine", "--suite", str(p), "--out", str(out),
+                 "--workers", "1", "--no-progress"]) == 1
+    md = (out / "report.md").read_text()
+    head = md.split("## Criteria")[0]
+    assert "max_error_runs" in head and "## Failing runs (1)" in head
+    assert "Traceback:" in head and "in helper" in head and "ZeroDivisionError" in head
+    assert "Of the runs judged: " in head
+    assert "Traceback" in _check_html(out / "report.html")
