@@ -29,9 +29,20 @@
 #     1 kHz: judgement.
 #   randomize.motor_strength [0.9, 1.0], pd_gain_spread 0.05: motor-to-motor spread and a
 #     warm motor's torque loss of up to 10 %: judgement.
-#   robot.model_revision menagerie_2024: the inertials corrected to MuJoCo Menagerie's Go1.
+#   robot.model_revision menagerie_2024 (now every scenario's default): the inertials, joint
+#     damping (2 N m s/rad, abduction 1) and friction loss (0.2 N m) of MuJoCo Menagerie's Go1;
+#     randomize.joint_dynamics [0.9, 1.1]: each joint's damping and friction loss +-10 %
+#     (judgement: motor-to-motor spread).
+#   robot.actuation.latency_s 0.02: joint targets reach the motors 20 ms after the controller
+#     computes them (a Go1's motor bus and board buffering, ~20-30 ms; walk-these-ways
+#     randomizes 0-6 steps of its 50 Hz policy during training). The motor PD runs every
+#     4 ms physics step (250 Hz).
+#   randomize.link_mass [0.9, 1.1]: mujoco_playground's Go1 joystick randomization (every
+#     link's mass). Its trunk COM +-5 cm (randomize.com_offset_m) is left out: the walker falls
+#     with a 2 cm offset already (docs/REALISM.md).
 # Body and floor: payload [0, 1] kg (the LiDAR, ~0.2 kg for an A2, its mount, a compute box
-#   and cables); friction [0.6, 1.0] (rubber feet on a lab floor); rough floor of 1 cm
+#   and cables); friction [0.4, 1.0] (mujoco_playground's floor friction range; legged_gym
+#   [0.5, 1.25]; rubber feet on a lab floor sit in it); rough floor of 1 cm
 #   (a lab floor's unevenness and mats); pushes of 10-30 N every 4-8 s (cable tug, bumps):
 #   judgement.
 name: hardware_like
@@ -50,6 +61,7 @@ robot:
           quantization_m: 0.001, tilt_with_body: true, floor_filter_m: 0.05}
   localization: {mode: odometry}
   latency_s: 0.06
+  actuation: {latency_s: 0.02}
   control:
     imu_noise_std_rad_s: 0.004
     imu_tilt_noise_std_rad: 0.008
@@ -59,11 +71,13 @@ robot:
     motor_model: torque_speed
 randomize:
   payload_kg: [0.0, 1.0]
-  friction: [0.6, 1.0]
+  friction: [0.4, 1.0]
   motor_strength: [0.9, 1.0]
   pd_gain_spread: 0.05
   lidar_offset_m: 0.01
   push: {interval_s: [4.0, 8.0], force_n: [10.0, 30.0], duration_s: 0.1}
+  joint_dynamics: [0.9, 1.1]
+  link_mass: [0.9, 1.1]
 start: random
 explorer: {name: utility}
 locomotion: legged

@@ -35,7 +35,8 @@ def _pitch_quat(angle: float) -> list[float]:
     return [math.cos(angle / 2.0), 0.0, math.sin(angle / 2.0), 0.0]
 
 
-def robot_spec(mode: RobotMode = "legged", revision: ModelRevision = "legacy") -> mujoco.MjSpec:
+def robot_spec(mode: RobotMode = "legged", revision: ModelRevision = "menagerie_2024",
+               ) -> mujoco.MjSpec:
     """Load go1.xml as an MjSpec, with ``revision``'s inertials (``sim.go1.revision``).
 
     legged: the trunk has a freejoint and 12 torque-limited PD actuators (real legged physics).
@@ -107,7 +108,7 @@ def attach_robot(
     y: float = 0.0,
     yaw: float = 0.0,
     prefix: str = "",
-    revision: ModelRevision = "legacy",
+    revision: ModelRevision = "menagerie_2024",
 ) -> None:
     """Attach a fresh robot of `mode` (model `revision`) to `world_spec.worldbody`, element
     names `prefix` + name.

@@ -17,6 +17,8 @@ Published figures (only the numbers, not the files): MuJoCo Menagerie ``unitree_
   (the URDF's 0.591 / 0.92 kg) give 12.03 kg. Menagerie's total is the later figure.
 * Rotor inertia (armature): Menagerie 0.01 kg m^2 on every joint; go1.xml 0.005 on hip and
   thigh (0.01 on the knee). Every motor of the Go1 is the same unit, so one value for all.
+* Joint damping and friction loss: Menagerie 2 N m s/rad (abduction 1) and 0.2 N m on every
+  joint; go1.xml 0.1 and 0.05, which made the legs far freer than the geared motors are.
 * Not taken: Menagerie's foot contact (condim 6, sphere 0.023 m, friction 0.8, its solimp with
   a 1 mm margin) is tuned for impratio 100 and timestep 0.002 s; our walker runs 0.004 s and
   impratio 10 with solref 0.008 (two timesteps, the stable minimum), condim 3 and friction 1.0.
@@ -33,10 +35,16 @@ import numpy as np
 from trailblaze.sim.go1 import constants as C
 
 ModelRevision = Literal["legacy", "menagerie_2024"]
-"""Which Go1 model: ``legacy`` (the default, go1.xml as shipped) or ``menagerie_2024``."""
+"""Which Go1 model: ``menagerie_2024`` (the scenarios' default) or ``legacy`` (go1.xml as
+shipped)."""
 
 MENAGERIE_ARMATURE: float = 0.01
 """Rotor inertia of every leg joint in Menagerie's go1.xml, kg m^2."""
+MENAGERIE_DAMPING: dict[str, float] = {"hip": 1.0, "thigh": 2.0, "calf": 2.0}
+"""Joint damping in Menagerie's go1.xml per joint kind (``constants.JOINT_KINDS``: the
+abduction joint is our ``hip``), N m s/rad."""
+MENAGERIE_FRICTIONLOSS: float = 0.2
+"""Joint friction loss of every leg joint in Menagerie's go1.xml, N m."""
 # Menagerie's figures of the FR leg and the trunk: mass [kg], COM [m], principal-axes quat
 # (w, x, y, z) and principal inertias [kg m^2]. Other legs are mirror images (below).
 MENAGERIE_INERTIALS: dict[str, tuple[float, tuple[float, float, float],
@@ -99,5 +107,8 @@ def apply_revision(spec: mujoco.MjSpec, revision: ModelRevision) -> None:
         b = spec.body(name)
         b.mass, b.ipos, b.iquat, b.inertia = mass, pos.tolist(), quat.tolist(), vals.tolist()
         b.explicitinertial = True
-    for name in C.JOINT_NAMES:
-        spec.joint(name).armature = MENAGERIE_ARMATURE
+    for k, name in enumerate(C.JOINT_NAMES):
+        j = spec.joint(name)
+        j.armature = MENAGERIE_ARMATURE
+        j.damping = [MENAGERIE_DAMPING[C.JOINT_KINDS[k % 3]], 0.0, 0.0]  # linear term only
+        j.frictionloss = MENAGERIE_FRICTIONLOSS

@@ -5,11 +5,12 @@ swing trajectories, stance sweep at the commanded body twist) is mapped to joint
 analytic leg IK (sim/go1/ik.py). Joint-space PD runs inside MuJoCo's affine actuators at every
 physics step (tau = kp (ctrl - q) - kd qdot, clamped to the Go1 torque limits); the Python
 controller runs at control_dt and folds the feed-forward into the target,
-ctrl = q_des + (tau_ff + kd qdot_des) / kp, where qdot_des is the IK joint velocity of the plan
-(so damping does not fight the stance sweep) and tau_ff = -J^T f is the stance-leg share of the
-body weight (gravity feed-forward) plus the leg bias forces for swing legs. Stance-foot heights
-are commanded in the trunk frame, level; ground contact turns a trunk height or roll/pitch
-error into a restoring push (plus attitude_gain extra). This was chosen over a stance-force QP
+ctrl = q_des + (tau_ff + (kd + b) qdot_des) / kp, where qdot_des is the IK joint velocity of the
+plan and b the joint's nominal viscous damping (so neither damping fights the stance sweep)
+and tau_ff = -J^T f is the stance-leg share of the body weight (gravity feed-forward) plus the
+leg bias forces for swing legs. Stance-foot heights are commanded in the trunk frame, level;
+ground contact turns a trunk height or roll/pitch error into a restoring push (plus
+attitude_gain extra). This was chosen over a stance-force QP
 for speed: the controller is a handful of numpy ops and can run at 50 Hz, physics at 250 Hz.
 State comes from the IMU site sensors (framequat, gyro, velocimeter) and the trunk height.
 
@@ -53,6 +54,14 @@ class PhysicsHook(Protocol):
     def after_physics_step(self, data: mujoco.MjData) -> None: ...
 
 
+class ActuationHook(Protocol):
+    """Carries the joint targets the controller wrote into ``ctrl`` to the motors."""
+
+    def reset(self, data: mujoco.MjData) -> None: ...
+
+    def command(self, data: mujoco.MjData) -> None: ...
+
+
 class Walker:
     """Waypoint follower over a body-velocity controller, for either robot mode.
 
@@ -88,6 +97,9 @@ class Walker:
         self.sensor_noise: Callable[[mujoco.MjData], tuple[np.ndarray, np.ndarray]] | None = None
         """(sensordata, qpos) the legged controller reads (IMU / encoder noise); None: true."""
         """Extra fall causes (a body-ground contact), checked after the built-in ones."""
+        self.actuation: ActuationHook | None = None
+        """What carries the joint targets to the motors (``robot.actuation``: a delay);
+        None: ``ctrl`` acts at once."""
         self.cmd = np.zeros(3)
         self.yaw_ref: float | None = None
         self._warn0 = self._bad_warnings()
@@ -114,6 +126,9 @@ class Walker:
         self.l1 = [float(v) for v in leg_ik.LEG_SIDE * C.THIGH_OFFSET_Y]
         self.hip_xy = [(float(h[0]), float(h[1])) for h in leg_ik.HIP_POS]
         self.mass = float(m.body_subtreemass[self.trunk_id])
+        # The joints' nominal viscous damping (the model's as compiled, before any
+        # randomization): the plan's joint velocity gets it as feed-forward with the PD's kd.
+        self.damp = [float(v) for v in m.dof_damping[self.dadr]]
         adr = {n: m.sensor(p + n).adr[0] for n in (C.SENSOR_QUAT, C.SENSOR_GYRO, C.SENSOR_VEL)}
         self.s_quat, self.s_gyro, self.s_vel = (
             adr[C.SENSOR_QUAT],
@@ -134,6 +149,8 @@ class Walker:
         self.cmd[:] = 0.0
         self.yaw_ref = None
         self._warn0 = self._bad_warnings()
+        if self.actuation is not None:
+            self.actuation.reset(self.data)
         if self.mode == "legged":
             self.gait.reset()
             self.q_prev = None
@@ -181,6 +198,7 @@ class Walker:
         bias = d.qfrc_bias[self.dadr].tolist()
         q_prev = self.q_prev
         dt, kp, kd = self.dt, cfg.kp, cfg.kd
+        damp = self.damp
         lo, hi = self.qlo, self.qhi
         out = [0.0] * 12
         q_next: list[float] = [0.0] * 12
@@ -210,7 +228,7 @@ class Walker:
                 qp = qa if q_prev is None else q_prev[j + a]
                 qm = 0.5 * (qa + qp)
                 qm = lo[j + a] if qm < lo[j + a] else hi[j + a] if qm > hi[j + a] else qm
-                out[j + a] = qm + (tau[a] + kd * (qa - qp) / dt) / kp
+                out[j + a] = qm + (tau[a] + (kd + damp[j + a]) * (qa - qp) / dt) / kp
         self.q_prev = q_next
         d.ctrl[self.act] = out
 
@@ -265,6 +283,8 @@ class Walker:
         control period and step the physics."""
         if self.mode == "legged":
             self._legged_control(cmd)
+            if self.actuation is not None:
+                self.actuation.command(self.data)
         else:
             self._planar_control(cmd)
         hooks = [h for h in self.physics_hooks if h.wants_every_step]

@@ -86,8 +86,12 @@ class FallWatch:
         push = None
         if pusher is not None and pusher.last_t is not None and pusher.last_t >= since:
             push = {"time_s": round(pusher.last_t, 4), "force_n": round(pusher.last_force_n, 2)}
-            triggers.append((pusher.last_t, "push",
-                             f"a {pusher.last_force_n:.0f} N push at {pusher.last_t:.2f} s"))
+            dv = getattr(pusher, "last_dv_mps", None)
+            size = f"{pusher.last_force_n:.0f} N"
+            if dv is not None:
+                push["velocity_mps"] = round(dv, 3)
+                size = f"{dv:.2f} m/s"
+            triggers.append((pusher.last_t, "push", f"a {size} push at {pusher.last_t:.2f} s"))
         slip = _slip(t, foot, touch)
         if slip is not None and slip["speed_m_s"] > SLIP_M_S:
             triggers.append((slip["time_s"], "slip",

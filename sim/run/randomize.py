@@ -1,5 +1,6 @@
 """Domain randomization of a run (``randomize:``): payload, foot friction, motor strength, PD
-gain spread, LiDAR mount offset and pushes, each off unless set, drawn from the run's seed.
+gain spread, LiDAR mount offset, pushes, actuation delay, joint damping / friction loss,
+trunk COM offset and link masses, each off unless set, drawn from the run's seed.
 
 The draws come from the realism stream (``runner.realism_rngs``: one generator for the body,
 one for the pushes), so they repeat per seed and never move the arena, start or explorer
@@ -11,6 +12,7 @@ controller does not know the payload or each motor's spread.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import Annotated, Any
 
 import mujoco
@@ -25,6 +27,12 @@ _Mu = Annotated[float, Field(gt=0, le=3)]
 _Scale = Annotated[float, Field(gt=0, le=2)]
 _Pos = Annotated[float, Field(gt=0, le=1000)]
 _NonNeg = Annotated[float, Field(ge=0, le=1000)]
+_Latency = Annotated[float, Field(ge=0, le=0.2)]
+_Speed = Annotated[float, Field(ge=0, le=5)]
+OWN_STREAMS: tuple[str, ...] = ("actuation_latency_s", "joint_dynamics", "com_offset_m",
+                                 "link_mass")
+"""Fields drawn each from a stream of its own (``runner.field_rng``), so setting one never
+moves another's draws; the older fields share the body stream in field order."""
 
 
 def _ordered(v: tuple[float, float] | None, what: str) -> None:
@@ -42,11 +50,16 @@ class Push(StrictModel):
     degrees."""
     duration_s: Annotated[float, Field(gt=0, le=1)] = 0.1
     """How long each push lasts, seconds."""
+    velocity_mps: tuple[_Speed, _Speed] | None = None
+    """Push as a velocity change [min, max], m/s, drawn uniformly and added at once to the
+    trunk's horizontal velocity (legged_gym's pushes: up to 1.0); when set, ``force_n`` and
+    ``duration_s`` are not used."""
 
     @model_validator(mode="after")
     def _check(self) -> Push:
         _ordered(self.interval_s, "interval_s")
         _ordered(self.force_n, "force_n")
+        _ordered(self.velocity_mps, "velocity_mps")
         return self
 
 
@@ -68,10 +81,23 @@ class Randomize(StrictModel):
     scan plane moves; the map still uses the sensor's true pose)."""
     push: Push | None = None
     """Pushes on the trunk."""
+    actuation_latency_s: tuple[_Latency, _Latency] | None = None
+    """Actuation delay [min, max], seconds (0 to 0.2), drawn uniformly per run in place of
+    ``robot.actuation.latency_s`` (sim/run/actuation.py)."""
+    joint_dynamics: tuple[_Scale, _Scale] | None = None
+    """Scale of each leg joint's damping and friction loss [min, max] (0 to 2), each drawn
+    per joint (Menagerie's figures +-10 %: [0.9, 1.1])."""
+    com_offset_m: Annotated[float, Field(ge=0, le=0.1)] | None = None
+    """Trunk centre-of-mass error: x, y, z offsets, each uniform in [-v, v], metres
+    (mujoco_playground: 0.05)."""
+    link_mass: tuple[_Scale, _Scale] | None = None
+    """Scale of every robot body's mass (and inertia with it) [min, max] (0 to 2), drawn per
+    body (mujoco_playground: [0.9, 1.1])."""
 
     @model_validator(mode="after")
     def _check(self) -> Randomize:
-        for name in ("payload_kg", "friction", "motor_strength"):
+        for name in ("payload_kg", "friction", "motor_strength", "actuation_latency_s",
+                     "joint_dynamics", "link_mass"):
             _ordered(getattr(self, name), name)
         return self
 
@@ -81,10 +107,12 @@ class Randomize(StrictModel):
 
 
 def apply_randomization(r: Randomize, model: mujoco.MjModel, rng: np.random.Generator,
-                        prefix: str, site: int) -> dict[str, Any]:
+                        prefix: str, site: int,
+                        own: Callable[[str], np.random.Generator] | None = None,
+                        ) -> dict[str, Any]:
     """Draw and apply ``r``'s body variations to the compiled model (in place); the drawn
     values, rounded for the summary. Draw order is fixed (field order), each field drawing
-    only when set."""
+    only when set; ``OWN_STREAMS`` fields draw from ``own(field)`` (default: ``rng``)."""
     out: dict[str, Any] = {}
     trunk = model.body(prefix + C.TRUNK_BODY).id
     acts = np.array([model.actuator(prefix + n).id for n in C.ACTUATOR_NAMES])
@@ -112,7 +140,44 @@ def apply_randomization(r: Randomize, model: mujoco.MjModel, rng: np.random.Gene
         d = rng.uniform(-r.lidar_offset_m, r.lidar_offset_m, size=3)
         model.site_pos[site] += d
         out["lidar_offset_m"] = [round(float(v), 5) for v in d]
+    stream = own or (lambda _name: rng)
+    if r.actuation_latency_s is not None:
+        lat = float(stream("actuation_latency_s").uniform(*r.actuation_latency_s))
+        out["actuation_latency_s"] = round(lat, 5)
+    if r.joint_dynamics is not None:
+        g = stream("joint_dynamics")
+        dofs = np.array([model.joint(prefix + n).dofadr[0] for n in C.JOINT_NAMES])
+        sd = g.uniform(*r.joint_dynamics, size=len(dofs))
+        sf = g.uniform(*r.joint_dynamics, size=len(dofs))
+        model.dof_damping[dofs] *= sd
+        model.dof_frictionloss[dofs] *= sf
+        out["joint_damping_scale"] = [round(float(v), 4) for v in sd]
+        out["joint_frictionloss_scale"] = [round(float(v), 4) for v in sf]
+    if r.com_offset_m is not None:
+        d = stream("com_offset_m").uniform(-r.com_offset_m, r.com_offset_m, size=3)
+        model.body_ipos[trunk] += d
+        out["com_offset_m"] = [round(float(v), 5) for v in d]
+    if r.link_mass is not None:
+        bodies = _robot_bodies(model, trunk)
+        g = stream("link_mass").uniform(*r.link_mass, size=len(bodies))
+        model.body_mass[bodies] *= g
+        model.body_inertia[bodies] *= g[:, None]
+        out["link_mass_scale"] = [round(float(v), 4) for v in g]
     return out
+
+
+def _robot_bodies(model: mujoco.MjModel, trunk: int) -> np.ndarray:
+    """The trunk and every body below it, in body order."""
+    ids = [b for b in range(model.nbody) if b == trunk or _below(model, b, trunk)]
+    return np.array(ids)
+
+
+def _below(model: mujoco.MjModel, b: int, root: int) -> bool:
+    while b > 0:
+        b = int(model.body_parentid[b])
+        if b == root:
+            return True
+    return False
 
 
 class Pusher:
@@ -125,19 +190,30 @@ class Pusher:
                  prefix: str) -> None:
         self.cfg, self.rng = push, rng
         self.trunk = model.body(prefix + C.TRUNK_BODY).id
+        self.root_d = int(model.joint(prefix + C.ROOT_JOINT).dofadr[0])
         self.count = 0
         self.next_t = float(rng.uniform(*push.interval_s))
         self.until = -1.0
         self.last_t: float | None = None
         """When the latest push began, sim seconds (None before the first)."""
         self.last_force_n = 0.0
+        self.last_dv_mps: float | None = None
+        """The latest push's velocity change (``velocity_mps`` pushes), m/s."""
 
     def after_physics_step(self, data: mujoco.MjData) -> None:
         t = float(data.time)
         if self.until >= 0 and t >= self.until:
             data.xfrc_applied[self.trunk, :3] = 0.0
             self.until = -1.0
-        if t >= self.next_t:
+        if t >= self.next_t and self.cfg.velocity_mps is not None:
+            dv = float(self.rng.uniform(*self.cfg.velocity_mps))
+            a = float(self.rng.uniform(0.0, 2 * math.pi))
+            data.qvel[self.root_d:self.root_d + 2] += [dv * math.cos(a), dv * math.sin(a)]
+            self.next_t = t + float(self.rng.uniform(*self.cfg.interval_s))
+            self.count += 1
+            self.last_t, self.last_dv_mps = t, dv
+            self.last_force_n = 0.0
+        elif t >= self.next_t:
             f = float(self.rng.uniform(*self.cfg.force_n))
             a = float(self.rng.uniform(0.0, 2 * math.pi))
             data.xfrc_applied[self.trunk, :3] = [f * math.cos(a), f * math.sin(a), 0.0]

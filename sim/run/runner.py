@@ -40,11 +40,12 @@ from trailblaze.policy.mapping.occupancy import OccupancyMap
 from trailblaze.policy.mapping.worlds import WorldError, check_start, random_start
 from trailblaze.sim.go1 import constants as C
 from trailblaze.sim.go1.walker import Walker
+from trailblaze.sim.run.actuation import ActuationDelay
 from trailblaze.sim.run.control import ControlRealism
 from trailblaze.sim.run.estimator import PoseEstimator
 from trailblaze.sim.run.falls import FallWatch
 from trailblaze.sim.run.provenance import sha256_file
-from trailblaze.sim.run.randomize import Pusher, apply_randomization
+from trailblaze.sim.run.randomize import OWN_STREAMS, Pusher, apply_randomization
 from trailblaze.sim.run.recording import Recorder, RobotGeoms
 from trailblaze.sim.run.robot import RobotPlatform
 from trailblaze.sim.run.scenario import Scenario
@@ -195,6 +196,14 @@ def control_rng(seed: int) -> np.random.Generator:
     return np.random.default_rng(child.spawn(4)[3])
 
 
+def field_rng(seed: int, name: str) -> np.random.Generator:
+    """The generator of randomization field ``name`` (``randomize.OWN_STREAMS``) of ``seed``:
+    a child of the realism stream after the control stream's, one per field."""
+    child = np.random.SeedSequence(seed).spawn(REALISM_STREAM + 1)[REALISM_STREAM]
+    k = 4 + OWN_STREAMS.index(name)
+    return np.random.default_rng(child.spawn(k + 1)[k])
+
+
 def make_robot(st: RunState, explorer: Any, rec: Recorder | None,
                rng_sensing: np.random.Generator | None = None) -> RobotPlatform:
     """The world model with the robot at the start cell's centre, its LiDAR, collision
@@ -233,7 +242,8 @@ def make_robot(st: RunState, explorer: Any, rec: Recorder | None,
         walker.fall_checks.append(st.ground.fall_reason)
     if s.randomize.active:  # after the walker: the controller keeps its nominal figures
         _, rng_body, rng_push = realism_rngs(s.seed)
-        st.randomized = apply_randomization(s.randomize, model, rng_body, info.prefix, site)
+        st.randomized = apply_randomization(s.randomize, model, rng_body, info.prefix, site,
+                                            lambda name: field_rng(s.seed, name))
         if s.randomize.push is not None and s.locomotion == "legged":
             st.pusher = Pusher(s.randomize.push, model, rng_push, info.prefix)
             walker.physics_hooks.append(st.pusher)
@@ -242,6 +252,11 @@ def make_robot(st: RunState, explorer: Any, rec: Recorder | None,
         st.control = ControlRealism(s.robot.control, model, data, control_rng(s.seed), info.prefix)
         walker.sensor_noise = st.control
         walker.physics_hooks.append(st.control)
+    latency = float(st.randomized.get("actuation_latency_s", s.robot.actuation.latency_s))
+    if latency > 0 and s.locomotion == "legged":
+        st.actuation = ActuationDelay(latency, model, data, info.prefix)
+        walker.actuation = st.actuation
+        walker.physics_hooks.append(st.actuation)
     walker.reset_controller()
     if s.locomotion == "legged":  # what preceded a fall (summary "fall")
         st.fall_watch = FallWatch(model, info.prefix, walker.dt)

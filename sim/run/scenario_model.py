@@ -16,6 +16,7 @@ from trailblaze.policy.explorers.plugin import FORMS, is_plugin_spec
 from trailblaze.policy.explorers.registry import EXPLORER_NAMES, LEARNED
 from trailblaze.sim.go1.model import RobotMode
 from trailblaze.sim.go1.revision import ModelRevision
+from trailblaze.sim.run.actuation import Actuation
 from trailblaze.sim.run.control import Control
 from trailblaze.sim.run.randomize import Randomize
 from trailblaze.sim.world.spec import ArenaSpec, PosFloat, StrictModel
@@ -100,9 +101,13 @@ class Robot(StrictModel):
     control: Control = Control()
     """What the legged controller reads (IMU, encoder noise) and its motor model (legged only;
     every field off by default)."""
-    model_revision: ModelRevision = "legacy"
-    """legacy (go1.xml as shipped: every earlier result) or menagerie_2024 (inertials, COMs
-    and rotor inertia corrected to MuJoCo Menagerie's Go1: 12.74 kg; sim/go1/revision.py)."""
+    actuation: Actuation = Actuation()
+    """Between the controller's joint targets and the motors: the delay (legged only; off by
+    default; sim/run/actuation.py)."""
+    model_revision: ModelRevision = "menagerie_2024"
+    """menagerie_2024 (the default: inertials, COMs, rotor inertia, joint damping and friction
+    loss corrected to MuJoCo Menagerie's Go1: 12.74 kg; sim/go1/revision.py) or legacy
+    (go1.xml as shipped: the results measured before the correction became the default)."""
 
 
 class Explorer(StrictModel):

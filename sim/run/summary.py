@@ -78,6 +78,8 @@ class RunState:
     """The ``randomize.Pusher`` (randomize.push set, legged), else None."""
     control: Any = None
     """The ``control.ControlRealism`` (robot.control set, legged), else None."""
+    actuation: Any = None
+    """The ``actuation.ActuationDelay`` (a delay set, legged), else None."""
     """The ``GroundContactMonitor`` (terrain with body-ground contact), else None."""
     stuck_cell: tuple[int, int] | None = None
     """Where the run stopped making progress (status stuck, or nothing left to explore)."""

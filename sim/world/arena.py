@@ -298,7 +298,7 @@ def build_world(
     rangefinder_beams: int = 0,
     lidar_range: float = 5.0,
     prefix: str = "",
-    revision: ModelRevision = "legacy",
+    revision: ModelRevision = "menagerie_2024",
 ) -> tuple[mujoco.MjModel, mujoco.MjData, WorldInfo]:
     """Compile the arena with the robot at ``start_xy`` [world m] heading ``start_yaw`` [rad].
 

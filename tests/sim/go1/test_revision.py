@@ -4,7 +4,8 @@ Figures written here from their sources (numbers only):
 * MuJoCo Menagerie ``unitree_go1/go1.xml`` (google-deepmind/mujoco_menagerie @ 28ffb48):
   trunk 5.204 kg, COM (0.0223, 0.002, -0.0005); FR hip 0.68 kg, COM (-0.0049166, 0.00762615,
   -8.865e-05); FR thigh 1.009 kg; calf 0.195862 kg; armature 0.01 on every joint; total
-  5.204 + 4 (0.68 + 1.009 + 0.195862) = 12.743448 kg.
+  5.204 + 4 (0.68 + 1.009 + 0.195862) = 12.743448 kg; joint damping 2 (abduction 1),
+  friction loss 0.2.
 * Unitree ``go1_description/urdf/go1.urdf`` (unitreerobotics/unitree_ros @ 2e88773): trunk
   COM (0.0223, 0.002, -0.0005); FR hip COM (-0.00541, 0.00074, 6e-06) (y > 0: inboard for a
   right leg); FL hip COM y -0.00074.
@@ -26,6 +27,8 @@ URDF_TRUNK_COM = (0.0223, 0.002, -0.0005)
 MENAGERIE_FR_HIP = (0.68, (-0.0049166, 0.00762615, -8.865e-05))
 URDF_FR_HIP_COM_Y = 0.00074
 MENAGERIE_ARMATURE = 0.01
+MENAGERIE_DAMPING = [1.0, 2.0, 2.0]  # abduction, hip, knee (per leg), N m s/rad
+MENAGERIE_FRICTIONLOSS = 0.2  # N m
 MENAGERIE_FR_THIGH = (1.009, (0.65243, -0.0272313, 0.0775126, 0.753383),
                       (0.00478717, 0.00460903, 0.000709268))
 
@@ -60,6 +63,8 @@ def test_menagerie_revision_matches_the_published_figures() -> None:
     mirror = np.diag([1.0, -1.0, 1.0])
     np.testing.assert_allclose(_tensor(m, "FL_thigh"), mirror @ want @ mirror, atol=1e-9)
     np.testing.assert_allclose(m.dof_armature[6:], MENAGERIE_ARMATURE)
+    np.testing.assert_allclose(m.dof_damping[6:], MENAGERIE_DAMPING * 4)  # abduction 1, else 2
+    np.testing.assert_allclose(m.dof_frictionloss[6:], MENAGERIE_FRICTIONLOSS)
 
 
 def test_legacy_is_go1_xml_as_shipped() -> None:
@@ -67,6 +72,13 @@ def test_legacy_is_go1_xml_as_shipped() -> None:
     assert m.body_subtreemass[m.body(C.TRUNK_BODY).id] == pytest.approx(12.0316, abs=1e-4)
     assert m.body("FR_hip").ipos[1] < 0  # the outboard sign menagerie_2024 corrects
     np.testing.assert_allclose(m.dof_armature[6:9], [0.005, 0.005, 0.01])
+    np.testing.assert_allclose(m.dof_damping[6:], 0.1)
+    np.testing.assert_allclose(m.dof_frictionloss[6:], 0.05)
+
+
+def test_the_corrected_model_is_the_scenarios_default() -> None:
+    from trailblaze.sim.run.scenario_model import Robot
+    assert Robot().model_revision == "menagerie_2024"
 
 
 @pytest.mark.parametrize("revision", ["legacy", "menagerie_2024"])

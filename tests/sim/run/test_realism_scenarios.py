@@ -64,9 +64,15 @@ def test_hardware_like_sets_every_realism_knob() -> None:
     lidar_knobs = {"noise_std_m", "dropout", "quantization_m", "tilt_with_body"}
     assert all(getattr(r.lidar, k) != getattr(Lidar(), k) for k in lidar_knobs)
     assert r.localization.mode == "odometry" != Localization().mode
-    assert r.latency_s > Robot().latency_s and r.model_revision != Robot().model_revision
+    assert r.latency_s > Robot().latency_s and r.model_revision == "menagerie_2024"
+    assert r.actuation.latency_s > Robot().actuation.latency_s
     assert all(getattr(r.control, k) != getattr(Control(), k) for k in Control.model_fields)
-    assert all(getattr(s.randomize, k) is not None for k in Randomize.model_fields)
+    # The delay is fixed (robot.actuation), not drawn; the trunk COM offset is left out (the
+    # walker falls with it: docs/REALISM.md).
+    left_out = {"actuation_latency_s", "com_offset_m"}
+    assert all(getattr(s.randomize, k) is not None for k in Randomize.model_fields
+               if k not in left_out)
+    assert all(getattr(s.randomize, k) is None for k in left_out)
     assert s.arena.terrain.kind != "flat" and s.locomotion == "legged"
 
 
