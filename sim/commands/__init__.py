@@ -7,4 +7,4 @@ imports of project modules inside functions besides torch-heavy ones; ``tests/te
 checks that none of them hides an import cycle."""
 
 COMMANDS = ("run", "scenarios", "inspect", "train", "eval", "bench", "sweep", "validate",
-            "export", "view", "render", "study")
+            "export", "view", "render", "study", "margin")

@@ -14,6 +14,7 @@ import html
 from pathlib import Path
 from typing import Any
 
+from trailblaze.sim.run.margin import margins_html, margins_markdown
 from trailblaze.sim.run.readback import read_path
 from trailblaze.sim.run.suite import CRITERIA
 from trailblaze.sim.run.validate import Report, RunRecord, curve_band
@@ -43,8 +44,9 @@ def write_reports(rep: Report, out_dir: str | Path) -> tuple[Path, Path]:
             "safety.png": _safety_figure(rep, out / "figures" / "safety.png"),
             "worst_run.png": _path_figure(rep, worst, out, out / "figures" / "worst_run.png")}
     md, page = out / "report.md", out / "report.html"
-    md.write_text(_markdown(rep, worst, figs), encoding="utf-8")
-    page.write_text(_html(rep, worst, figs, out), encoding="utf-8")
+    md.write_text(_markdown(rep, worst, figs) + margins_markdown(out), encoding="utf-8")
+    page.write_text(_html(rep, worst, figs, out).replace(
+        "\n</body>", margins_html(out) + "\n</body>"), encoding="utf-8")
     return md, page
 
 
