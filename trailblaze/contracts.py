@@ -64,7 +64,7 @@ class FallExplained(TypedDict):
     """What preceded a fall (``trailblaze.sim.run.falls``)."""
 
     time_s: float
-    cause: Literal["collision", "push", "slip", "tilt", "unknown"]
+    cause: Literal["collision", "push", "unstable", "trip", "slip", "tilt", "unknown"]
     detail: str
     evidence: dict[str, Any]
 
@@ -93,6 +93,10 @@ class PoseError(TypedDict):
 
     median: float
     max: float
+
+
+MedianMax = PoseError
+"""The median and the largest of a run's samples."""
 
 
 class RunSummary(_RunSummaryRequired, total=False):
@@ -133,6 +137,27 @@ class RunSummary(_RunSummaryRequired, total=False):
     false_occupied_cells: int
     """Cells the final map calls occupied that are free in the ground truth (phantom
     obstacles)."""
+    # What the robot did with its commands (docs/DESIGN.md, ``trailblaze.sim.run.motion``).
+    tracking_error_mps: MedianMax | None
+    arrival_error_m: MedianMax | None
+    heading_error_rad: MedianMax | None
+    foot_slip_m: float | None
+    torque_saturation_share: float | None
+    peak_torque_share: float | None
+    near_misses: int
+    scan_age_s: MedianMax | None
+    actuation: dict[str, Any]
+
+
+class MarginFile(TypedDict, total=False):
+    """``trailblaze margin --out DIR`` -> ``DIR/margin.json`` (docs/DESIGN.md)."""
+
+    key: str
+    lo: float
+    hi: float
+    passes_up_to: float | None
+    fails_at: float | None
+    levels: list[dict[str, Any]]
 
 
 # ---- grid-world evaluation: ``trailblaze eval --out DIR`` -> ``DIR/metrics.json``

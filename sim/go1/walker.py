@@ -10,9 +10,8 @@ plan and b the joint's nominal viscous damping (so neither damping fights the st
 and tau_ff = -J^T f is the stance-leg share of the body weight (gravity feed-forward) plus the
 leg bias forces for swing legs. Stance-foot heights are commanded in the trunk frame, level;
 ground contact turns a trunk height or roll/pitch error into a restoring push (plus
-attitude_gain extra). This was chosen over a stance-force QP
-for speed: the controller is a handful of numpy ops and can run at 50 Hz, physics at 250 Hz.
-State comes from the IMU site sensors (framequat, gyro, velocimeter) and the trunk height.
+attitude_gain extra). Chosen over a stance-force QP for speed: a handful of numpy ops at
+50 Hz, physics at 250 Hz. State: the IMU site sensors (framequat, gyro, velocimeter), height.
 
 Planar mode ("not legged physics"): the same Walker API drives the planar velocity servos.
 """
@@ -21,7 +20,6 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
-from typing import Protocol
 
 import mujoco
 import numpy as np
@@ -35,31 +33,16 @@ from trailblaze.sim.go1.walker_config import (  # noqa: F401 - re-exported
     FALL_MAX_TILT_RAD,
     FALL_MIN_TRUNK_HEIGHT_M,
     GRAVITY,
+    ActuationHook,
     MoveResult,
     MoveStatus,
+    PhysicsHook,
     WalkerConfig,
     _quat_to_mat,
     _wrap,
 )
 
 _WARN_IDX = tuple(int(k) for k in _DIVERGENCE_WARNINGS)
-
-
-class PhysicsHook(Protocol):
-    """Something that looks at the physics after individual steps (not only per control step)."""
-
-    @property
-    def wants_every_step(self) -> bool: ...
-
-    def after_physics_step(self, data: mujoco.MjData) -> None: ...
-
-
-class ActuationHook(Protocol):
-    """Carries the joint targets the controller wrote into ``ctrl`` to the motors."""
-
-    def reset(self, data: mujoco.MjData) -> None: ...
-
-    def command(self, data: mujoco.MjData) -> None: ...
 
 
 class Walker:
@@ -98,8 +81,7 @@ class Walker:
         """(sensordata, qpos) the legged controller reads (IMU / encoder noise); None: true."""
         """Extra fall causes (a body-ground contact), checked after the built-in ones."""
         self.actuation: ActuationHook | None = None
-        """What carries the joint targets to the motors (``robot.actuation``: a delay);
-        None: ``ctrl`` acts at once."""
+        """Carries the joint targets to the motors (a delay); None: ``ctrl`` acts at once."""
         self.cmd = np.zeros(3)
         self.yaw_ref: float | None = None
         self._warn0 = self._bad_warnings()
@@ -126,8 +108,7 @@ class Walker:
         self.l1 = [float(v) for v in leg_ik.LEG_SIDE * C.THIGH_OFFSET_Y]
         self.hip_xy = [(float(h[0]), float(h[1])) for h in leg_ik.HIP_POS]
         self.mass = float(m.body_subtreemass[self.trunk_id])
-        # The joints' nominal viscous damping (the model's as compiled, before any
-        # randomization): the plan's joint velocity gets it as feed-forward with the PD's kd.
+        # Nominal joint damping (as compiled, not randomized): feed-forward with the PD's kd.
         self.damp = [float(v) for v in m.dof_damping[self.dadr]]
         adr = {n: m.sensor(p + n).adr[0] for n in (C.SENSOR_QUAT, C.SENSOR_GYRO, C.SENSOR_VEL)}
         self.s_quat, self.s_gyro, self.s_vel = (
@@ -198,8 +179,7 @@ class Walker:
         bias = d.qfrc_bias[self.dadr].tolist()
         q_prev = self.q_prev
         dt, kp, kd = self.dt, cfg.kp, cfg.kd
-        damp = self.damp
-        lo, hi = self.qlo, self.qhi
+        damp, lo, hi = self.damp, self.qlo, self.qhi
         out = [0.0] * 12
         q_next: list[float] = [0.0] * 12
         for i in range(4):

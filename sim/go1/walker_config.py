@@ -1,10 +1,11 @@
-"""Settings and results of the walker: gains, speed limits, fall limits, a move's outcome."""
+"""Settings and results of the walker: gains, speed limits, fall limits, a move's outcome, and
+the hooks it calls (physics observers, the actuation between its targets and the motors)."""
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import Literal, Protocol
 
 import mujoco
 import numpy as np
@@ -103,3 +104,20 @@ def _quat_to_mat(q: np.ndarray) -> np.ndarray:
 def _wrap(a: float) -> float:
     """Wrap an angle to [-pi, pi)."""
     return (a + math.pi) % (2.0 * math.pi) - math.pi
+
+
+class PhysicsHook(Protocol):
+    """Something that looks at the physics after individual steps (not only per control step)."""
+
+    @property
+    def wants_every_step(self) -> bool: ...
+
+    def after_physics_step(self, data: mujoco.MjData) -> None: ...
+
+
+class ActuationHook(Protocol):
+    """Carries the joint targets the controller wrote into ``ctrl`` to the motors."""
+
+    def reset(self, data: mujoco.MjData) -> None: ...
+
+    def command(self, data: mujoco.MjData) -> None: ...

@@ -59,6 +59,8 @@ class RobotPlatform:
         self.support = support
         """The feet's ground plane the LiDAR's floor filter measures from (uneven ground)."""
         self.delay = DelayLine(latency_s) if latency_s > 0 else None
+        self._run_clearance: float | None = None
+        """The run's smallest clearance before the current move (None outside moves)."""
         self.path: list[tuple[int, int]] = []
         """Cells the agent was in at each decision, then after each move (drawn each decision)."""
 
@@ -75,10 +77,13 @@ class RobotPlatform:
             self.delay.push(self.sense())
         new = self.monitor.update(data)
         st.collisions = self.monitor.count
-        st.min_clearance_m = self.monitor.min_clearance
+        own, run = self.monitor.min_clearance, self._run_clearance
+        st.min_clearance_m = run if own is None else own if run is None else min(own, run)
         st.add_events(new)
         if st.fall_watch is not None:
             st.fall_watch.update(data)
+        if st.motion is not None:
+            st.motion.update(data)
         if rec is None:
             return
         if new:
@@ -149,7 +154,16 @@ class RobotPlatform:
         st, grid = self.st, self.grid
         cells = move_route(ep.map, ep.cell, action)  # diagonals via a clear orthogonal cell
         for k, c in enumerate(cells):
-            res = self.walker.walk_to([grid.cell_center(*c)], self.move_timeout_s, self.on_step)
+            # The move's own clearance (near misses), then the run's smallest again.
+            self._run_clearance = st.min_clearance_m
+            self.monitor.min_clearance = None
+            target = grid.cell_center(*c)
+            res = self.walker.walk_to([target], self.move_timeout_s, self.on_step)
+            own = self.monitor.min_clearance
+            self.monitor.min_clearance = st.min_clearance_m
+            self._run_clearance = None
+            if st.motion is not None and res.status != "fell":
+                st.motion.move_ended(self.data, (float(target[0]), float(target[1])), own)
             st.distance_m += res.distance_m
             if res.status != "arrived" or k == len(cells) - 1:
                 break

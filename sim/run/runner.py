@@ -44,6 +44,7 @@ from trailblaze.sim.run.actuation import ActuationDelay
 from trailblaze.sim.run.control import ControlRealism
 from trailblaze.sim.run.estimator import PoseEstimator
 from trailblaze.sim.run.falls import FallWatch
+from trailblaze.sim.run.motion import MotionWatch
 from trailblaze.sim.run.provenance import sha256_file
 from trailblaze.sim.run.randomize import OWN_STREAMS, Pusher, apply_randomization
 from trailblaze.sim.run.recording import Recorder, RobotGeoms
@@ -258,6 +259,7 @@ def make_robot(st: RunState, explorer: Any, rec: Recorder | None,
         walker.actuation = st.actuation
         walker.physics_hooks.append(st.actuation)
     walker.reset_controller()
+    st.motion = MotionWatch(model, walker, trunk, info.prefix, s.locomotion == "legged")
     if s.locomotion == "legged":  # what preceded a fall (summary "fall")
         st.fall_watch = FallWatch(model, info.prefix, walker.dt)
     loc = s.robot.localization

@@ -13,6 +13,8 @@ from trailblaze.contracts import RunSummary
 from trailblaze.policy.explorers.episode import Episode
 from trailblaze.policy.explorers.registry import LEARNED
 from trailblaze.policy.mapping.grid import FREE, OCCUPIED
+from trailblaze.sim.run.actuation import PD_RATE_HZ
+from trailblaze.sim.run.motion import empty_report
 from trailblaze.sim.run.provenance import checkpoint_identity, versions
 from trailblaze.sim.run.scenario import Scenario
 from trailblaze.sim.run.setup import resolve_checkpoint
@@ -80,6 +82,8 @@ class RunState:
     """The ``control.ControlRealism`` (robot.control set, legged), else None."""
     actuation: Any = None
     """The ``actuation.ActuationDelay`` (a delay set, legged), else None."""
+    motion: Any = None
+    """The ``motion.MotionWatch`` (tracking, arrival, slip, torque, near misses)."""
     """The ``GroundContactMonitor`` (terrain with body-ground contact), else None."""
     stuck_cell: tuple[int, int] | None = None
     """Where the run stopped making progress (status stuck, or nothing left to explore)."""
@@ -169,6 +173,10 @@ def build_summary(s: Scenario, file: str, sha: str, explorer: Any, base: Path | 
         "randomized": ({**st.randomized, "pushes": st.pusher.count} if st.pusher is not None
                        else dict(st.randomized)),
         "control": {} if st.control is None else st.control.report(),
+        **(empty_report() if st.motion is None else st.motion.report()),
+        "scan_age_s": _scan_age(st),
+        "actuation": {"latency_s": None if st.actuation is None else st.actuation.latency_s,
+                      "pd_rate_hz": PD_RATE_HZ},
         "target_coverage": s.limits.target_coverage,
         "max_decisions": s.limits.max_decisions,
         "versions": versions(),
@@ -181,6 +189,15 @@ def build_summary(s: Scenario, file: str, sha: str, explorer: Any, base: Path | 
 def _pose_error(st: RunState) -> dict[str, float]:
     """{median, max} of the mapped pose estimates' planar error, metres (0 on ground truth)."""
     e = st.pose_errors or [0.0]
+    return {"median": round(float(np.median(e)), 6), "max": round(float(np.max(e)), 6)}
+
+
+def _scan_age(st: RunState) -> dict[str, float] | None:
+    """{median, max} of how old the sensing each mapped scan used was, seconds (None: no
+    pose estimate or delay kept them)."""
+    if not st.scan_ages_s:
+        return None
+    e = st.scan_ages_s
     return {"median": round(float(np.median(e)), 6), "max": round(float(np.max(e)), 6)}
 
 
