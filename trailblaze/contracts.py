@@ -146,6 +146,7 @@ class RunSummary(_RunSummaryRequired, total=False):
     peak_torque_share: float | None
     near_misses: int
     scan_age_s: MedianMax | None
+    pose_drift_m_per_m: float | None
     actuation: dict[str, Any]
 
 

@@ -8,6 +8,13 @@
   read. The walk takes one step per ``DRIFT_KNOT_M`` walked and the bias moves linearly from
   one knot to the next, so it drifts smoothly, as an estimator's error does (a fresh step every
   control step would make the estimate jitter at the control rate).
+* ``leg_odometry``: yaw as ``odometry``; x, y from the legs: each stance foot (in the gait's
+  stance, ``stance``, and touching, as a foot contact sensor says) stays put on the ground,
+  so the trunk moved by minus the change of ``R p_i``: p_i the foot's position from forward
+  kinematics of the joint encoders (``encoder_noise_std_rad`` white noise), R the IMU's
+  roll / pitch under the ESTIMATED yaw; corrected for the foot sphere's rolling (its centre
+  moves by radius x the calf's turn); averaged over the feet in stance at both control
+  steps. A sliding foot and encoder noise enter, as on the robot (no velocimeter).
 * ``odometry``: dead reckoning from simulated sensors only. Yaw integrates the IMU gyro
   (``imu_gyro``, trunk frame, levelled with the trunk attitude the IMU's framequat gives) plus a
   constant bias and white noise; x, y integrate the trunk velocimeter (``imu_vel``: the body
@@ -32,6 +39,7 @@ import numpy as np
 
 from trailblaze.policy.mapping.occupancy import Scan
 from trailblaze.sim.go1 import constants as C
+from trailblaze.sim.go1 import ik as leg_ik
 
 Pose = tuple[float, float, float]
 """(x [m], y [m], yaw [rad]) in the world frame."""
@@ -49,7 +57,7 @@ class PoseEstimator:
     """The trunk pose the robot believes (``pose()``) next to the simulator's (``truth()``)."""
 
     def __init__(self, cfg: Any, model: mujoco.MjModel, data: mujoco.MjData, trunk: int,
-                 prefix: str, rng: np.random.Generator) -> None:
+                 prefix: str, rng: np.random.Generator, stance: Any = None) -> None:
         self.cfg, self.mode, self.data, self.trunk, self.rng = cfg, cfg.mode, data, trunk, rng
         self.t = float(data.time)
         self.est = np.array(self.truth(), dtype=float)
@@ -64,6 +72,17 @@ class PoseEstimator:
         if self.mode == "odometry" and min(ids) < 0:
             raise ValueError("localization odometry needs the imu_gyro and imu_vel sensors")
         self._gyro, self._vel = (int(model.sensor_adr[i]) if i >= 0 else -1 for i in ids)
+        if self.mode == "leg_odometry":
+            if stance is None:
+                raise ValueError("localization leg_odometry needs the gait's stance (legged)")
+            self.stance = stance
+            self._qadr = np.array([model.joint(prefix + n).qposadr[0] for n in C.JOINT_NAMES])
+            self._l1 = leg_ik.LEG_SIDE * C.THIGH_OFFSET_Y
+            self._feet_prev: np.ndarray | None = None
+            self._phi_prev: np.ndarray | None = None
+            self._stance_prev = [False] * 4
+            feet = [model.geom(prefix + g).id for g in C.FOOT_GEOMS]
+            self._foot_slot = {g: k for k, g in enumerate(feet)}
 
     def truth(self) -> Pose:
         """The trunk's simulated pose."""
@@ -88,6 +107,9 @@ class PoseEstimator:
         rot = np.asarray(self.data.xmat[self.trunk]).reshape(3, 3)  # attitude (IMU framequat)
         wz = float((rot @ sd[self._gyro : self._gyro + 3])[2])
         wz += self.gyro_bias + rng.normal(0.0, cfg.gyro_noise_std_rad_s)
+        if self.mode == "leg_odometry":
+            self._legs(rot, wz, dt)
+            return
         v_body = np.asarray(sd[self._vel : self._vel + 3], dtype=float)
         v_world = rot @ v_body
         c, s = math.cos(self.truth()[2]), math.sin(self.truth()[2])
@@ -98,6 +120,43 @@ class PoseEstimator:
         self.est[0] += (ce * v_head[0] - se * v_head[1]) * dt
         self.est[1] += (se * v_head[0] + ce * v_head[1]) * dt
         self.est[2] = _wrap(self.est[2] + wz * dt)
+
+    def _legs(self, rot: np.ndarray, wz: float, dt: float) -> None:
+        """One leg-odometry step (see the module docstring)."""
+        cfg = self.cfg
+        q = self.data.qpos[self._qadr] + self.rng.normal(0.0, cfg.encoder_noise_std_rad, 12)
+        feet = leg_ik.HIP_POS + leg_ik.forward(q.reshape(4, 3), self._l1)  # trunk frame
+        yaw_true = self.truth()[2]
+        c, s = math.cos(yaw_true), math.sin(yaw_true)
+        tilt = np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]]) @ rot  # roll / pitch only
+        yaw = _wrap(self.est[2] + wz * dt)
+        ce, se = math.cos(yaw), math.sin(yaw)
+        r = np.array([[ce, -se, 0.0], [se, ce, 0.0], [0.0, 0.0, 1.0]]) @ tilt
+        world = feet @ r.T  # foot-centre positions relative to the trunk, world axes
+        # A foot sphere rolling on the ground moves its centre by radius x the calf's turn
+        # (pitch: forward; roll: sideways); the contact point stays put, not the centre.
+        pitch = math.asin(max(-1.0, min(1.0, -float(tilt[2, 0]))))
+        roll = math.atan2(float(tilt[2, 1]), float(tilt[2, 2]))
+        phi = np.stack([q[1::3] + q[2::3] + pitch, q[0::3] + roll], axis=1)
+        phi_prev, self._phi_prev = self._phi_prev, phi
+        touch = [False] * 4  # the foot contact sensors: a foot pressing on something
+        d = self.data
+        for g in d.contact.geom[:d.ncon].ravel().tolist():
+            k = self._foot_slot.get(g)
+            if k is not None:
+                touch[k] = True
+        stance = [a and b for a, b in zip(self.stance(), touch, strict=True)]
+        prev, self._feet_prev = self._feet_prev, world
+        both = [i for i in range(4) if stance[i] and self._stance_prev[i]]
+        self._stance_prev = stance
+        self.est[2] = yaw
+        if prev is None or phi_prev is None or not both:
+            return
+        dr = C.FOOT_RADIUS * (phi[both] - phi_prev[both])  # (forward, -sideways) per foot
+        rolled = np.stack([ce * dr[:, 0] + se * dr[:, 1], se * dr[:, 0] - ce * dr[:, 1]], axis=1)
+        step = -np.mean(world[both, :2] - prev[both, :2] - rolled, axis=0)
+        self.est[0] += float(step[0])
+        self.est[1] += float(step[1])
 
     def _drift(self, walked: float) -> None:
         """Advance the drift by ``walked`` metres: a random-walk step per knot, linear between."""

@@ -265,7 +265,8 @@ def make_robot(st: RunState, explorer: Any, rec: Recorder | None,
     loc = s.robot.localization
     estimator = None
     if loc.mode != "ground_truth" or s.robot.latency_s > 0:
-        estimator = PoseEstimator(loc, model, data, trunk, info.prefix, rng_sensing)
+        stance = (lambda: walker.gait.stance) if s.locomotion == "legged" else None
+        estimator = PoseEstimator(loc, model, data, trunk, info.prefix, rng_sensing, stance)
         if loc.mode != "ground_truth":
             walker.pose_source = estimator.pose
     return RobotPlatform(arena=arena, model=model, data=data, site=site, lidar=lidar,

@@ -52,10 +52,12 @@ class Lidar(StrictModel):
 class Localization(StrictModel):
     """Where the robot thinks it is: the pose the map and the walker use."""
 
-    mode: Literal["ground_truth", "noisy", "odometry"] = "ground_truth"
+    mode: Literal["ground_truth", "noisy", "odometry", "leg_odometry"] = "ground_truth"
     """ground_truth: the simulator's pose; noisy: it plus Gaussian noise and a drifting bias;
     odometry: dead reckoning from the IMU gyro (yaw) and the trunk velocimeter (xy), with
-    sensor noise and bias, so it drifts."""
+    sensor noise and bias, so it drifts; leg_odometry (legged): yaw from the gyro as odometry,
+    xy from the stance feet's kinematics (noisy joint encoders, the IMU's attitude), so foot
+    slip corrupts it as on the robot."""
     noise_std_m: Annotated[float, Field(ge=0, le=1)] = 0.02
     """noisy: Gaussian noise on x and y of every estimate, metres."""
     yaw_noise_std_rad: Annotated[float, Field(ge=0, le=1)] = 0.01
@@ -70,6 +72,8 @@ class Localization(StrictModel):
     """odometry: the gyro's constant yaw-rate bias is drawn with this std, rad/s."""
     velocity_noise_std_mps: Annotated[float, Field(ge=0, le=1)] = 0.05
     """odometry: white noise on each body-frame velocity reading, m/s."""
+    encoder_noise_std_rad: Annotated[float, Field(ge=0, le=0.1)] = 0.001
+    """leg_odometry: white noise on every joint angle the estimator reads, rad."""
     velocity_scale_std: Annotated[float, Field(ge=0, le=0.5)] = 0.03
     """odometry: the velocity readings' scale error (foot slip, leg-length error) is drawn
     with this std, per axis."""
@@ -212,6 +216,10 @@ class Scenario(StrictModel):
                 f"arena.terrain.kind: {kind!r} needs locomotion legged (the planar body keeps "
                 "its height over z = 0 and would pass through the ground); planar allows flat"
             )
+        if self.robot.localization.mode == "leg_odometry" and self.locomotion != "legged":
+            raise ValueError("robot.localization.mode: leg_odometry needs locomotion legged "
+                             "(the feet's kinematics); planar allows ground_truth, noisy, "
+                             "odometry")
         if self.start != "random":
             rows, cols = self.arena.shape
             i, j = self.start

@@ -166,6 +166,8 @@ def build_summary(s: Scenario, file: str, sha: str, explorer: Any, base: Path | 
         "min_clearance_m": (None if st.min_clearance_m is None
                             else round(st.min_clearance_m, 6)),
         "pose_error_m": _pose_error(st),
+        "pose_drift_m_per_m": (round(st.pose_errors[-1] / st.distance_m, 6)
+                               if st.pose_errors and st.distance_m > 0 else None),
         "false_free_cells": _false_free(st),
         "false_occupied_cells": _false_occupied(st),
         "ground_contacts": 0 if st.ground is None else st.ground.count,
