@@ -112,6 +112,7 @@ def test_a_free_calf_swing_stops_at_the_no_load_speed(motor: str) -> None:
     mujoco.mj_forward(model, data)
     k = 2  # FR calf: from its home angle to the far end of its range, in one PD step
     model.actuator_biasprm[ctl.act[k], 2] = 0.0  # no PD damping: the motor alone limits it
+    model.dof_damping[ctl.dadr[k]] = 0.0  # nor the joint's (Menagerie's 2 N m s/rad caps it)
     data.ctrl[ctl.act] = data.qpos[ctl.qadr]
     data.ctrl[ctl.act[k]] = walker.qhi[k]
     speeds = []
