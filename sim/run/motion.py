@@ -54,8 +54,8 @@ class MotionWatch:
                  legged: bool) -> None:
         self.model, self.walker, self.trunk, self.legged = model, walker, trunk, legged
         n = max(2, round(TRACK_WINDOW_S / walker.dt))
-        self._cmd: deque[tuple[float, float]] = deque(maxlen=n)
-        self._vel: deque[tuple[float, float]] = deque(maxlen=n)
+        self._err: deque[tuple[float, float]] = deque(maxlen=n)  # command - velocity
+        self._sum = [0.0, 0.0]
         self.tracking: list[float] = []
         self.arrival: list[float] = []
         self.heading: list[float] = []
@@ -65,11 +65,12 @@ class MotionWatch:
         self._res = np.zeros(6)
         if legged:
             self.feet = [model.geom(prefix + g).id for g in C.FOOT_GEOMS]
-            self._foot_of = {g: k for k, g in enumerate(self.feet)}
-            self._stance = np.zeros((len(self.feet), 2))
+            self._slot = np.full(model.ngeom, -1)
+            self._slot[self.feet] = np.arange(len(self.feet))
+            self._stance = [[0.0, 0.0] for _ in self.feet]
             """Each touching foot's contact-point travel since it touched down, m."""
             root = model.body_rootid[model.geom_bodyid]
-            self._robot = set(np.flatnonzero(root == model.body_rootid[trunk]).tolist())
+            self._is_robot = root == model.body_rootid[trunk]
             self.act = np.array([model.actuator(prefix + a).id for a in C.ACTUATOR_NAMES])
             self.stall = np.array([C.TORQUE_LIMITS[C.JOINT_KINDS[k % 3]]
                                    for k in range(len(self.act))])
@@ -79,7 +80,7 @@ class MotionWatch:
 
     def update(self, data: mujoco.MjData) -> None:
         w = self.walker
-        walking = bool(w.gait.walking) if self.legged else bool(np.any(w.cmd[:2] != 0.0))
+        walking = bool(w.gait.walking) if self.legged else bool(w.cmd[0] or w.cmd[1])
         if walking:
             _, _, yaw = w.pose()
             c, s = math.cos(yaw), math.sin(yaw)
@@ -87,41 +88,56 @@ class MotionWatch:
                 vx, vy = data.qvel[w.root_d:w.root_d + 2].tolist()
             else:
                 vx, vy = data.qvel[w.planar_dof[:2]].tolist()
-            self._cmd.append((float(w.cmd[0]), float(w.cmd[1])))
-            self._vel.append((c * vx + s * vy, -s * vx + c * vy))
-            if len(self._cmd) == self._cmd.maxlen:
-                cm, vm = np.mean(self._cmd, axis=0), np.mean(self._vel, axis=0)
-                self.tracking.append(float(math.hypot(*(cm - vm))))
-        else:
-            self._cmd.clear()
-            self._vel.clear()
+            sample = (float(w.cmd[0]) - (c * vx + s * vy), float(w.cmd[1]) - (-s * vx + c * vy))
+            q, acc = self._err, self._sum
+            if len(q) == q.maxlen:
+                old = q[0]
+                acc[0] -= old[0]
+                acc[1] -= old[1]
+            q.append(sample)
+            acc[0] += sample[0]
+            acc[1] += sample[1]
+            if len(q) == q.maxlen:  # |mean command - mean velocity| over the window
+                self.tracking.append(math.hypot(acc[0], acc[1]) / len(q))
+        elif self._err:
+            self._err.clear()
+            self._sum[:] = [0.0, 0.0]
         if not self.legged:
             return
         self._slip(data, w.dt)
-        f = np.abs(data.actuator_force[self.act])
+        f = data.actuator_force[self.act]
         lo, hi = self.model.actuator_forcerange[self.act].T
-        limit = np.where(data.actuator_force[self.act] >= 0, hi, -lo)
-        self.saturated += int(np.count_nonzero(f >= limit - 1e-6))
+        a = np.abs(f)
+        self.saturated += int(np.count_nonzero(a >= np.where(f >= 0, hi, -lo) - 1e-6))
         self.samples += len(self.act)
-        self.peak = max(self.peak, float(np.max(f / self.stall)))
+        self.peak = max(self.peak, float((a / self.stall).max()))
 
     def _slip(self, data: mujoco.MjData, dt: float) -> None:
-        seen: set[int] = set()
-        m, res = self.model, self._res
-        for k in range(data.ncon):
-            con = data.contact[k]
-            g1, g2 = int(con.geom1), int(con.geom2)
-            for g, other in ((g1, g2), (g2, g1)):
-                if g in self._foot_of and other not in self._robot and g not in seen:
-                    seen.add(g)
-                    mujoco.mj_objectVelocity(m, data, mujoco.mjtObj.mjOBJ_GEOM, g, res, 0)
-                    lever = con.pos - data.geom_xpos[g]
-                    v = res[3:] + np.cross(res[:3], lever)
-                    self._stance[self._foot_of[g]] += v[:2] * dt
-        for i, g in enumerate(self.feet):  # a stance ended: how far that foot slid in it
-            if g not in seen and self._stance[i].any():
-                self.slip_m += float(np.hypot(*self._stance[i]))
-                self._stance[i] = 0.0
+        n = data.ncon
+        touching = [False] * len(self.feet)
+        if n:
+            geom = data.contact.geom[:n]
+            slot = self._slot[geom]  # (n, 2): foot index or -1
+            other = self._is_robot[geom[:, ::-1]]
+            hit = (slot >= 0) & ~other
+            m, res = self.model, self._res
+            for k, side in zip(*np.nonzero(hit), strict=True):
+                i = int(slot[k, side])
+                if touching[i]:
+                    continue
+                touching[i] = True
+                g = self.feet[i]
+                mujoco.mj_objectVelocity(m, data, mujoco.mjtObj.mjOBJ_GEOM, g, res, 0)
+                lx, ly, lz = (data.contact.pos[k] - data.geom_xpos[g]).tolist()
+                wx, wy, wz, vx, vy, _ = res.tolist()
+                st = self._stance[i]
+                st[0] += (vx + wy * lz - wz * ly) * dt
+                st[1] += (vy + wz * lx - wx * lz) * dt
+        for i, on in enumerate(touching):  # a stance ended: how far that foot slid in it
+            st = self._stance[i]
+            if not on and (st[0] or st[1]):
+                self.slip_m += math.hypot(st[0], st[1])
+                st[0] = st[1] = 0.0
 
     def move_ended(self, data: mujoco.MjData, target_xy: tuple[float, float],
                    clearance_m: float | None) -> None:
@@ -143,7 +159,7 @@ class MotionWatch:
             "tracking_error_mps": _stats(self.tracking),
             "arrival_error_m": _stats(self.arrival),
             "heading_error_rad": _stats(self.heading),
-            "foot_slip_m": (round(self.slip_m + float(np.hypot(*self._stance.T).sum()), 6)
+            "foot_slip_m": (round(self.slip_m + sum(math.hypot(*v) for v in self._stance), 6)
                             if self.legged else None),
             "torque_saturation_share": (round(self.saturated / self.samples, 6)
                                         if self.legged and self.samples else None),
