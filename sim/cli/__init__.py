@@ -29,7 +29,7 @@ from trailblaze import __version__, console
 from trailblaze.sim.errors import InputError
 
 COMMANDS = ("run", "scenarios", "inspect", "train", "eval", "bench", "sweep", "validate",
-            "export", "view", "render", "study", "replay", "calibrate", "map")
+            "export", "view", "render", "study", "replay", "calibrate", "map", "margin")
 """The subcommands, in the order ``--help`` lists them."""
 GROUPS = {"train": "learning", "eval": "learning", "export": "learning", "inspect": "recordings",
           "view": "recordings", "render": "recordings", "replay": "recordings"}

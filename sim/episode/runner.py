@@ -40,6 +40,7 @@ from trailblaze.policy.mapping.worlds import WorldError, check_start, random_sta
 from trailblaze.sim.episode.build import input_error, load_explorer
 from trailblaze.sim.episode.ends import finished, pacing_window, reachable_frontiers
 from trailblaze.sim.episode.interrupts import SignalGuard
+from trailblaze.sim.episode.motion import MotionWatch
 from trailblaze.sim.episode.platform import RobotPlatform
 from trailblaze.sim.episode.status import EXIT_CODES, STATUSES
 from trailblaze.sim.episode.summary import (
@@ -52,9 +53,10 @@ from trailblaze.sim.episode.summary import (
 )
 from trailblaze.sim.go1 import constants as C
 from trailblaze.sim.go1.stack import make_walker
+from trailblaze.sim.realism.actuation import ActuationDelay
 from trailblaze.sim.realism.estimator import PoseEstimator
 from trailblaze.sim.realism.falls import FallWatch
-from trailblaze.sim.realism.randomize import Pusher, apply_randomization
+from trailblaze.sim.realism.randomize import OWN_STREAMS, Pusher, apply_randomization
 from trailblaze.sim.realism.sensor_noise import ControlRealism
 from trailblaze.sim.recording.writer import Recorder, RobotGeoms
 from trailblaze.sim.scenario.loading import Scenario
@@ -203,11 +205,20 @@ def control_rng(seed: int) -> np.random.Generator:
     return np.random.default_rng(child.spawn(4)[3])
 
 
+def field_rng(seed: int, name: str) -> np.random.Generator:
+    """The generator of randomization field ``name`` (``randomize.OWN_STREAMS``) of ``seed``:
+    a child of the realism stream after the control stream's, one per field."""
+    child = np.random.SeedSequence(seed).spawn(REALISM_STREAM + 1)[REALISM_STREAM]
+    k = 4 + OWN_STREAMS.index(name)
+    return np.random.default_rng(child.spawn(k + 1)[k])
+
+
 def tracking_rng(seed: int) -> np.random.Generator:
     """The velocity-tracking noise generator of ``seed`` (``robot.tracking``): the realism
-    stream's fifth child, so it never moves the other realism draws."""
+    stream's child after every randomization field's, so it never moves the other draws."""
     child = np.random.SeedSequence(seed).spawn(REALISM_STREAM + 1)[REALISM_STREAM]
-    return np.random.default_rng(child.spawn(5)[4])
+    k = 4 + len(OWN_STREAMS)
+    return np.random.default_rng(child.spawn(k + 1)[k])
 
 
 def make_robot(st: RunState, explorer: Any, rec: Recorder | None,
@@ -260,7 +271,8 @@ def make_robot(st: RunState, explorer: Any, rec: Recorder | None,
         walker.fall_checks.append(st.ground.fall_reason)
     if s.randomize.active:  # after the walker: the controller keeps its nominal figures
         _, rng_body, rng_push = realism_rngs(s.seed)
-        st.randomized = apply_randomization(s.randomize, model, rng_body, info.prefix, site)
+        st.randomized = apply_randomization(s.randomize, model, rng_body, info.prefix, site,
+                                            lambda name: field_rng(s.seed, name))
         if s.randomize.push is not None and s.locomotion == "legged":
             st.pusher = Pusher(s.randomize.push, model, rng_push, info.prefix)
             walker.physics_hooks.append(st.pusher)
@@ -269,13 +281,20 @@ def make_robot(st: RunState, explorer: Any, rec: Recorder | None,
         st.control = ControlRealism(s.robot.control, model, data, control_rng(s.seed), info.prefix)
         walker.sensor_noise = st.control
         walker.physics_hooks.append(st.control)
+    latency = float(st.randomized.get("actuation_latency_s", s.robot.actuation.latency_s))
+    if latency > 0 and s.locomotion == "legged":
+        st.actuation = ActuationDelay(latency, model, data, info.prefix)
+        walker.actuation = st.actuation
+        walker.physics_hooks.append(st.actuation)
     walker.reset_controller()
+    st.motion = MotionWatch(model, walker, trunk, info.prefix, s.locomotion == "legged")
     if s.locomotion == "legged":  # what preceded a fall (summary "fall")
         st.fall_watch = FallWatch(model, info.prefix, walker.dt)
     loc = s.robot.localization
     estimator = None
     if loc.mode != "ground_truth" or s.robot.latency_s > 0:
-        estimator = PoseEstimator(loc, model, data, trunk, info.prefix, rng_sensing)
+        stance = (lambda: walker.gait.stance) if s.locomotion == "legged" else None
+        estimator = PoseEstimator(loc, model, data, trunk, info.prefix, rng_sensing, stance)
         if loc.mode != "ground_truth":
             walker.pose_source = estimator.pose
     return RobotPlatform(arena=arena, model=model, data=data, site=site, lidar=lidar,

@@ -14,7 +14,9 @@ from trailblaze.policy.explorers.episode import Episode
 from trailblaze.policy.explorers.registry import LEARNED
 from trailblaze.policy.mapping.grid import FREE, OCCUPIED, UNKNOWN
 from trailblaze.sim.episode.build import explorer_file, resolve_checkpoint
+from trailblaze.sim.episode.motion import empty_report
 from trailblaze.sim.episode.status import EXIT_CODES
+from trailblaze.sim.realism.actuation import PD_RATE_HZ
 from trailblaze.sim.scenario.loading import Scenario
 from trailblaze.sim.scenario.provenance import checkpoint_identity, versions
 
@@ -80,6 +82,10 @@ class RunState:
     """The ``control.ControlRealism`` (robot.control set, legged), else None."""
     people: Any = None
     """The walking ``people.People`` (arena.people.count > 0), else None."""
+    actuation: Any = None
+    """The ``actuation.ActuationDelay`` (a delay set, legged), else None."""
+    motion: Any = None
+    """The ``motion.MotionWatch`` (tracking, arrival, slip, torque, near misses)."""
     """The ``GroundContactMonitor`` (terrain with body-ground contact), else None."""
     stuck_cell: tuple[int, int] | None = None
     """Where the run stopped making progress (status stuck, or nothing left to explore)."""
@@ -168,6 +174,8 @@ def build_summary(s: Scenario, file: str, sha: str, explorer: Any, base: Path | 
         "min_clearance_m": (None if st.min_clearance_m is None
                             else round(st.min_clearance_m, 6)),
         "pose_error_m": _pose_error(st),
+        "pose_drift_m_per_m": (round(st.pose_errors[-1] / st.distance_m, 6)
+                               if st.pose_errors and st.distance_m > 0 else None),
         "false_free_cells": _false_free(st),
         "false_occupied_cells": _false_occupied(st),
         "final_map": final_map(st),
@@ -179,6 +187,10 @@ def build_summary(s: Scenario, file: str, sha: str, explorer: Any, base: Path | 
         "randomized": ({**st.randomized, "pushes": st.pusher.count} if st.pusher is not None
                        else dict(st.randomized)),
         "control": {} if st.control is None else st.control.report(),
+        **(empty_report() if st.motion is None else st.motion.report()),
+        "scan_age_s": _scan_age(st),
+        "actuation": {"latency_s": None if st.actuation is None else st.actuation.latency_s,
+                      "pd_rate_hz": PD_RATE_HZ},
         "target_coverage": s.limits.target_coverage,
         "max_decisions": s.limits.max_decisions,
         "versions": versions(),
@@ -253,6 +265,15 @@ def _explorer_sha256(s: Scenario, ckpt: dict[str, str] | None, base: Path | None
 def _pose_error(st: RunState) -> dict[str, float]:
     """{median, max} of the mapped pose estimates' planar error, metres (0 on ground truth)."""
     e = st.pose_errors or [0.0]
+    return {"median": round(float(np.median(e)), 6), "max": round(float(np.max(e)), 6)}
+
+
+def _scan_age(st: RunState) -> dict[str, float] | None:
+    """{median, max} of how old the sensing each mapped scan used was, seconds (None: no
+    pose estimate or delay kept them)."""
+    if not st.scan_ages_s:
+        return None
+    e = st.scan_ages_s
     return {"median": round(float(np.median(e)), 6), "max": round(float(np.max(e)), 6)}
 
 

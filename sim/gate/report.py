@@ -14,6 +14,7 @@ import html
 from pathlib import Path
 from typing import Any
 
+from trailblaze.sim.gate.margin import margins_html, margins_markdown
 from trailblaze.sim.gate.report_failing import (
     clearance_text,
     disagreements,
@@ -58,8 +59,9 @@ def write_reports(rep: Report, out_dir: str | Path) -> tuple[Path, Path]:
         name = fail_figure_name(r)
         figs[name] = map_figure(r, out, out / "figures" / name)
     md, page = out / "report.md", out / "report.html"
-    md.write_text(_markdown(rep, worst, figs), encoding="utf-8")
-    page.write_text(_html(rep, worst, figs, out), encoding="utf-8")
+    md.write_text(_markdown(rep, worst, figs) + margins_markdown(out), encoding="utf-8")
+    page.write_text(_html(rep, worst, figs, out).replace(
+        "\n</body>", margins_html(out) + "\n</body>"), encoding="utf-8")
     return md, page
 
 

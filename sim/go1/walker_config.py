@@ -1,9 +1,10 @@
-"""Settings and results of the walker: gains, speed limits, fall limits, a move's outcome."""
+"""Settings and results of the walker: gains, speed limits, fall limits, a move's outcome, and
+the hooks it calls (physics observers, the actuation between its targets and the motors)."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import Literal, Protocol
 
 import mujoco
 import numpy as np
@@ -97,3 +98,21 @@ def _quat_to_mat(q: np.ndarray) -> np.ndarray:
             [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
         ]
     )
+
+
+
+class PhysicsHook(Protocol):
+    """Something that looks at the physics after individual steps (not only per control step)."""
+
+    @property
+    def wants_every_step(self) -> bool: ...
+
+    def after_physics_step(self, data: mujoco.MjData) -> None: ...
+
+
+class ActuationHook(Protocol):
+    """Carries the joint targets the controller wrote into ``ctrl`` to the motors."""
+
+    def reset(self, data: mujoco.MjData) -> None: ...
+
+    def command(self, data: mujoco.MjData) -> None: ...

@@ -17,6 +17,7 @@ from trailblaze.policy.explorers.registry import EXPLORER_NAMES, LEARNED
 from trailblaze.sim.go1.model import RobotMode
 from trailblaze.sim.go1.revision import ModelRevision
 from trailblaze.sim.go1.stack import Controller
+from trailblaze.sim.realism.actuation import Actuation
 from trailblaze.sim.realism.randomize import Randomize
 from trailblaze.sim.realism.sensor_noise import Control
 from trailblaze.sim.realism.tracking import Tracking
@@ -53,10 +54,12 @@ class Lidar(StrictModel):
 class Localization(StrictModel):
     """Where the robot thinks it is: the pose the map and the walker use."""
 
-    mode: Literal["ground_truth", "noisy", "odometry"] = "ground_truth"
+    mode: Literal["ground_truth", "noisy", "odometry", "leg_odometry"] = "ground_truth"
     """ground_truth: the simulator's pose; noisy: it plus Gaussian noise and a drifting bias;
     odometry: dead reckoning from the IMU gyro (yaw) and the trunk velocimeter (xy), with
-    sensor noise and bias, so it drifts."""
+    sensor noise and bias, so it drifts; leg_odometry (legged): yaw from the gyro as odometry,
+    xy from the stance feet's kinematics (noisy joint encoders, the IMU's attitude), so foot
+    slip corrupts it as on the robot."""
     noise_std_m: Annotated[float, Field(ge=0, le=1)] = 0.02
     """noisy: Gaussian noise on x and y of every estimate, metres."""
     yaw_noise_std_rad: Annotated[float, Field(ge=0, le=1)] = 0.01
@@ -71,6 +74,8 @@ class Localization(StrictModel):
     """odometry: the gyro's constant yaw-rate bias is drawn with this std, rad/s."""
     velocity_noise_std_mps: Annotated[float, Field(ge=0, le=1)] = 0.05
     """odometry: white noise on each body-frame velocity reading, m/s."""
+    encoder_noise_std_rad: Annotated[float, Field(ge=0, le=0.1)] = 0.001
+    """leg_odometry: white noise on every joint angle the estimator reads, rad."""
     velocity_scale_std: Annotated[float, Field(ge=0, le=0.5)] = 0.03
     """odometry: the velocity readings' scale error (foot slip, leg-length error) is drawn
     with this std, per axis."""
@@ -102,9 +107,13 @@ class Robot(StrictModel):
     control: Control = Control()
     """What the legged controller reads (IMU, encoder noise) and its motor model (legged only;
     every field off by default)."""
-    model_revision: ModelRevision = "legacy"
-    """legacy (go1.xml as shipped: every earlier result) or menagerie_2024 (inertials, COMs
-    and rotor inertia corrected to MuJoCo Menagerie's Go1: 12.74 kg; sim/go1/revision.py)."""
+    actuation: Actuation = Actuation()
+    """Between the controller's joint targets and the motors: the delay (legged only; off by
+    default; sim/realism/actuation.py)."""
+    model_revision: ModelRevision = "menagerie_2024"
+    """menagerie_2024 (the default: inertials, COMs, rotor inertia, joint damping and friction
+    loss corrected to MuJoCo Menagerie's Go1: 12.74 kg; sim/go1/revision.py) or legacy
+    (go1.xml as shipped: the results measured before the correction became the default)."""
     controller: Controller = "raibert"
     """The legged locomotion stack below the velocity-command interface (sim/go1/stack.py):
     raibert (the Raibert-style trot with IK and joint PD: every earlier result) or mpc (convex
@@ -225,6 +234,10 @@ class Scenario(StrictModel):
                 f"arena.terrain.kind: {kind!r} needs locomotion legged (the planar body keeps "
                 "its height over z = 0 and would pass through the ground); planar allows flat"
             )
+        if self.robot.localization.mode == "leg_odometry" and self.locomotion != "legged":
+            raise ValueError("robot.localization.mode: leg_odometry needs locomotion legged "
+                             "(the feet's kinematics); planar allows ground_truth, noisy, "
+                             "odometry")
         if self.start != "random" and self.arena.kind == "forest":  # a map's size: its file
             rows, cols = self.arena.shape
             i, j = self.start
