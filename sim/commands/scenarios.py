@@ -43,7 +43,8 @@ def describe(name: str, path: Path) -> dict[str, Any]:
              f"{len(ob.explicit)} placed" if ob.explicit else ""]
     return {"name": name, "path": str(path), "description": first_comment(path, s.name),
             "arena_m": list(a.size_m), "cell_m": a.cell_size_m,
-            "obstacles": ", ".join(p for p in parts if p) or "none"}
+            "obstacles": ({"indoor": "a generated building", "map": "a map file"}.get(a.kind)
+                          or ", ".join(p for p in parts if p) or "none")}
 
 
 def first_comment(path: Path, name: str) -> str:
