@@ -154,7 +154,7 @@ class Arena:
             _obstacle(spec, f"cylinder_{k}", mujoco.mjtGeom.mjGEOM_CYLINDER, [cx, cy, cz],
                       [r, hz, 0.0], OBSTACLE_RGBA)
         for k, box in enumerate(boxes.tolist()):
-            mat = self.materials[k] if self.materials else "matte"
+            mat = self.materials[k] if self.materials else ""  # forest boxes: as before
             _obstacle(spec, f"box_{k}", mujoco.mjtGeom.mjGEOM_BOX, box[:3], box[3:],
                       MATERIAL_RGBA.get(mat, OBSTACLE_RGBA),
                       GLASS_GEOM_GROUP if mat == "glass" else C.WORLD_GEOM_GROUP)
