@@ -37,9 +37,9 @@ from trailblaze.policy.mapping.worlds import (
 from trailblaze.sim.go1 import constants as C
 from trailblaze.sim.go1.model import RobotMode, attach_robot, place_robot
 from trailblaze.sim.go1.revision import ModelRevision
-from trailblaze.sim.world.indoor import GLASS_GEOM_GROUP, draw_building
+from trailblaze.sim.world.indoor import GLASS_GEOM_GROUP, MATERIAL_RGBA, building_world
 from trailblaze.sim.world.lidar import add_rangefinder_ring, park_rangefinders, ring_sensor_ids
-from trailblaze.sim.world.maps import load_map, wall_boxes_of
+from trailblaze.sim.world.maps import map_world
 from trailblaze.sim.world.people import add_people
 from trailblaze.sim.world.spec import ArenaSpec
 from trailblaze.sim.world.terrain import FLOOR_GEOM_GROUP, Ground, draw_ground
@@ -50,10 +50,6 @@ FLOOR_FRICTION: tuple[float, float, float] = (1.0, 0.02, 0.01)
 OBSTACLE_RGBA: tuple[float, float, float, float] = (0.55, 0.45, 0.35, 1.0)
 WALL_RGBA: tuple[float, float, float, float] = (0.6, 0.6, 0.65, 1.0)
 FLOOR_RGBA: tuple[float, float, float, float] = (0.85, 0.85, 0.8, 1.0)
-MATERIAL_RGBA: dict[str, tuple[float, float, float, float]] = {
-    "matte": (0.7, 0.68, 0.62, 1.0), "dark": (0.12, 0.12, 0.14, 1.0),
-    "glass": (0.55, 0.75, 0.9, 0.35)}
-"""Colours of the indoor materials (``Arena.materials``)."""
 WALL_NAMES: tuple[str, str, str, str] = ("wall_west", "wall_east", "wall_south", "wall_north")
 _EPS = 1e-9
 
@@ -298,44 +294,14 @@ def build_arena(spec: ArenaSpec, rng: np.random.Generator, *, max_tries: int = 5
 
 
 def _map_arena(spec: ArenaSpec, base: Path | None) -> Arena:
-    """The arena of a map file: its solid cells as merged wall boxes, size from the map."""
-    src = spec.map
-    assert src is not None
-    grid_map = load_map(src, float(spec.cell_size_m), base)
-    rows, cols = grid_map.free.shape
-    sized = spec.model_copy(update={"size_m": grid_map.size_m})
-    grid = GridSpec(rows, cols, float(spec.cell_size_m), (0.0, 0.0))
-    boxes = wall_boxes_of(grid_map)
-    world = world_from_obstacles(grid, None, boxes)
-    if not np.array_equal(world.occupied, grid_map.solid):  # the boxes are the cells
-        raise AssertionError("map walls do not rasterize to the map's solid cells")
-    need = max(1.0, spec.min_free_fraction * rows * cols)
-    if np.count_nonzero(largest_free_region(world.occupied)) < need:
-        raise WorldError("arena.map.file", f"the map's largest connected free region is under "
-                         f"arena.min_free_fraction {spec.min_free_fraction:.0%} of its "
-                         f"{rows} x {cols} cells")
-    box_z = np.tile([0.0, float(src.wall_height_m)], (len(boxes), 1))
-    start = None
-    if src.start_m is not None:
-        x, y = (float(v) - o for v, o in zip(src.start_m, grid_map.offset_m, strict=True))
-        i, j = grid.world_to_cell(np.array([x, y]))
-        if not (0 <= i < rows and 0 <= j < cols) or not grid_map.free[i, j]:
-            raise WorldError("arena.map.start_m", f"{list(src.start_m)} (map frame) is not on a "
-                             "free cell of the map")
-        start = (int(i), int(j))
-    return Arena(sized, world, None, box_z, grid_map.offset_m, start)
+    """The arena of a map file (``maps.map_world``): merged wall boxes, size from the map."""
+    sized, world, box_z, offset, start = map_world(spec, base)
+    return Arena(sized, world, None, box_z, offset, start)
 
 
 def _indoor_arena(spec: ArenaSpec, rng: np.random.Generator) -> Arena:
-    """A generated building (``trailblaze.sim.world.indoor``) on the arena's grid."""
-    b = draw_building(spec, rng)
-    grid = spec.grid()
-    world = world_from_obstacles(grid, b.circles, b.boxes)
-    need = max(1.0, spec.min_free_fraction * grid.rows * grid.cols)
-    if np.count_nonzero(largest_free_region(world.occupied)) < need:
-        raise WorldError("arena.indoor", f"the building leaves no connected free region of "
-                         f"{spec.min_free_fraction:.0%} of the {grid.rows} x {grid.cols} arena "
-                         "(fewer low obstacles, or a lower arena.min_free_fraction)")
+    """A generated building (``indoor.building_world``) on the arena's grid."""
+    b, world = building_world(spec, rng)
     return Arena(spec, world, None, b.box_z, circle_z=b.circle_z, tops=b.tops,
                  materials=tuple(b.materials), box_kinds=tuple(b.kinds))
 

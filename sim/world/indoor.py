@@ -29,9 +29,19 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from trailblaze.policy.mapping.worlds import (
+    World,
+    WorldError,
+    largest_free_region,
+    world_from_obstacles,
+)
 from trailblaze.sim.world.maps import merge_cells
 from trailblaze.sim.world.spec import ArenaSpec
 
+MATERIAL_RGBA: dict[str, tuple[float, float, float, float]] = {
+    "matte": (0.7, 0.68, 0.62, 1.0), "dark": (0.12, 0.12, 0.14, 1.0),
+    "glass": (0.55, 0.75, 0.9, 0.35)}
+"""Colours of the indoor materials (``Arena.materials``)."""
 GLASS_GEOM_GROUP = 4
 """Geom group of glass: not among the groups the LiDAR casts against (0, and 1 when tilted)."""
 GLASS_HALF_THICKNESS_M = 0.01
@@ -206,3 +216,17 @@ def _piece(legs: list, legs_z: list, tops: list, cx: float, cy: float, hx: float
             legs.append([cx + sx * (hx - inset), cy + sy * (hy - inset), r])
             legs_z.append([0.0, height - 2 * TOP_HALF_THICKNESS_M])
     tops.append([cx, cy, top_z, hx, hy, TOP_HALF_THICKNESS_M])
+
+
+def building_world(spec: ArenaSpec, rng: np.random.Generator) -> tuple[Building, World]:
+    """The building of ``spec`` drawn from ``rng`` and its rasterized ground truth; WorldError
+    (``arena.indoor``) when it leaves too little connected free space."""
+    b = draw_building(spec, rng)
+    grid = spec.grid()
+    world = world_from_obstacles(grid, b.circles, b.boxes)
+    need = max(1.0, spec.min_free_fraction * grid.rows * grid.cols)
+    if np.count_nonzero(largest_free_region(world.occupied)) < need:
+        raise WorldError("arena.indoor", f"the building leaves no connected free region of "
+                         f"{spec.min_free_fraction:.0%} of the {grid.rows} x {grid.cols} arena "
+                         "(fewer low obstacles, or a lower arena.min_free_fraction)")
+    return b, world

@@ -30,8 +30,14 @@ from typing import Any
 import numpy as np
 import yaml
 
-from trailblaze.policy.mapping.worlds import WorldError
-from trailblaze.sim.world.spec import MAX_CELLS, MapSource
+from trailblaze.policy.mapping.grid import GridSpec
+from trailblaze.policy.mapping.worlds import (
+    World,
+    WorldError,
+    largest_free_region,
+    world_from_obstacles,
+)
+from trailblaze.sim.world.spec import MAX_CELLS, ArenaSpec, MapSource
 
 DEFAULT_OCCUPIED_THRESH = 0.65
 DEFAULT_FREE_THRESH = 0.196
@@ -273,3 +279,36 @@ def wall_boxes_of(grid: MapGrid) -> np.ndarray:
     rects = merge_cells(grid.solid)
     return np.array([[(j0 + j1) * c / 2, (i0 + i1) * c / 2, (j1 - j0) * c / 2, (i1 - i0) * c / 2]
                      for i0, j0, i1, j1 in rects], dtype=float).reshape(-1, 4)
+
+
+def map_world(spec: ArenaSpec, base: Path | None = None) -> tuple[ArenaSpec, World, np.ndarray,
+                                                                 tuple[float, float],
+                                                                 tuple[int, int] | None]:
+    """What ``arena.kind: map`` builds: (the spec with the map's size, the ground truth of
+    the merged wall boxes, their (n, 2) z spans, the map-frame corner, the start cell of
+    ``start_m`` or None)."""
+    src = spec.map
+    assert src is not None
+    grid_map = load_map(src, float(spec.cell_size_m), base)
+    rows, cols = grid_map.free.shape
+    sized = spec.model_copy(update={"size_m": grid_map.size_m})
+    grid = GridSpec(rows, cols, float(spec.cell_size_m), (0.0, 0.0))
+    boxes = wall_boxes_of(grid_map)
+    world = world_from_obstacles(grid, None, boxes)
+    if not np.array_equal(world.occupied, grid_map.solid):  # the boxes are the cells
+        raise AssertionError("map walls do not rasterize to the map's solid cells")
+    need = max(1.0, spec.min_free_fraction * rows * cols)
+    if np.count_nonzero(largest_free_region(world.occupied)) < need:
+        raise WorldError("arena.map.file", f"the map's largest connected free region is under "
+                         f"arena.min_free_fraction {spec.min_free_fraction:.0%} of its "
+                         f"{rows} x {cols} cells")
+    box_z = np.tile([0.0, float(src.wall_height_m)], (len(boxes), 1))
+    start = None
+    if src.start_m is not None:
+        x, y = (float(v) - o for v, o in zip(src.start_m, grid_map.offset_m, strict=True))
+        i, j = grid.world_to_cell(np.array([x, y]))
+        if not (0 <= i < rows and 0 <= j < cols) or not grid_map.free[i, j]:
+            raise WorldError("arena.map.start_m", f"{list(src.start_m)} (map frame) is not on a "
+                             "free cell of the map")
+        start = (int(i), int(j))
+    return sized, world, box_z, grid_map.offset_m, start
