@@ -191,7 +191,8 @@ def metrics(cfg: EvalConfig, results: list[EpisodeResult]) -> EvalMetrics:
         "intervention_rate": quartiles(rate),
         "final_coverage_median": quartiles(cov[:, -1])["median"],
         "wall_s_per_episode": float(np.mean([r.wall_s for r in results])),
-        "config": {k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(cfg).items()},
+        "config": {k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(cfg).items()
+                   if k != "worlds" or v != "forest"},  # forest: the config as before
     }
 
 
