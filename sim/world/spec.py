@@ -266,16 +266,6 @@ class People(StrictModel):
 class ArenaSpec(StrictModel):
     """The arena: a w x h metre rectangle with its corner at the world origin, cut into cells."""
 
-    kind: Literal["forest", "map", "indoor"] = "forest"
-    """forest: the random and explicit obstacles of ``obstacles`` (the paper's forest, the
-    lab's blocks); map: walls from a map file (``map``; the arena's size comes from it);
-    indoor: a generated building (``indoor``) of ``size_m``, drawn from the seed."""
-    map: MapSource | None = None
-    """The map of ``kind: map``."""
-    indoor: Indoor = Indoor()
-    """The building of ``kind: indoor``."""
-    people: People = People()
-    """Walking people (any kind; none by default)."""
     size_m: tuple[PosFloat, PosFloat] = (8.0, 8.0)
     """[width along x, height along y], metres; each a whole number of cells."""
     cell_size_m: Annotated[float, Field(gt=0, le=10)] = 1.0
@@ -288,6 +278,16 @@ class ArenaSpec(StrictModel):
     """Random draws whose largest connected free region is below this share are redrawn."""
     terrain: Terrain = Terrain()
     """The ground (flat by default)."""
+    kind: Literal["forest", "map", "indoor"] = "forest"
+    """forest: the random and explicit obstacles of ``obstacles`` (the paper's forest, the
+    lab's blocks); map: walls from a map file (``map``; the arena's size comes from it);
+    indoor: a generated building (``indoor``) of ``size_m``, drawn from the seed."""
+    map: MapSource | None = None
+    """The map of ``kind: map``."""
+    indoor: Indoor = Indoor()
+    """The building of ``kind: indoor``."""
+    people: People = People()
+    """Walking people (any kind; none by default)."""
 
     @model_validator(mode="after")
     def _check(self) -> ArenaSpec:
