@@ -13,9 +13,10 @@ every ``dt`` s (``WalkerConfig.control_dt_s``), with the shared waypoint followe
   at the home pose), dynamics linearised about the reference yaw, state (roll, pitch, yaw,
   position, world angular velocity, world linear velocity, gravity), a horizon of
   ``MpcConfig.horizon`` steps of ``MpcConfig.dt_s``. The condensed QP (forces of the four feet
-  over the horizon; friction pyramids; normal force 0 for a leg the schedule has in swing) is
-  solved every control step by OSQP (warm-started; a failed solve falls back to the body
-  weight shared by the stance feet).
+  over the horizon; friction pyramids; the normal force of a leg the schedule has in swing
+  capped at 0.01 N) is solved by OSQP every ``MpcConfig.solve_every`` control steps and at
+  every change of the contact set (warm-started; the forces are held in between; a failed
+  solve falls back to the body weight shared by the stance feet).
 * **Stance legs**: the first step's forces through the leg Jacobians, tau = J^T (-R^T f),
   sent as torques through the actuators' PD (ctrl = q + (tau + kd qdot) / kp).
 * **Swing legs**: a foot trajectory in the trunk frame from lift-off to a Raibert foothold
