@@ -24,7 +24,7 @@ from trailblaze.sim.episode.runner import build_setting
 from trailblaze.sim.go1.model import place_robot
 from trailblaze.sim.go1.walker import Walker
 from trailblaze.sim.scenario.loading import load_scenario, override, resolve_scenario
-from trailblaze.sim.world.arena import build_world
+from trailblaze.sim.world.assembly import build_world
 
 
 def per_step_us(model: mujoco.MjModel, data: mujoco.MjData, steps: int) -> float:

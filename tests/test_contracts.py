@@ -15,6 +15,7 @@ from pathlib import Path
 
 import pytest
 
+from trailblaze import bench_contract as B
 from trailblaze import contracts as C
 from trailblaze.resources import SCENARIOS_DIR
 
@@ -121,9 +122,9 @@ def test_bench_json_emits_the_bench_keys(monkeypatch: pytest.MonkeyPatch) -> Non
     finally:
         torch.set_num_threads(threads)
     figures = json.loads(out.getvalue())
-    assert set(C.BENCH_REQUIRED_KEYS) <= set(figures)
-    assert set(figures) <= set(C.BenchFigures.__annotations__), "declare new figures"
-    assert C.problems(figures, C.BenchFigures) == []
+    assert set(B.BENCH_REQUIRED_KEYS) <= set(figures)
+    assert set(figures) <= set(B.BenchFigures.__annotations__), "declare new figures"
+    assert C.problems(figures, B.BenchFigures) == []
 
 
 def test_the_train_part_keys_are_declared() -> None:
@@ -137,13 +138,13 @@ def test_the_train_part_keys_are_declared() -> None:
     ret = next(n for n in ast.walk(res) if isinstance(n, ast.Return))
     keys = [k.value for k in ret.value.keys]  # type: ignore[union-attr]
     assert setups and keys
-    assert {f"{s}_{k}" for s in setups for k in keys} <= set(C.BenchFigures.__annotations__)
+    assert {f"{s}_{k}" for s in setups for k in keys} <= set(B.BenchFigures.__annotations__)
 
 
 def test_design_md_names_every_contract_key() -> None:
     text = re.sub(r"```.*?```", "", DESIGN.read_text(encoding="utf-8"), flags=re.S)
     named = {w.strip('"') for code in re.findall(r"`([^`]+)`", text)
              for w in re.split(r"[\s{},:|/\[\]]+", code) if w}
-    want = (_keys(C.RunSummary) | _keys(C.EvalMetrics) | set(C.BenchFigures.__annotations__)
+    want = (_keys(C.RunSummary) | _keys(C.EvalMetrics) | set(B.BenchFigures.__annotations__)
             | set(C.STATUSES) | set(C.COVERAGE_LEVELS) | set(C.REPORT_STEPS) | _keys(C.StudyFile))
     assert sorted(want - named) == []

@@ -13,7 +13,8 @@ from collections.abc import Callable
 import mujoco
 import numpy as np
 
-from trailblaze.sim.world.arena import build_arena, build_world
+from trailblaze.sim.world.arena import build_arena
+from trailblaze.sim.world.assembly import build_world
 from trailblaze.sim.world.lidar import MujocoLidar, ring_sensor_ids
 from trailblaze.sim.world.spec import ArenaSpec, CylinderField, Obstacles
 

@@ -61,13 +61,8 @@ from trailblaze.sim.realism.sensor_noise import ControlRealism
 from trailblaze.sim.recording.writer import Recorder, RobotGeoms
 from trailblaze.sim.scenario.loading import Scenario
 from trailblaze.sim.scenario.provenance import sha256_file
-from trailblaze.sim.world.arena import (
-    FLOOR_GEOM_GROUP,
-    MATERIAL_RGBA,
-    ArenaSpec,
-    build_arena,
-    build_world,
-)
+from trailblaze.sim.world.arena import FLOOR_GEOM_GROUP, MATERIAL_RGBA, ArenaSpec, build_arena
+from trailblaze.sim.world.assembly import build_world
 from trailblaze.sim.world.collisions import CollisionMonitor
 from trailblaze.sim.world.lidar import MujocoLidar
 from trailblaze.sim.world.people import People, people_rng

@@ -15,8 +15,6 @@ it. Geom names: ``cylinder_{k}`` / ``box_{k}`` (k = row in ``World.circles`` / `
 
 from __future__ import annotations
 
-import math
-import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import NamedTuple
@@ -29,22 +27,18 @@ from trailblaze.policy.mapping.worlds import (
     World,
     WorldConfig,
     WorldError,
-    check_start,
     generate_world,
     largest_free_region,
     world_from_obstacles,
 )
 from trailblaze.sim.go1 import constants as C
-from trailblaze.sim.go1.model import RobotMode, attach_robot, place_robot
-from trailblaze.sim.go1.revision import ModelRevision
 from trailblaze.sim.world.indoor import GLASS_GEOM_GROUP, MATERIAL_RGBA, building_world
-from trailblaze.sim.world.lidar import add_rangefinder_ring, park_rangefinders, ring_sensor_ids
 from trailblaze.sim.world.maps import map_world
 from trailblaze.sim.world.people import add_people
 from trailblaze.sim.world.spec import ArenaSpec
 from trailblaze.sim.world.terrain import FLOOR_GEOM_GROUP, Ground, draw_ground
 
-__all__ = ["FLOOR_GEOM_GROUP", "Arena", "WorldInfo", "build_arena", "build_world", "wall_boxes"]
+__all__ = ["FLOOR_GEOM_GROUP", "Arena", "build_arena", "wall_boxes"]
 FLOOR_FRICTION: tuple[float, float, float] = (1.0, 0.02, 0.01)
 """Sliding, torsional, rolling friction of the floor (the feet use their own by priority)."""
 OBSTACLE_RGBA: tuple[float, float, float, float] = (0.55, 0.45, 0.35, 1.0)
@@ -321,78 +315,3 @@ def wall_boxes(spec: ArenaSpec) -> np.ndarray | None:
         [w / 2, -t / 2, hw / 2, w / 2, t / 2, hw / 2],
         [w / 2, h + t / 2, hw / 2, w / 2, t / 2, hw / 2],
     ])
-
-
-@dataclass(frozen=True)
-class WorldInfo:
-    """What ``build_world`` made: the arena, the robot start and the geom-id lookups."""
-
-    arena: Arena
-    mode: RobotMode
-    start_xy: tuple[float, float]
-    """Robot start, world metres."""
-    start_yaw: float
-    """Robot start heading, radians (0 = +x, counter-clockwise)."""
-    start_cell: tuple[int, int]
-    obstacles: dict[int, ObstacleRef]
-    """Geom id -> obstacle or wall it belongs to."""
-    floor_geom: int
-    prefix: str = ""
-    """Name prefix of the robot's elements."""
-    lidar_site: str = C.LIDAR_SITE
-    """Full name of the robot's LiDAR site."""
-
-    @property
-    def obstacle_geom_ids(self) -> np.ndarray:
-        return np.fromiter(self.obstacles.keys(), dtype=np.int64, count=len(self.obstacles))
-
-
-def build_world(
-    arena: Arena,
-    mode: RobotMode = "legged",
-    start_xy: tuple[float, float] | np.ndarray | None = None,
-    start_yaw: float = 0.0,
-    *,
-    rangefinder_beams: int = 0,
-    lidar_range: float = 5.0,
-    prefix: str = "",
-    revision: ModelRevision = "menagerie_2024",
-) -> tuple[mujoco.MjModel, mujoco.MjData, WorldInfo]:
-    """Compile the arena with the robot at ``start_xy`` [world m] heading ``start_yaw`` [rad].
-
-    ``start_xy`` defaults to ``arena.central_start()``. The start cell must pass
-    ``policy.mapping.worlds.check_start`` (WorldError field 'start'). ``rangefinder_beams`` > 0 adds
-    the (parked) rangefinder ring of ``trailblaze.sim.world.lidar.add_rangefinder_ring`` with cutoff
-    ``lidar_range`` [m], needed by ``MujocoLidar(method="rangefinder")``. The robot is
-    placed with ``place_robot``; ``revision``: the robot model's (``sim.go1.revision``).
-    """
-    if start_xy is None:
-        start_xy = arena.central_start()
-    x, y = (float(v) for v in np.asarray(start_xy, dtype=float)[:2])
-    if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(start_yaw)):
-        raise WorldError("start", f"pose must be finite, got ({x}, {y}, {start_yaw})")
-    cell = arena.world_to_cell((x, y))
-    check_start(arena.world, cell)
-    spec = arena.world_spec()
-    attach_robot(spec, mode, x, y, start_yaw, prefix, revision)
-    if rangefinder_beams > 0:
-        add_rangefinder_ring(spec, rangefinder_beams, lidar_range, prefix + C.LIDAR_SITE)
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # MuJoCo warns about the empty attach prefix
-        model = spec.compile()
-    if rangefinder_beams > 0:  # parked until a scan asks for them (sim/world/lidar.py)
-        park_rangefinders(model, ring_sensor_ids(model, prefix + C.LIDAR_SITE))
-    data = mujoco.MjData(model)
-    if arena.spec.terrain.bodies_touch_ground:  # knees, thighs, hips, trunk meet the ground
-        body = (model.geom_group == C.ROBOT_GEOM_GROUP) & (model.geom_conaffinity == C.BIT_OBSTACLE)
-        model.geom_conaffinity[body] |= C.BIT_FLOOR
-    ground_z = 0.0 if arena.ground is None else arena.ground.max_under(x, y, (0.3, 0.2))
-    place_robot(model, data, x, y, start_yaw, prefix, ground_z=ground_z)
-    lookup = {}
-    for ref in arena.obstacle_refs():
-        lookup[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, ref.name)] = ref
-    floor = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "floor")
-    info = WorldInfo(
-        arena, mode, (x, y), float(start_yaw), cell, lookup, floor, prefix, prefix + C.LIDAR_SITE
-    )
-    return model, data, info

@@ -18,7 +18,8 @@ from trailblaze.sim.episode.summary import RunState
 from trailblaze.sim.go1.walker import Walker
 from trailblaze.sim.realism.estimator import PoseEstimator
 from trailblaze.sim.scenario.model import Localization
-from trailblaze.sim.world.arena import build_arena, build_world
+from trailblaze.sim.world.arena import build_arena
+from trailblaze.sim.world.assembly import build_world
 from trailblaze.sim.world.spec import ArenaSpec
 
 NOISY = {"robot.lidar.noise_std_m": 0.02, "robot.lidar.dropout": 0.01,

@@ -16,7 +16,8 @@ from trailblaze.sim.realism.randomize import Randomize
 from trailblaze.sim.realism.sensor_noise import Control, ControlRealism
 from trailblaze.sim.scenario.loading import load_scenario, override
 from trailblaze.sim.scenario.model import Lidar, Localization, Robot
-from trailblaze.sim.world.arena import build_arena, build_world
+from trailblaze.sim.world.arena import build_arena
+from trailblaze.sim.world.assembly import build_world
 from trailblaze.sim.world.spec import ArenaSpec
 
 NOISY = {"realism/lab_4x5_noisy": "lab_4x5", "realism/lab_6x5_noisy": "lab_6x5",

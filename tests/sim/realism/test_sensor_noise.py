@@ -16,7 +16,8 @@ from trailblaze.sim.geometry import quat_mul as _quat_mul
 from trailblaze.sim.go1 import constants as C
 from trailblaze.sim.go1.walker import Walker
 from trailblaze.sim.realism.sensor_noise import Control, ControlRealism
-from trailblaze.sim.world.arena import build_arena, build_world
+from trailblaze.sim.world.arena import build_arena
+from trailblaze.sim.world.assembly import build_world
 from trailblaze.sim.world.spec import ArenaSpec
 
 

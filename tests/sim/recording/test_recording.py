@@ -213,7 +213,8 @@ def test_a_rigid_robot_is_drawn_once_in_the_trunk_frame(tmp_path: Path) -> None:
     from trailblaze.sim.go1 import constants as C
     from trailblaze.sim.recording.reader import read_recording
     from trailblaze.sim.recording.writer import Recorder, RobotGeoms
-    from trailblaze.sim.world.arena import build_arena, build_world
+    from trailblaze.sim.world.arena import build_arena
+    from trailblaze.sim.world.assembly import build_world
     from trailblaze.sim.world.spec import ArenaSpec
 
     arena = build_arena(ArenaSpec(size_m=(6.0, 6.0)), np.random.default_rng(0))

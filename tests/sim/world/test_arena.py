@@ -12,13 +12,8 @@ from trailblaze.policy.mapping.worlds import WorldError, rasterize
 from trailblaze.sim.errors import InputError
 from trailblaze.sim.go1 import constants as C
 from trailblaze.sim.scenario.loading import parse_scenario
-from trailblaze.sim.world.arena import (
-    FLOOR_GEOM_GROUP,
-    WALL_NAMES,
-    build_arena,
-    build_world,
-    wall_boxes,
-)
+from trailblaze.sim.world.arena import FLOOR_GEOM_GROUP, WALL_NAMES, build_arena, wall_boxes
+from trailblaze.sim.world.assembly import build_world
 from trailblaze.sim.world.spec import (
     ArenaSpec,
     BoxField,

@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 from trailblaze.sim.go1 import constants as C
-from trailblaze.sim.world.arena import build_arena, build_world
+from trailblaze.sim.world.arena import build_arena
+from trailblaze.sim.world.assembly import build_world
 from trailblaze.sim.world.collisions import CollisionMonitor
 from trailblaze.sim.world.spec import ArenaSpec, ExplicitObstacle, Obstacles
 

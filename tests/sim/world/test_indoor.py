@@ -13,7 +13,8 @@ from scipy import ndimage
 from trailblaze.sim.cli import main
 from trailblaze.sim.episode.runner import run_scenario
 from trailblaze.sim.scenario.loading import parse_scenario
-from trailblaze.sim.world.arena import build_arena, build_world
+from trailblaze.sim.world.arena import build_arena
+from trailblaze.sim.world.assembly import build_world
 from trailblaze.sim.world.indoor import draw_building
 from trailblaze.sim.world.lidar import MujocoLidar
 from trailblaze.sim.world.spec import ArenaSpec

@@ -13,7 +13,8 @@ from trailblaze.policy.mapping.grid_lidar import GridLidar
 from trailblaze.policy.mapping.occupancy import OccupancyMap
 from trailblaze.sim.go1 import constants as C
 from trailblaze.sim.go1.model import place_robot
-from trailblaze.sim.world.arena import build_arena, build_world
+from trailblaze.sim.world.arena import build_arena
+from trailblaze.sim.world.assembly import build_world
 from trailblaze.sim.world.lidar import MujocoLidar, ring_sensor_ids
 from trailblaze.sim.world.spec import (
     ArenaSpec,

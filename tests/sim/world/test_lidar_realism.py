@@ -11,7 +11,8 @@ from trailblaze.policy.mapping.grid import FREE, OCCUPIED
 from trailblaze.policy.mapping.occupancy import OccupancyMap, Scan, uniform_angles
 from trailblaze.sim.go1 import constants as C
 from trailblaze.sim.go1.model import place_robot
-from trailblaze.sim.world.arena import FLOOR_GEOM_GROUP, build_arena, build_world
+from trailblaze.sim.world.arena import FLOOR_GEOM_GROUP, build_arena
+from trailblaze.sim.world.assembly import build_world
 from trailblaze.sim.world.lidar import MujocoLidar
 from trailblaze.sim.world.spec import ArenaSpec
 

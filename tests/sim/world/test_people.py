@@ -10,7 +10,8 @@ import numpy as np
 
 from trailblaze.sim.episode.runner import run_scenario
 from trailblaze.sim.scenario.loading import parse_scenario
-from trailblaze.sim.world.arena import build_arena, build_world
+from trailblaze.sim.world.arena import build_arena
+from trailblaze.sim.world.assembly import build_world
 from trailblaze.sim.world.lidar import MujocoLidar
 from trailblaze.sim.world.people import People, people_rng
 from trailblaze.sim.world.spec import ArenaSpec

@@ -13,7 +13,8 @@ import pytest
 from trailblaze.sim.cli import main
 from trailblaze.sim.episode.runner import REALISM_STREAM, build_setting, realism_rngs
 from trailblaze.sim.go1 import constants as C
-from trailblaze.sim.world.arena import build_arena, build_world
+from trailblaze.sim.world.arena import build_arena
+from trailblaze.sim.world.assembly import build_world
 from trailblaze.sim.world.spec import ArenaSpec
 from trailblaze.sim.world.terrain import GroundContactMonitor, ground_below
 
