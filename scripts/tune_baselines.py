@@ -27,6 +27,8 @@ from trailblaze.policy.learn.env import GridEnvConfig, GridExploreEnv
 GRID: dict[str, dict[str, list]] = {
     "utility": {"lam": [0.0, 0.05, 0.1, 0.15, 0.2, 0.3, 0.5, 0.75, 1.0, 1.5]},
     "mmpf": {"k_attract": [1.0, 3.0, 10.0], "link": [2, 3, 5]},
+    # docs/EXPLORATION.md, "Tuning": screened one setting at a time with --values
+    "tour": {"cluster_extent": [6, 9, 12, 16], "prize": [0.15, 0.3, 0.6, 1.0]},
 }
 HELD_OUT = range(777000, 777100)
 
