@@ -137,12 +137,12 @@ class RunSummary(_RunSummaryRequired, total=False):
     (``policy.mapping.clearance.way_back``)."""
     collision_events: list[CollisionRecord]
     min_clearance_m: float | None
+    """Smallest robot-obstacle distance along the run, metres (negative: a touch); None when
+    nothing came within 2 m."""
     stuck_cell: list[int] | None
     """Where the run stopped making progress (status stuck, or nothing left to explore)."""
     stuck: StuckAt | None
     fall: FallExplained | None
-    """Smallest robot-obstacle distance along the run, metres (negative: a touch); None when
-    nothing came within 2 m."""
     target_coverage: float
     max_decisions: int
     versions: dict[str, str]

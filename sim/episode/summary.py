@@ -71,9 +71,10 @@ class RunState:
     sim_time_s: float = 0.0
     timeouts: int = 0
     _live: list[Any] = field(default_factory=list)
-    """The listed collision events (``CollisionEvent``s, still growing while open)."""
+    """The listed collision events (``collisions.CollisionEvent``s, still growing while open)."""
     min_clearance_m: float | None = None
     ground: Any = None
+    """The ``GroundContactMonitor`` (terrain with body-ground contact), else None."""
     randomized: dict[str, Any] = field(default_factory=dict)
     """The domain-randomization draws (``randomize.apply_randomization``)."""
     pusher: Any = None
@@ -86,7 +87,6 @@ class RunState:
     """The ``actuation.ActuationDelay`` (a delay set, legged), else None."""
     motion: Any = None
     """The ``motion.MotionWatch`` (tracking, arrival, slip, torque, near misses)."""
-    """The ``GroundContactMonitor`` (terrain with body-ground contact), else None."""
     stuck_cell: tuple[int, int] | None = None
     """Where the run stopped making progress (status stuck, or nothing left to explore)."""
     episode: Episode | None = None

@@ -77,9 +77,9 @@ class Walker:
         self.ground_height: Callable[[np.ndarray], float | None] | None = None
         """Ground height [m] below a world point (uneven terrain); None: the plane z = 0."""
         self.fall_checks: list[Callable[[], str | None]] = []
+        """Extra fall causes (a body-ground contact), checked after the built-in ones."""
         self.sensor_noise: Callable[[mujoco.MjData], tuple[np.ndarray, np.ndarray]] | None = None
         """(sensordata, qpos) the legged controller reads (IMU / encoder noise); None: true."""
-        """Extra fall causes (a body-ground contact), checked after the built-in ones."""
         self.actuation: ActuationHook | None = None
         """Carries the joint targets to the motors (a delay); None: ``ctrl`` acts at once."""
         self.cmd = np.zeros(3)
