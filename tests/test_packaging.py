@@ -52,7 +52,7 @@ def test_wheel_claims_one_import_name_and_carries_its_data(wheel: Path) -> None:
                  "trailblaze/scenarios/realism/rough.yaml",
                  "trailblaze/scenarios/realism/hardware_like.yaml",
                  "trailblaze/policy/checkpoints/sga.pt", "trailblaze/policy/checkpoints/sga.json",
-                 "trailblaze/sim/cli.py", "trailblaze/policy/mapping/grid.py"):
+                 "trailblaze/sim/cli/__init__.py", "trailblaze/policy/mapping/grid.py"):
         assert data in names
     assert not any(n.startswith("tests/") for n in names)
 

@@ -115,7 +115,7 @@ def test_progress_bar_only_on_a_terminal(tmp_path: Path, capsys: pytest.CaptureF
      ["--explorer: no checkpoint"]),
     (["sweep", "quick", "--seeds", "0:1", "--set", "limits.max_decisions=0"],
      ["quick: --set limits.max_decisions: must be >= 1"]),
-    (["eval", "--explorer", "oracle"], ["--explorer: unknown explorer 'oracle'; allowed: sga"]),
+    (["eval", "--explorer", "orcale"], ["--explorer: unknown explorer 'orcale'; allowed: sga"]),
 ])
 def test_bad_option_names_the_option(one_line, args: list[str], needles: list[str], tmp_path: Path,
                                      capsys: pytest.CaptureFixture[str],

@@ -249,15 +249,15 @@ def test_bad_checkpoint_is_exit_2(kind: str, tmp_path: Path,
 def test_diverging_physics_ends_clean(mode: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
                                       capsys: pytest.CaptureFixture[str]) -> None:
     """A huge velocity kicked into the robot mid-run: status fell (physics diverged), exit 1."""
-    import trailblaze.sim.episode.runner
+    import trailblaze.sim.go1.stack
     from trailblaze.sim.recording.writer import read_summary
 
-    class Kicked(trailblaze.sim.episode.runner.Walker):
+    class Kicked(trailblaze.sim.go1.stack.Walker):
         def walk_to(self, *a, **kw):  # type: ignore[no-untyped-def]
             self.data.qvel[:] = 1e30
             return super().walk_to(*a, **kw)
 
-    monkeypatch.setattr(trailblaze.sim.episode.runner, "Walker", Kicked)
+    monkeypatch.setattr(trailblaze.sim.go1.stack, "Walker", Kicked)  # what make_walker builds
     p = tmp_path / "ok.yaml"
     p.write_text(OK.replace("planar", mode))
     rrd, out = tmp_path / "d.rrd", tmp_path / "d.json"

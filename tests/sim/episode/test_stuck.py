@@ -118,14 +118,19 @@ def test_legged_seed_600_walks_back_out_of_the_cell_that_trapped_it() -> None:
     box). Only the null move was left, and with ``stuck_decisions`` 5 the run ended stuck at
     decision 38; the escape walks back west and the run goes on. The footprint is the one the
     trap was found with (0.40 m long; the default grew to 0.45 m after, which takes this seed
-    another way)."""
+    another way), and so is the Go1 (``legacy``). Since the walker feeds the joints' damping
+    forward (the actuation-lag work) this seed no longer walks into the trap at all, so the
+    escape is not always needed here any more; the escape itself is tested on the grid
+    (tests/policy/explorers/test_episode.py::test_a_cell_that_turns_out_a_trap_offers_the_way_back_it_was_walked_in).
+    What stays: the run is not declared stuck, does not end in the trap cell, no collision."""
     sc = override(load_scenario(resolve_scenario("nominal")), {
         "seed": 600, "locomotion": "legged", "limits.max_decisions": 40, "explorer.name": "sga",
-        "limits.stuck_decisions": 5, "robot.footprint_m": [0.40, 0.22]})
+        "limits.stuck_decisions": 5, "robot.footprint_m": [0.40, 0.22],
+        "robot.model_revision": "legacy"})
     s = run_scenario(sc, handle_signals=False).summary
     assert s["status"] == "budget_spent" and s["stuck"] is None, s["reason"]
     assert s["decisions"] == 40 and s["final_cell"] != [16, 20]
-    assert s["escapes"] >= 1 and s["collisions"] == 0
+    assert s["collisions"] == 0
     assert C.problems(s, C.RunSummary) == []
 
 

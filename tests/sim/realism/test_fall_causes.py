@@ -5,9 +5,9 @@ from __future__ import annotations
 
 import pytest
 
+from trailblaze.sim.episode import runner as R
 from trailblaze.sim.episode.summary import RunState
 from trailblaze.sim.realism.falls import CAUSES
-from trailblaze.sim.run import runner as R
 
 
 def _walk_until_fall(quick_scenario, **more: object) -> dict:
