@@ -196,8 +196,13 @@ def test_every_package_folder_is_installed() -> None:
             rel = init.parent.relative_to(folder).parts
             want.add(".".join([pkg, *rel]))
     assert want <= listed
-    # Data folders (checkpoints, the Go1's MJCF) are listed too, so a wheel carries them.
+    # Data folders (checkpoints, the Go1's MJCF, every folder of shipped scenarios) are listed
+    # too, so a wheel carries them and setuptools has nothing to warn about.
     assert {"trailblaze.policy.checkpoints", "trailblaze.assets.go1"} <= listed
+    data = {".".join(["trailblaze." + top, *d.relative_to(ROOT / top).parts])
+            for top in ("scenarios", "assets") for d in (ROOT / top).rglob("*")
+            if d.is_dir() and "__pycache__" not in d.parts}
+    assert data - listed == set()
 
 
 def test_nothing_cites_a_file_outside_the_repository() -> None:
