@@ -31,6 +31,8 @@ CLUTTER = {"locomotion": "planar", "limits.max_decisions": 30, "arena.size_m": [
 
 
 def capture(s) -> list[dict]:
+    """Each decision of a planar run of ``s``: the map (ROS int8), the LiDAR hit points mapped
+    so far, the trunk position, the robot's cell and the moves (a_pi, a_sigma)."""
     arena, start, rng_explorer, rng_sensing = build_setting(s, sensing=True)
     explorer = load_explorer(s, "<script>", None)
     explorer.reset(rng_explorer)
@@ -39,7 +41,7 @@ def capture(s) -> list[dict]:
     hits: list[np.ndarray] = []
     scan = robot.lidar.scan
 
-    def tapped(data):
+    def tapped(data):  # every scan the map integrates, the corner scans of diagonals too
         out = scan(data)
         hits.append(out.points()[out.hits])
         return out
@@ -49,7 +51,7 @@ def capture(s) -> list[dict]:
     out = []
     while not finished(st):
         d = {"grid": to_occupancy_grid(ep.map.state), "hits": np.concatenate(hits),
-             "pose": tuple(robot.data.xpos[robot.trunk][:2])}
+             "pose": tuple(robot.data.xpos[robot.trunk][:2]), "cell": ep.cell}
         step = decide(st, robot, int(explorer.act(ep.view())))
         d["moves"] = (step.a_pi, step.a_sigma)
         out.append(d)

@@ -9,6 +9,7 @@ from pathlib import Path
 from typing import Any
 
 from trailblaze import console
+from trailblaze.sim.cli.options import EXPLORER_HELP
 from trailblaze.sim.errors import InputError
 
 log = console.logger(__name__)
@@ -43,8 +44,7 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("explorer", metavar="EXPLORER",
-                   help="an explorer name (trailblaze run --help lists them) or a checkpoint "
-                   "path (*.pt)")
+                   help=EXPLORER_HELP)
     p.add_argument("--scenario", metavar="S", required=True,
                    help="scenario YAML file or shipped scenario name")
     p.add_argument("--seeds", metavar="A:B", default="0:3",

@@ -39,6 +39,11 @@ def add_scenario_options(p: argparse.ArgumentParser, *, seed: bool = True) -> No
                    "--set arena.obstacles.cylinders.count=10 --set arena.size_m=[12,12]")
 
 
+EXPLORER_HELP = ("a built-in name (utility, sga, frontier...), a checkpoint (*.pt), an ONNX "
+                 "policy (*.onnx), or a plugin 'package.module:attr' / 'path/to/file.py:attr'")
+"""The positional EXPLORER of the commands that judge one (validate, margin): every form."""
+
+
 def explorer_fields(value: str) -> dict[str, Any]:
     """``--explorer E`` as scenario fields; a path must be an existing checkpoint file (a
     ``*.onnx`` export too: the registry runs it through onnxruntime), a plugin must load (its

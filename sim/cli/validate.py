@@ -8,6 +8,7 @@ from pathlib import Path
 from typing import Any
 
 from trailblaze import console
+from trailblaze.sim.cli.options import EXPLORER_HELP
 from trailblaze.sim.errors import InputError
 
 log = console.logger(__name__)
@@ -58,9 +59,7 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("explorer", metavar="EXPLORER",
-                   help="a built-in name (utility, sga, frontier...), a checkpoint (*.pt), an "
-                   "ONNX policy (*.onnx), or a plugin 'package.module:attr' / "
-                   "'path/to/file.py:attr'")
+                   help=EXPLORER_HELP)
     p.add_argument("--suite", metavar="SUITE", default="default",
                    help="suite YAML file or shipped suite name: default (the go/no-go), "
                    "quick (smoke test), hardware (default: default)")
