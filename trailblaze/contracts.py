@@ -105,6 +105,15 @@ MedianMax = PoseError
 """The median and the largest of a run's samples."""
 
 
+class LidarScan(TypedDict):
+    """How the scans of a LiDAR that takes its time were mapped (``summary["lidar_scan"]``)."""
+
+    scan_period_s: float
+    skew_m: MedianMax
+    skew_rad: MedianMax
+    beam_age_s: MedianMax
+
+
 class RunSummary(_RunSummaryRequired, total=False):
     """One physics run (``trailblaze.sim.episode.runner.run_scenario``)."""
 
@@ -165,6 +174,8 @@ class RunSummary(_RunSummaryRequired, total=False):
     peak_torque_share: float | None
     near_misses: int
     scan_age_s: MedianMax | None
+    lidar_scan: LidarScan | None
+    """A rolling LiDAR's mapped scans (``robot.lidar.scan_period_s`` > 0); null otherwise."""
     pose_drift_m_per_m: float | None
     actuation: dict[str, Any]
 

@@ -9,9 +9,14 @@
 #   quantization_m 0.001: A2M8 resolution < 0.5 mm up to 1.5 m, < 1 % beyond; its protocol
 #     reports millimetres (q2 fixed point); 1 mm kept as the reported step.
 #   dropout 0.01: no datasheet gives a figure (dark, glossy or glancing surfaces): judgement.
+#   dropout_run_beams 4: a dark or glancing patch spans several neighbouring beams (4 beams of
+#     0.9 deg: 13 cm at 2 m), so misses come in runs, not one beam at a time: judgement.
+#   min_range_m 0.15: A2M8 distance range 0.15-12 m (A-series blind zone; A1: 0.15 m too).
+#   scan_period_s 0.1: A2M8's typical 10 Hz scan rate; each beam is cast at its own time
+#     over the turn while the robot moves (the scan is not deskewed).
 #   tilt_with_body: the LiDAR is bolted to the trunk; floor_filter_m 0.05 (robot-side filter).
-#   latency_s 0.06: half of a 10 Hz scan (a beam's mean age, 0.05 s) plus ~10 ms driver and
-#     transport: judgement from the scan rate.
+#   latency_s 0.02: driver and transport after a turn ends (the turn's own 0.1 s is now
+#     scan_period_s: a beam's mean age is 0.05 + 0.02 s): judgement.
 #   randomize.lidar_offset_m 0.01: a 1 cm mounting tolerance: judgement.
 # IMU (typical MEMS IMU such as Bosch BMI088: gyro noise density 0.014 deg/s/sqrt(Hz); a
 #   VectorNav VN-100 class attitude filter: 0.5 deg RMS roll / pitch):
@@ -27,8 +32,10 @@
 #     resolves ~3e-5 rad at the joint; gearbox backlash and compliance (order 0.05 deg) dominate:
 #     judgement. control.encoder_velocity_noise_std_rad_s 0.03: that resolution differenced at
 #     1 kHz: judgement.
-#   randomize.motor_strength [0.9, 1.0], pd_gain_spread 0.05: motor-to-motor spread and a
-#     warm motor's torque loss of up to 10 %: judgement.
+#   randomize.motor_strength [0.9, 1.1]: legged_gym's motor strength range (motor-to-motor
+#     spread, a warm motor's torque loss); pd_gain_spread 0.05: judgement.
+#   randomize.joint_offset_rad 0.02: each joint's encoder zero off by up to 0.02 rad (about
+#     1 degree of calibration error), unknown to the controller: judgement.
 #   robot.model_revision menagerie_2024 (now every scenario's default): the inertials, joint
 #     damping (2 N m s/rad, abduction 1) and friction loss (0.2 N m) of MuJoCo Menagerie's Go1;
 #     randomize.joint_dynamics [0.9, 1.1]: each joint's damping and friction loss +-10 %
@@ -58,9 +65,10 @@ robot:
   model: go1
   model_revision: menagerie_2024
   lidar: {beams: 400, range_m: 2.12, mount_height_m: 0.1, noise_std_m: 0.02, dropout: 0.01,
-          quantization_m: 0.001, tilt_with_body: true, floor_filter_m: 0.05}
+          quantization_m: 0.001, tilt_with_body: true, floor_filter_m: 0.05,
+          dropout_run_beams: 4, min_range_m: 0.15, scan_period_s: 0.1}
   localization: {mode: odometry}
-  latency_s: 0.06
+  latency_s: 0.02
   actuation: {latency_s: 0.02}
   control:
     imu_noise_std_rad_s: 0.004
@@ -72,12 +80,13 @@ robot:
 randomize:
   payload_kg: [0.0, 1.0]
   friction: [0.4, 1.0]
-  motor_strength: [0.9, 1.0]
+  motor_strength: [0.9, 1.1]
   pd_gain_spread: 0.05
   lidar_offset_m: 0.01
   push: {interval_s: [4.0, 8.0], force_n: [10.0, 30.0], duration_s: 0.1}
   joint_dynamics: [0.9, 1.1]
   link_mass: [0.9, 1.1]
+  joint_offset_rad: 0.02
 start: random
 explorer: {name: utility}
 locomotion: legged

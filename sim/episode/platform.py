@@ -124,6 +124,11 @@ class RobotPlatform:
             st.pose_errors.append(math.hypot(used.est[0] - used.truth[0],
                                              used.est[1] - used.truth[1]))
             st.scan_ages_s.append(float(data.time) - used.time)
+        roll = getattr(self.lidar, "rolling", None)
+        if roll is not None:  # how skewed and how old the mapped scan's beams were
+            stamp = float(data.time) if self.estimator is None else used.time
+            if (skew := roll.skew_at(stamp)) is not None:
+                st.scan_skews.append((skew[0], skew[1], float(data.time) - stamp + skew[2]))
         n_d = ep.map.integrate(scan)
         st.coverage = coverage(ep.map.state, self.gt)
         st.sim_time_s = float(data.time)

@@ -56,7 +56,7 @@ from trailblaze.sim.go1.stack import make_walker
 from trailblaze.sim.realism.actuation import ActuationDelay
 from trailblaze.sim.realism.estimator import PoseEstimator
 from trailblaze.sim.realism.falls import FallWatch
-from trailblaze.sim.realism.randomize import OWN_STREAMS, Pusher, apply_randomization
+from trailblaze.sim.realism.randomize import OWN_STREAMS, EncoderOffset, Pusher, apply_randomization
 from trailblaze.sim.realism.sensor_noise import ControlRealism
 from trailblaze.sim.recording.writer import Recorder, RobotGeoms
 from trailblaze.sim.scenario.loading import Scenario
@@ -65,6 +65,7 @@ from trailblaze.sim.world.arena import FLOOR_GEOM_GROUP, MATERIAL_RGBA, ArenaSpe
 from trailblaze.sim.world.assembly import build_world
 from trailblaze.sim.world.collisions import CollisionMonitor
 from trailblaze.sim.world.lidar import MujocoLidar
+from trailblaze.sim.world.lidar_effects import lidar_rng
 from trailblaze.sim.world.people import People, people_rng
 from trailblaze.sim.world.surfaces import SurfaceModel
 from trailblaze.sim.world.terrain import GroundContactMonitor, SupportPlane, ground_below
@@ -200,20 +201,24 @@ def control_rng(seed: int) -> np.random.Generator:
     return np.random.default_rng(child.spawn(4)[3])
 
 
+TRACKING_CHILD = 8
+"""The tracking stream's child of the realism stream (after the first four fields' own)."""
+
+
 def field_rng(seed: int, name: str) -> np.random.Generator:
     """The generator of randomization field ``name`` (``randomize.OWN_STREAMS``) of ``seed``:
     a child of the realism stream after the control stream's, one per field."""
     child = np.random.SeedSequence(seed).spawn(REALISM_STREAM + 1)[REALISM_STREAM]
     k = 4 + OWN_STREAMS.index(name)
+    k += k >= TRACKING_CHILD  # fields added after the tracking stream come after it
     return np.random.default_rng(child.spawn(k + 1)[k])
 
 
 def tracking_rng(seed: int) -> np.random.Generator:
     """The velocity-tracking noise generator of ``seed`` (``robot.tracking``): the realism
-    stream's child after every randomization field's, so it never moves the other draws."""
+    stream's child ``TRACKING_CHILD``, so it never moves the other draws."""
     child = np.random.SeedSequence(seed).spawn(REALISM_STREAM + 1)[REALISM_STREAM]
-    k = 4 + len(OWN_STREAMS)
-    return np.random.default_rng(child.spawn(k + 1)[k])
+    return np.random.default_rng(child.spawn(TRACKING_CHILD + 1)[TRACKING_CHILD])
 
 
 def make_robot(st: RunState, explorer: Any, rec: Recorder | None,
@@ -237,7 +242,9 @@ def make_robot(st: RunState, explorer: Any, rec: Recorder | None,
     lidar = MujocoLidar(model, lid.beams, lid.range_m, site=info.lidar_site, geomgroups=groups,
                         floor_clearance=lid.floor_filter_m, noise_std_m=lid.noise_std_m,
                         dropout=lid.dropout, quantization_m=lid.quantization_m,
-                        tilt_with_body=lid.tilt_with_body, rng=rng_sensing)
+                        tilt_with_body=lid.tilt_with_body, rng=rng_sensing,
+                        min_range_m=lid.min_range_m, scan_period_s=lid.scan_period_s,
+                        dropout_run_beams=lid.dropout_run_beams, dropout_rng=lidar_rng(s.seed))
     lidar.surfaces = SurfaceModel.of_arena(arena, model)  # dark surfaces (indoor)
     trunk = model.body(info.prefix + C.TRUNK_BODY).id
     monitor = CollisionMonitor(model, info.obstacles.keys(), trunk_body=trunk, cull_far=True)
@@ -254,6 +261,8 @@ def make_robot(st: RunState, explorer: Any, rec: Recorder | None,
                            people_rng(s.seed), tuple(start_xy))
         st.people.place(data)
     walker.physics_hooks.append(monitor)  # contacts at the physics rate near obstacles
+    if lidar.rolling is not None:  # the beams cast over the scan period as the robot moves
+        walker.physics_hooks.append(lidar.rolling)
     support = None
     if arena.ground is not None and s.locomotion == "legged":  # falls relative to the ground
         walker.ground_height = lambda p: ground_below(model, data, p)
@@ -276,6 +285,9 @@ def make_robot(st: RunState, explorer: Any, rec: Recorder | None,
         st.control = ControlRealism(s.robot.control, model, data, control_rng(s.seed), info.prefix)
         walker.sensor_noise = st.control
         walker.physics_hooks.append(st.control)
+    if "joint_offset_rad" in st.randomized and s.locomotion == "legged":  # unknown offsets
+        walker.sensor_noise = EncoderOffset(model, info.prefix, st.randomized["joint_offset_rad"],
+                                            walker.sensor_noise)
     latency = float(st.randomized.get("actuation_latency_s", s.robot.actuation.latency_s))
     if latency > 0 and s.locomotion == "legged":
         st.actuation = ActuationDelay(latency, model, data, info.prefix)
@@ -290,6 +302,7 @@ def make_robot(st: RunState, explorer: Any, rec: Recorder | None,
     if loc.mode != "ground_truth" or s.robot.latency_s > 0:
         stance = (lambda: walker.gait.stance) if s.locomotion == "legged" else None
         estimator = PoseEstimator(loc, model, data, trunk, info.prefix, rng_sensing, stance)
+        estimator.encoder_offset = np.asarray(st.randomized.get("joint_offset_rad", 0.0))
         if loc.mode != "ground_truth":
             walker.pose_source = estimator.pose
     return RobotPlatform(arena=arena, model=model, data=data, site=site, lidar=lidar,

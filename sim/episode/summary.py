@@ -102,6 +102,10 @@ class RunState:
     """Planar error of the pose estimate each scan was mapped with, metres."""
     scan_ages_s: list[float] = field(default_factory=list)
     """How old the sensing each scan's mapping used was, seconds (``robot.latency_s``)."""
+    scan_skews: list[tuple[float, float, float]] = field(default_factory=list)
+    """Per mapped scan of a rolling LiDAR (``robot.lidar.scan_period_s``): how far [m] and how
+    much [rad] the LiDAR moved between its oldest beam and its reading, and the oldest
+    beam's age at the decision [s]."""
     walker: Any = None
     """The locomotion stack (``sim/go1/stack.py``) once the robot is placed."""
 
@@ -189,6 +193,7 @@ def build_summary(s: Scenario, file: str, sha: str, explorer: Any, base: Path | 
         "control": {} if st.control is None else st.control.report(),
         **(empty_report() if st.motion is None else st.motion.report()),
         "scan_age_s": _scan_age(st),
+        "lidar_scan": _lidar_scan(st),
         "actuation": {"latency_s": None if st.actuation is None else st.actuation.latency_s,
                       "pd_rate_hz": PD_RATE_HZ},
         "target_coverage": s.limits.target_coverage,
@@ -275,6 +280,17 @@ def _scan_age(st: RunState) -> dict[str, float] | None:
         return None
     e = st.scan_ages_s
     return {"median": round(float(np.median(e)), 6), "max": round(float(np.max(e)), 6)}
+
+
+def _lidar_scan(st: RunState) -> dict[str, Any] | None:
+    """A rolling LiDAR's scans as mapped: the scan period and {median, max} of their skew and
+    of their oldest beam's age (None: every beam cast at once)."""
+    if not st.scan_skews:
+        return None
+    cols = np.array(st.scan_skews)
+    stat = {k: {"median": round(float(np.median(c)), 6), "max": round(float(np.max(c)), 6)}
+            for k, c in zip(("skew_m", "skew_rad", "beam_age_s"), cols.T, strict=True)}
+    return {"scan_period_s": st.scenario.robot.lidar.scan_period_s, **stat}
 
 
 def _false_free(st: RunState) -> int:

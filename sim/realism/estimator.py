@@ -56,6 +56,8 @@ class PoseEstimator:
     def __init__(self, cfg: Any, model: mujoco.MjModel, data: mujoco.MjData, trunk: int,
                  prefix: str, rng: np.random.Generator, stance: Any = None) -> None:
         self.cfg, self.mode, self.data, self.trunk, self.rng = cfg, cfg.mode, data, trunk, rng
+        self.encoder_offset: Any = 0.0
+        """Per leg joint, added to every encoder reading (``randomize.joint_offset_rad``)."""
         self.t = float(data.time)
         self.est = np.array(self.truth(), dtype=float)
         self.bias = np.zeros(2)
@@ -122,6 +124,7 @@ class PoseEstimator:
         """One leg-odometry step (see the module docstring)."""
         cfg = self.cfg
         q = self.data.qpos[self._qadr] + self.rng.normal(0.0, cfg.encoder_noise_std_rad, 12)
+        q = q + self.encoder_offset  # the encoders' calibration offsets (randomize)
         feet = leg_ik.HIP_POS + leg_ik.forward(q.reshape(4, 3), self._l1)  # trunk frame
         yaw_true = self.truth()[2]
         c, s = math.cos(yaw_true), math.sin(yaw_true)

@@ -30,7 +30,7 @@ _NonNeg = Annotated[float, Field(ge=0, le=1000)]
 _Latency = Annotated[float, Field(ge=0, le=0.2)]
 _Speed = Annotated[float, Field(ge=0, le=5)]
 OWN_STREAMS: tuple[str, ...] = ("actuation_latency_s", "joint_dynamics", "com_offset_m",
-                                 "link_mass")
+                                 "link_mass", "joint_offset_rad")
 """Fields drawn each from a stream of its own (``runner.field_rng``), so setting one never
 moves another's draws; the older fields share the body stream in field order."""
 
@@ -93,6 +93,10 @@ class Randomize(StrictModel):
     link_mass: tuple[_Scale, _Scale] | None = None
     """Scale of every robot body's mass (and inertia with it) [min, max] (0 to 2), drawn per
     body (mujoco_playground: [0.9, 1.1])."""
+    joint_offset_rad: Annotated[float, Field(ge=0, le=0.2)] | None = None
+    """Encoder offset of each leg joint, uniform in [-v, v], radians (0 to 0.2), that the
+    controller does not know about: the motor PD and every joint reading (the controller's,
+    leg odometry's) see the joint at q + offset (a Go1's calibration error: 0.02)."""
 
     @model_validator(mode="after")
     def _check(self) -> Randomize:
@@ -163,7 +167,28 @@ def apply_randomization(r: Randomize, model: mujoco.MjModel, rng: np.random.Gene
         model.body_mass[bodies] *= g
         model.body_inertia[bodies] *= g[:, None]
         out["link_mass_scale"] = [round(float(v), 4) for v in g]
+    if r.joint_offset_rad is not None:  # after the gains: b0 = b1 offset, kp (ctrl - q - offset)
+        v = r.joint_offset_rad
+        off = stream("joint_offset_rad").uniform(-v, v, size=len(acts))
+        model.actuator_biasprm[acts, 0] += model.actuator_biasprm[acts, 1] * off
+        out["joint_offset_rad"] = [round(float(x), 5) for x in off]
     return out
+
+
+class EncoderOffset:
+    """The walker's ``sensor_noise`` reader with the joint encoders' offsets: (sensordata,
+    qpos) as ``inner`` reads them (None: the true ones, copied), each leg joint + its offset."""
+
+    def __init__(self, model: mujoco.MjModel, prefix: str, offsets: Any,
+                 inner: Callable[[mujoco.MjData], tuple[np.ndarray, np.ndarray]] | None) -> None:
+        self.qadr = np.array([model.joint(prefix + n).qposadr[0] for n in C.JOINT_NAMES])
+        self.offsets, self.inner = np.asarray(offsets, dtype=float), inner
+
+    def __call__(self, data: mujoco.MjData) -> tuple[np.ndarray, np.ndarray]:
+        sd, qpos = ((data.sensordata.copy(), data.qpos.copy()) if self.inner is None
+                    else self.inner(data))
+        qpos[self.qadr] += self.offsets
+        return sd, qpos
 
 
 def _robot_bodies(model: mujoco.MjModel, trunk: int) -> np.ndarray:

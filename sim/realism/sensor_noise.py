@@ -80,6 +80,7 @@ class ControlRealism:
             int(model.sensor(prefix + n).adr[0])
             for n in (C.SENSOR_QUAT, C.SENSOR_GYRO, C.SENSOR_VEL))
         self.stall = model.actuator_forcerange[self.act, 1].copy()
+        self.b0 = model.actuator_biasprm[self.act, 0].copy()  # encoder offsets (randomize)
         kinds = [C.JOINT_KINDS[k % 3] for k in range(len(C.JOINT_NAMES))]
         self.kinds = kinds
         self.w0 = np.array([C.JOINT_SPEED_LIMITS[k] for k in kinds])
@@ -123,7 +124,8 @@ class ControlRealism:
                   if c.encoder_noise_std_rad > 0 else 0.0)
             nv = (self.rng.normal(0.0, c.encoder_velocity_noise_std_rad_s, n)
                   if c.encoder_velocity_noise_std_rad_s > 0 else 0.0)
-            m.actuator_biasprm[a, 0] = m.actuator_biasprm[a, 1] * nq + m.actuator_biasprm[a, 2] * nv
+            m.actuator_biasprm[a, 0] = (self.b0 + m.actuator_biasprm[a, 1] * nq
+                                        + m.actuator_biasprm[a, 2] * nv)
         if self.torque_speed:
             lo, hi = self.limits(data.qvel[self.dadr])
             m.actuator_forcerange[a, 0] = lo

@@ -49,6 +49,27 @@ class Lidar(StrictModel):
     below ``floor_filter_m`` above the ground are dropped as floor hits."""
     floor_filter_m: Annotated[float, Field(ge=0, le=1)] = 0.05
     """With ``tilt_with_body``: returns ending lower than this above the ground are floor."""
+    min_range_m: Annotated[float, Field(ge=0, le=10)] = 0.0
+    """Blind zone, metres: returns nearer than this are missing (no return: unknown, never
+    free), as below a real LiDAR's minimum range (RPLIDAR A-series: 0.15; 0: none)."""
+    scan_period_s: Annotated[float, Field(ge=0, le=1)] = 0.0
+    """Time one turn of the head takes, seconds (RPLIDAR A2 at 10 Hz: 0.1): each beam is cast
+    at its own time over the turn while the robot moves, and the scan is read unskewed at
+    the pose of its reading (sim/world/lidar_effects.py). 0: every beam at once."""
+    dropout_run_beams: Annotated[float, Field(ge=0, le=1000)] = 0.0
+    """Mean length of a run of neighbouring beams that drop out together, beams (>= 1; the
+    dropped share stays ``dropout``); 0: each beam drops on its own."""
+
+    @model_validator(mode="after")
+    def _check(self) -> Lidar:
+        if self.min_range_m >= self.range_m:
+            raise ValueError(f"min_range_m: {self.min_range_m} m must be below range_m "
+                             f"{self.range_m} m")
+        run, d = self.dropout_run_beams, self.dropout
+        if run and (run < 1 or run < d / (1 - d)):
+            raise ValueError(f"dropout_run_beams: must be 0 or >= max(1, dropout / (1 - "
+                             f"dropout)) = {max(1.0, d / (1 - d)):.3g}, got {run}")
+        return self
 
 
 class Localization(StrictModel):

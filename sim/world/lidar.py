@@ -51,6 +51,7 @@ import numpy as np
 from trailblaze.policy.mapping.occupancy import Scan, uniform_angles
 from trailblaze.sim.geometry import quat_mul
 from trailblaze.sim.go1 import constants as C
+from trailblaze.sim.world.lidar_effects import RollingScan, clustered_dropout
 
 LidarMethod = Literal["multiray", "rangefinder"]
 _RAY_DATA_DIST = 1 << int(mujoco.mjtRayDataField.mjRAYDATA_DIST)
@@ -150,6 +151,10 @@ class MujocoLidar:
         tilt_with_body: bool = False,
         rng: np.random.Generator | None = None,
         ground: Callable[[np.ndarray, np.ndarray], np.ndarray] | None = None,
+        min_range_m: float = 0.0,
+        scan_period_s: float = 0.0,
+        dropout_run_beams: float = 0.0,
+        dropout_rng: np.random.Generator | None = None,
     ) -> None:
         if beams < 1:
             raise ValueError(f"lidar beams must be >= 1, got {beams}")
@@ -157,6 +162,11 @@ class MujocoLidar:
             raise ValueError(f"lidar range must be > 0 m, got {max_range}")
         if method not in ("multiray", "rangefinder"):
             raise ValueError(f"lidar method must be 'multiray' or 'rangefinder', got {method!r}")
+        if not 0 <= min_range_m < max_range:
+            raise ValueError(f"lidar min_range_m must be in [0, {max_range}), got {min_range_m}")
+        if scan_period_s < 0 or (scan_period_s > 0 and method != "multiray"):
+            raise ValueError(f"lidar scan_period_s must be >= 0 (> 0: method multiray only), "
+                             f"got {scan_period_s} with {method!r}")
         self.model = model
         self.beams = int(beams)
         self.max_range = float(max_range)
@@ -176,6 +186,16 @@ class MujocoLidar:
         self.quantization_m, self.tilt_with_body = float(quantization_m), bool(tilt_with_body)
         self.rng = rng if rng is not None else np.random.default_rng(0)
         self.ground = ground
+        self.min_range_m = float(min_range_m)
+        """Returns nearer than this are missing (NaN), as below a real LiDAR's blind zone."""
+        self.dropout_run_beams = float(dropout_run_beams)
+        """Mean length of a run of dropped neighbouring beams (0: each beam on its own)."""
+        self.dropout_rng = dropout_rng if dropout_rng is not None else self.rng
+        self.beam_times = np.zeros(self.beams)
+        """Sim time each beam of the last scan was cast, seconds."""
+        self.rolling = RollingScan(self, scan_period_s) if scan_period_s > 0 else None
+        """With ``scan_period_s`` > 0: the beams cast one by one over the scan while the
+        physics runs (``lidar_effects.RollingScan``, a ``Walker.physics_hooks`` entry)."""
         self.surfaces = None
         """Per-surface effects (``trailblaze.sim.world.surfaces.SurfaceModel``: dark
         surfaces), applied to multiray scans; None: every surface matte."""
@@ -204,33 +224,36 @@ class MujocoLidar:
             return self._scan_rangefinder(data)
         origin = np.array(data.site_xpos[self.site_id], dtype=float)
         angles = self.heading(data) + self.offsets
-        if self.tilt_with_body:  # beams in the site's own xy plane
-            m = np.asarray(data.site_xmat[self.site_id]).reshape(3, 3)
-            self._vec[:] = (m[:, :2] @ np.stack([np.cos(self.offsets), np.sin(self.offsets)])).T
-        else:
-            self._vec[:, 0] = np.cos(angles)
-            self._vec[:, 1] = np.sin(angles)
-        mujoco.mj_multiRay(
-            self.model,
-            data,
-            origin,
-            self._vec.ravel(),
-            self._groups,
-            1,
-            self.body_id,
-            self.geomid,
-            self._dist,
-            None,
-            self.beams,
-            self.max_range,
-        )
+        self._vec[:] = self.directions(data, self.offsets)
+        if self.rolling is None:
+            self.cast(data, origin, self._vec, self.geomid, self._dist)
+            self.beam_times[:] = float(data.time)
+        else:  # each beam as cast at its own time; the scan is stamped with the pose now
+            self.rolling.collect(data)
         ranges = self._dist.copy()
         ranges[(ranges < 0) | (ranges >= self.max_range)] = self.max_range
         if self.surfaces is not None:
             ranges = self.surfaces.apply(self.geomid, ranges, self.max_range, self.rng)
-        if not (self.noise_std_m or self.dropout or self.quantization_m or self.tilt_with_body):
+        if not (self.noise_std_m or self.dropout or self.quantization_m or self.tilt_with_body
+                or self.min_range_m):
             return Scan(origin[:2], angles, ranges, self.max_range)
         return self._realistic(origin, ranges, float(angles[0]))
+
+    def directions(self, data: mujoco.MjData, offsets: np.ndarray) -> np.ndarray:
+        """(k, 3) world directions of the beams at ``offsets`` from the site's heading: in the
+        site's own xy plane with ``tilt_with_body``, else levelled."""
+        if self.tilt_with_body:  # beams in the site's own xy plane
+            m = np.asarray(data.site_xmat[self.site_id]).reshape(3, 3)
+            return (m[:, :2] @ np.stack([np.cos(offsets), np.sin(offsets)])).T
+        a = self.heading(data) + offsets
+        return np.stack([np.cos(a), np.sin(a), np.zeros_like(a)], axis=1)
+
+    def cast(self, data: mujoco.MjData, origin: np.ndarray, vec: np.ndarray,
+             geomid: np.ndarray, dist: np.ndarray) -> None:
+        """MuJoCo rays from ``origin`` along the rows of ``vec``, into ``geomid`` and ``dist``."""
+        mujoco.mj_multiRay(self.model, data, origin, np.ascontiguousarray(vec).ravel(),
+                           self._groups, 1, self.body_id, geomid, dist, None, len(vec),
+                           self.max_range)
 
     def _realistic(self, origin: np.ndarray, ranges: np.ndarray, heading: float) -> Scan:
         """Noise, quantization, dropout and (tilted) projection + floor filter of one scan."""
@@ -242,6 +265,8 @@ class MujocoLidar:
                               ranges)
         ranges = np.clip(ranges, 0.0, None)
         ranges[ranges >= self.max_range] = self.max_range
+        if self.min_range_m:  # inside the blind zone (along the beam): no return, never free
+            ranges[ranges < self.min_range_m] = np.nan
         hit = ranges < self.max_range
         vec = self._vec
         horiz = np.hypot(vec[:, 0], vec[:, 1])
@@ -253,7 +278,10 @@ class MujocoLidar:
             above = origin[2] + reach * vec[:, 2] - self._ground(origin, reach, vec)
             returned = ~(hit & (above < self.floor_clearance))
             ranges = np.where(hit, ranges * horiz, ranges)
-        if self.dropout:
+        if self.dropout and self.dropout_run_beams:
+            ranges[clustered_dropout(self.beams, self.dropout, self.dropout_run_beams,
+                                     self.dropout_rng)] = np.nan
+        elif self.dropout:
             ranges[self.rng.random(self.beams) < self.dropout] = np.nan
         return Scan(origin[:2], angles, ranges, self.max_range, returned)
 

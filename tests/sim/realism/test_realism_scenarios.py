@@ -62,7 +62,8 @@ def test_the_rough_forest_is_the_nominal_forest_on_rough_ground() -> None:
 def test_hardware_like_sets_every_realism_knob() -> None:
     s = load_scenario(shipped_scenarios()["realism/hardware_like"])
     r = s.robot
-    lidar_knobs = {"noise_std_m", "dropout", "quantization_m", "tilt_with_body"}
+    lidar_knobs = {"noise_std_m", "dropout", "quantization_m", "tilt_with_body",
+                   "dropout_run_beams", "min_range_m", "scan_period_s"}
     assert all(getattr(r.lidar, k) != getattr(Lidar(), k) for k in lidar_knobs)
     assert r.localization.mode == "odometry" != Localization().mode
     assert r.latency_s > Robot().latency_s and r.model_revision == "menagerie_2024"
