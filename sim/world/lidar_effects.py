@@ -70,6 +70,7 @@ class RollingScan:
         self.time = np.full(n, np.nan)
         self.origin = np.zeros((n, 3))
         self.yaw = np.zeros(n)
+        self.cs = np.stack([np.cos(lidar.offsets), np.sin(lidar.offsets)], axis=1)
         self._next: int | None = None  # global index of the next beam due
         self.history: deque[tuple[float, float, float, float]] = deque(maxlen=SKEW_HISTORY)
         """(stamp, skew_m, skew_rad, oldest beam's age) of each scan read."""
@@ -81,24 +82,37 @@ class RollingScan:
         first = last - n + 1 if self._next is None else max(self._next, last - n + 1)
         if last < first:
             return
-        self._cast(data, np.arange(first, last + 1) % n, t)
         self._next = last + 1
+        k0, k1 = first % n, last % n + 1
+        if k0 < k1:
+            self._cast(data, k0, k1, t)
+        else:  # the due beams wrap round the turn's end
+            self._cast(data, k0, n, t)
+            self._cast(data, 0, k1, t)
 
-    def _cast(self, data: mujoco.MjData, idx: np.ndarray, t: float) -> None:
+    def _cast(self, data: mujoco.MjData, k0: int, k1: int, t: float) -> None:
+        """Cast beams k0..k1-1 from the LiDAR's pose now (the fast path of every step)."""
         lid = self.lidar
         origin = np.array(data.site_xpos[lid.site_id], dtype=float)
-        geomid, dist = np.full(len(idx), -1, dtype=np.int32), np.zeros(len(idx))
-        lid.cast(data, origin, lid.directions(data, lid.offsets[idx]), geomid, dist)
-        self.dist[idx], self.geomid[idx], self.time[idx] = dist, geomid, t
-        self.origin[idx] = origin
-        self.yaw[idx] = lid.heading(data)
+        if lid.tilt_with_body:
+            m = np.asarray(data.site_xmat[lid.site_id]).reshape(3, 3)
+            vec = self.cs[k0:k1] @ m[:, :2].T
+        else:
+            a = lid.heading(data) + lid.offsets[k0:k1]
+            vec = np.zeros((k1 - k0, 3))
+            vec[:, 0], vec[:, 1] = np.cos(a), np.sin(a)
+        mujoco.mj_multiRay(lid.model, data, origin, vec.ravel(), lid._groups, 1, lid.body_id,
+                           self.geomid[k0:k1], self.dist[k0:k1], None, k1 - k0, lid.max_range)
+        self.time[k0:k1] = t
+        self.origin[k0:k1] = origin
+        self.yaw[k0:k1] = lid.heading(data)
 
     def collect(self, data: mujoco.MjData) -> None:
         """Fill the LiDAR's raw ranges, hit geoms and beam times with the latest beams (all
         cast now if the physics has not run yet) and note the scan's skew."""
         lid = self.lidar
         if self._next is None:
-            self._cast(data, np.arange(lid.beams), float(data.time))
+            self._cast(data, 0, lid.beams, float(data.time))
         lid._dist[:], lid.geomid[:] = self.dist, self.geomid
         lid.beam_times[:] = self.time
         now = np.asarray(data.site_xpos[lid.site_id], dtype=float)
