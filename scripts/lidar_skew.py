@@ -8,13 +8,15 @@ only) at its cruise speed, its LiDAR turning once per ``--period`` seconds
 every control step where a turn has just ended, the rolling scan is compared with an
 instantaneous scan from the same pose: the per-beam range difference on hits, the LiDAR's
 movement and turn between the turn's oldest beam and the reading, and the trunk speed.
-Prints the figures while walking and while standing (after the walk), JSON on the last line.
+Prints the figures while walking and while standing (after the walk), and the CPU time per
+physics step of the same walk with and without the rolling LiDAR; JSON on the last line.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import time
 
 import mujoco
 import numpy as np
@@ -38,8 +40,9 @@ def main() -> None:
     ap.add_argument("--beams", type=int, default=400, help="beams (default 400)")
     ap.add_argument("--distance", type=float, default=3.0, help="walk, metres (default 3)")
     a = ap.parse_args()
-    arena = build_arena(ArenaSpec(size_m=(6.0, 6.0)), np.random.default_rng(0))
     x0 = 3.0 - a.distance / 2
+    cost = {name: _walk_cost(x0, a, hook) for name, hook in (("without", False), ("with", True))}
+    arena = build_arena(ArenaSpec(size_m=(6.0, 6.0)), np.random.default_rng(0))
     model, data, info = build_world(arena, "legged", (x0, 3.0), 0.0)
     walker = Walker(model, data, "legged", prefix=info.prefix)
     rolling = MujocoLidar(model, a.beams, 5.0, info.lidar_site, scan_period_s=a.period)
@@ -71,10 +74,26 @@ def main() -> None:
         walker.control_step(np.zeros(3))
         look("standing")
     report = {"status": res.status, "period_s": a.period, "beams": a.beams,
+              "cpu_us_per_physics_step": cost,
               **{name: {k: _stats(v) for k, v in fig.items()} for name, fig in phase.items()}}
     for name, fig in report.items():
         print(name, fig)
     print(json.dumps(report))
+
+
+def _walk_cost(x0: float, a: argparse.Namespace, hook: bool) -> float:
+    """CPU microseconds per physics step of the stand and walk, with or without the hook."""
+    arena = build_arena(ArenaSpec(size_m=(6.0, 6.0)), np.random.default_rng(0))
+    model, data, info = build_world(arena, "legged", (x0, 3.0), 0.0)
+    walker = Walker(model, data, "legged", prefix=info.prefix)
+    lid = MujocoLidar(model, a.beams, 5.0, info.lidar_site, scan_period_s=a.period,
+                      tilt_with_body=True)
+    if hook:
+        walker.physics_hooks.append(lid.rolling)
+    t = time.process_time()
+    walker.stand(0.5)
+    walker.walk_to([(x0 + a.distance, 3.0)], 20.0)
+    return round((time.process_time() - t) / (data.time / model.opt.timestep) * 1e6, 1)
 
 
 if __name__ == "__main__":
