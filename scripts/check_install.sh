@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # A plain, non-editable `pip install .` into a fresh environment, tried from an empty folder
 # as a new user would: the version, the shipped scenarios, a shipped scenario run by name,
-# the Gymnasium registration, and no generic top-level package left in site-packages.
+# the Gymnasium registration, no generic top-level package left in site-packages, and a build
+# that prints no warning.
 #   usage: bash scripts/check_install.sh [TORCH_SPEC]   (default torch==2.13.0, a CPU build)
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
@@ -11,7 +12,13 @@ python3 -m venv "$work/venv"
 pip="$work/venv/bin/python -m pip"
 $pip install -q --upgrade pip
 $pip install -q "${1:-torch==2.13.0}"
-$pip install -q "$root"
+# The package configuration must declare everything it ships: pip relays any warning of the
+# build (setuptools' "Package ... is absent from the `packages` configuration", ...) as a
+# BuildBackendWarning, and `make install` runs pip at -qq, where such a warning would be hidden.
+$pip install -q "$root" 2>&1 | tee "$work/install.log"
+if grep -q "BuildBackendWarning" "$work/install.log"; then
+  echo "FAIL: the build of trailblaze warned (see above)" >&2; exit 1
+fi
 mkdir "$work/empty" && cd "$work/empty"
 bin="$work/venv/bin"
 "$bin/trailblaze" --version
