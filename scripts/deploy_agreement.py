@@ -21,6 +21,7 @@ from trailblaze.deploy import Planner, to_occupancy_grid
 from trailblaze.resources import SCENARIOS_DIR
 from trailblaze.sim.episode.build import load_explorer
 from trailblaze.sim.episode.runner import build_setting, decide, finished, make_robot, start_episode
+from trailblaze.sim.episode.streams import RunStreams
 from trailblaze.sim.episode.summary import RunState
 from trailblaze.sim.scenario.loading import load_scenario, override
 
@@ -63,7 +64,7 @@ def capture(s) -> list[dict]:
 def agreement(s, run: list[dict], mode: str) -> tuple[int, int | None]:
     kw = {"footprint_m": (0.0, 0.0)} if mode == "grid-only" else {}
     p = Planner.from_scenario(s, **kw)
-    p.reset(rng=np.random.default_rng(np.random.SeedSequence(s.seed).spawn(4)[2]))
+    p.reset(rng=RunStreams(s.seed).get("explorer"))
     same, first = 0, None
     for k, d in enumerate(run):
         wp = p.plan(d["grid"], s.arena.cell_size_m, (0.0, 0.0), d["pose"],

@@ -259,7 +259,8 @@ class Planner:
     def reset(self, seed: int | None = 0, rng: np.random.Generator | None = None) -> None:
         """Start afresh: no visits, no trail, step 0; the explorer's generator is ``rng``, else
         ``numpy.random.default_rng(seed)`` (a harness run of seed s gives its explorer
-        ``default_rng(SeedSequence(s).spawn(4)[2])``)."""
+        its stream ``explorer``,
+        ``trailblaze.sim.episode.streams``)."""
         self.rng = rng if rng is not None else np.random.default_rng(seed)
         self.explorer.reset(self.rng)
         self.step = 0

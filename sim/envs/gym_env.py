@@ -93,7 +93,7 @@ class ExplorePhysicsEnv(gym.Env):
     inspect`` (its summary's ``explorer`` is ``"agent"``).
 
     ``reset(seed=s)`` gives the world, start and noise of ``trailblaze run --seed s`` (the
-    runner's ``SeedSequence`` split); ``reset()`` draws the next episode's seed from the
+    seed's named streams, ``RunStreams``); ``reset()`` draws the next episode's seed from the
     env's generator. ``options={"scenario_overrides": {"arena.obstacles.cylinders.count":
     5}}`` changes scenario fields (dotted paths, as ``--set``) for that episode only. A robot
     that falls while standing up (legged, before the first decision) raises RuntimeError.

@@ -43,6 +43,7 @@ from trailblaze.sim.episode.interrupts import SignalGuard
 from trailblaze.sim.episode.motion import MotionWatch
 from trailblaze.sim.episode.platform import RobotPlatform
 from trailblaze.sim.episode.status import EXIT_CODES, STATUSES
+from trailblaze.sim.episode.streams import RunStreams
 from trailblaze.sim.episode.summary import (
     MAX_EVENTS,
     Progress,
@@ -56,7 +57,7 @@ from trailblaze.sim.go1.stack import make_walker
 from trailblaze.sim.realism.actuation import ActuationDelay
 from trailblaze.sim.realism.estimator import PoseEstimator
 from trailblaze.sim.realism.falls import FallWatch
-from trailblaze.sim.realism.randomize import OWN_STREAMS, Pusher, apply_randomization
+from trailblaze.sim.realism.randomize import Pusher, apply_randomization
 from trailblaze.sim.realism.sensor_noise import ControlRealism
 from trailblaze.sim.recording.writer import Recorder, RobotGeoms
 from trailblaze.sim.scenario.loading import Scenario
@@ -65,7 +66,7 @@ from trailblaze.sim.world.arena import FLOOR_GEOM_GROUP, MATERIAL_RGBA, ArenaSpe
 from trailblaze.sim.world.assembly import build_world
 from trailblaze.sim.world.collisions import CollisionMonitor
 from trailblaze.sim.world.lidar import MujocoLidar
-from trailblaze.sim.world.people import People, people_rng
+from trailblaze.sim.world.people import People
 from trailblaze.sim.world.surfaces import SurfaceModel
 from trailblaze.sim.world.terrain import GroundContactMonitor, SupportPlane, ground_below
 
@@ -149,18 +150,16 @@ def run_scenario(
 def build_setting(scenario: Scenario, file: str = "<scenario>", sensing: bool = False,
                   ) -> Any:
     """(arena, start cell, the explorer's generator) of ``scenario.seed``, and with
-    ``sensing`` the sensor-noise generator as a fourth item: the seed is split into four
-    independent streams (arena, start, explorer, sensing; the first three are what a
-    three-way split gave, so earlier runs are unchanged), so the same seed gives the same
+    ``sensing`` the sensor-noise generator as a fourth item: the seed's streams ``arena``,
+    ``start``, ``explorer``, ``sensing`` (``RunStreams``), so the same seed gives the same
     world and start in ``run_scenario`` and in the physics environments. A world that cannot
     be built is an InputError naming ``file`` and the field."""
-    rng_arena, rng_start, rng_explorer, rng_sensing = (
-        np.random.default_rng(s) for s in np.random.SeedSequence(scenario.seed).spawn(4)
-    )
+    streams = RunStreams(scenario.seed)
+    rng_start, rng_explorer = streams.get("start"), streams.get("explorer")
     try:
         base = Path(file).resolve().parent if file != "<scenario>" else None
-        arena = build_arena(scenario.arena, rng_arena, ground_rng=realism_rngs(scenario.seed)[0],
-                            base=base)
+        arena = build_arena(scenario.arena, streams.get("arena"),
+                            ground_rng=streams.get("terrain"), base=base)
         if arena.start_cell is not None:  # the map's own start (arena.map.start_m)
             start = arena.start_cell
             check_start(arena.world, start)
@@ -174,46 +173,8 @@ def build_setting(scenario: Scenario, file: str = "<scenario>", sensing: bool = 
     except WorldError as err:
         raise input_error(err, file) from None
     if sensing:
-        return arena, start, rng_explorer, rng_sensing
+        return arena, start, rng_explorer, streams.get("sensing")
     return arena, start, rng_explorer
-
-
-REALISM_STREAM = 5
-"""Index of the hardware-realism stream among ``SeedSequence(seed).spawn(...)``'s children
-(children 0-2: arena, start, explorer; 3-4 left to other draws). A child's index fixes it:
-``spawn(6)[k]`` equals ``spawn(3)[k]`` for k < 3, so adding a stream never moves the others."""
-
-
-def realism_rngs(seed: int) -> tuple[np.random.Generator, np.random.Generator,
-                                      np.random.Generator]:
-    """(terrain noise, domain randomization, pushes) generators of ``seed``: children of the
-    seed's stream ``REALISM_STREAM``, independent of the arena / start / explorer streams."""
-    child = np.random.SeedSequence(seed).spawn(REALISM_STREAM + 1)[REALISM_STREAM]
-    a, b, c = (np.random.default_rng(s) for s in child.spawn(3))
-    return a, b, c
-
-
-def control_rng(seed: int) -> np.random.Generator:
-    """The control-noise generator of ``seed`` (``robot.control``): the realism stream's fourth
-    child, so it never moves the terrain, randomization or push draws."""
-    child = np.random.SeedSequence(seed).spawn(REALISM_STREAM + 1)[REALISM_STREAM]
-    return np.random.default_rng(child.spawn(4)[3])
-
-
-def field_rng(seed: int, name: str) -> np.random.Generator:
-    """The generator of randomization field ``name`` (``randomize.OWN_STREAMS``) of ``seed``:
-    a child of the realism stream after the control stream's, one per field."""
-    child = np.random.SeedSequence(seed).spawn(REALISM_STREAM + 1)[REALISM_STREAM]
-    k = 4 + OWN_STREAMS.index(name)
-    return np.random.default_rng(child.spawn(k + 1)[k])
-
-
-def tracking_rng(seed: int) -> np.random.Generator:
-    """The velocity-tracking noise generator of ``seed`` (``robot.tracking``): the realism
-    stream's child after every randomization field's, so it never moves the other draws."""
-    child = np.random.SeedSequence(seed).spawn(REALISM_STREAM + 1)[REALISM_STREAM]
-    k = 4 + len(OWN_STREAMS)
-    return np.random.default_rng(child.spawn(k + 1)[k])
 
 
 def make_robot(st: RunState, explorer: Any, rec: Recorder | None,
@@ -221,8 +182,9 @@ def make_robot(st: RunState, explorer: Any, rec: Recorder | None,
     """The world model with the robot at the start cell's centre, its LiDAR, collision
     monitor, walker and pose estimate: the episode's platform (``explorer``: whose graph the
     recording draws; None draws the paper's graph; ``rng_sensing``: the sensor noise's
-    generator, default the seed's fourth stream)."""
+    generator, default the seed's stream ``sensing``)."""
     s, arena = st.scenario, st.arena
+    streams = RunStreams(s.seed)
     lid = s.robot.lidar
     start_xy = arena.grid.cell_center(*st.start)
     model, data, info = build_world(arena, s.locomotion, start_xy, 0.0, prefix=ROBOT_PREFIX,
@@ -231,7 +193,7 @@ def make_robot(st: RunState, explorer: Any, rec: Recorder | None,
     model.site_pos[site, 2] = lid.mount_height_m  # scan plane above the trunk origin
     mujoco.mj_forward(model, data)
     if rng_sensing is None:
-        rng_sensing = np.random.default_rng(np.random.SeedSequence(s.seed).spawn(4)[3])
+        rng_sensing = streams.get("sensing")
     groups = (C.WORLD_GEOM_GROUP, FLOOR_GEOM_GROUP) if lid.tilt_with_body else (
         C.WORLD_GEOM_GROUP,)
     lidar = MujocoLidar(model, lid.beams, lid.range_m, site=info.lidar_site, geomgroups=groups,
@@ -244,14 +206,15 @@ def make_robot(st: RunState, explorer: Any, rec: Recorder | None,
     if s.robot.tracking is not None and s.locomotion == "planar":  # the robot's own tracking
         from trailblaze.sim.realism.tracking import TrackedWalker
 
-        walker = TrackedWalker(model, data, s.robot.tracking, tracking_rng(s.seed), info.prefix)
+        walker = TrackedWalker(model, data, s.robot.tracking, streams.get("tracking"),
+                               info.prefix)
     else:
         walker = make_walker(model, data, s.locomotion, s.robot.controller, prefix=info.prefix)
     st.walker = walker
     if s.arena.people.count:  # walking people, seen through the LiDAR only
         ppl = s.arena.people
         st.people = People(model, arena.world, ppl.count, ppl.speed_mps, ppl.pause_s,
-                           people_rng(s.seed), tuple(start_xy))
+                           streams.get("people"), tuple(start_xy))
         st.people.place(data)
     walker.physics_hooks.append(monitor)  # contacts at the physics rate near obstacles
     support = None
@@ -265,15 +228,15 @@ def make_robot(st: RunState, explorer: Any, rec: Recorder | None,
         walker.physics_hooks.append(st.ground)
         walker.fall_checks.append(st.ground.fall_reason)
     if s.randomize.active:  # after the walker: the controller keeps its nominal figures
-        _, rng_body, rng_push = realism_rngs(s.seed)
-        st.randomized = apply_randomization(s.randomize, model, rng_body, info.prefix, site,
-                                            lambda name: field_rng(s.seed, name))
+        st.randomized = apply_randomization(s.randomize, model, streams.get("randomize"),
+                                            info.prefix, site, streams.field)
         if s.randomize.push is not None and s.locomotion == "legged":
-            st.pusher = Pusher(s.randomize.push, model, rng_push, info.prefix)
+            st.pusher = Pusher(s.randomize.push, model, streams.get("push"), info.prefix)
             walker.physics_hooks.append(st.pusher)
         mujoco.mj_forward(model, data)
     if s.robot.control.active and s.locomotion == "legged":  # after randomize: its motors
-        st.control = ControlRealism(s.robot.control, model, data, control_rng(s.seed), info.prefix)
+        st.control = ControlRealism(s.robot.control, model, data, streams.get("control"),
+                                    info.prefix)
         walker.sensor_noise = st.control
         walker.physics_hooks.append(st.control)
     latency = float(st.randomized.get("actuation_latency_s", s.robot.actuation.latency_s))

@@ -2,7 +2,7 @@
 gain spread, LiDAR mount offset, pushes, actuation delay, joint damping / friction loss,
 trunk COM offset and link masses, each off unless set, drawn from the run's seed.
 
-The draws come from the realism stream (``runner.realism_rngs``: one generator for the body,
+The draws come from the realism streams (``sim.episode.streams``: one generator for the body,
 one for the pushes), so they repeat per seed and never move the arena, start or explorer
 draws. They are applied to the compiled model after the walker is built: the controller keeps
 its nominal figures (the trunk mass of its gravity feed-forward, its gains), as a real
@@ -31,7 +31,7 @@ _Latency = Annotated[float, Field(ge=0, le=0.2)]
 _Speed = Annotated[float, Field(ge=0, le=5)]
 OWN_STREAMS: tuple[str, ...] = ("actuation_latency_s", "joint_dynamics", "com_offset_m",
                                  "link_mass")
-"""Fields drawn each from a stream of its own (``runner.field_rng``), so setting one never
+"""Fields drawn each from a stream of its own (``RunStreams.field``), so setting one never
 moves another's draws; the older fields share the body stream in field order."""
 
 

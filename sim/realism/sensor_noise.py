@@ -2,7 +2,7 @@
 controller reads, and the Go1's motor model (torque-speed line, no-load joint speeds).
 
 Every field is off by default. The noise comes from the run's realism stream
-(``runner.control_rng``), drawn in a fixed order (gyro, tilt, body velocity, encoders; each
+(``RunStreams.get("control")``), drawn in a fixed order (gyro, tilt, body velocity, encoders; each
 only when set), so the same scenario and seed give the same run.
 
 * IMU: the trot controller reads the trunk's attitude (framequat), gyro and body velocity;

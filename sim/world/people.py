@@ -8,7 +8,7 @@ drawn uniformly from the largest free region, along the shortest 4-connected pat
 cells of the ground truth (their centres: a wall is at least half a cell away), at a speed
 drawn from ``speed_mps`` per leg, and stands ``pause_s`` at each end before turning to the
 next. Starts are free cells at least 2 m from the robot's. Everything is drawn from the
-seed's people stream (``people_rng``), so a seed replays the same walks.
+seed's people stream (``RunStreams.get("people")``), so a seed replays the same walks.
 
 A person's geom collides with the robot's geoms only (its own contact bit ``BIT_PERSON``;
 walls, floor and other people pass through it): each contact episode (touching again after
@@ -29,15 +29,8 @@ from trailblaze.sim.go1 import constants as C
 
 BIT_PERSON = 4
 """Contact bit of the people's geoms; the robot's geoms get it in their affinity."""
-PEOPLE_STREAM = 9
-"""Index of the people's stream among ``SeedSequence(seed).spawn(...)``'s children."""
 PERSON_RGBA = (0.85, 0.35, 0.2, 1.0)
 GAP_S = 0.2
-
-
-def people_rng(seed: int) -> np.random.Generator:
-    """The generator of ``seed``'s people (child ``PEOPLE_STREAM``: moves no other stream)."""
-    return np.random.default_rng(np.random.SeedSequence(seed).spawn(PEOPLE_STREAM + 1)[-1])
 
 
 def add_people(spec: mujoco.MjSpec, count: int, radius: float, height: float) -> None:

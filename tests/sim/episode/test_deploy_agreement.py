@@ -7,11 +7,11 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-import numpy as np
 import pytest
 
 from scripts.deploy_agreement import capture
 from trailblaze.deploy import Planner
+from trailblaze.sim.episode.streams import RunStreams
 
 
 @pytest.mark.parametrize("explorer", ["utility", "sga"])
@@ -25,11 +25,11 @@ def test_planner_makes_the_runs_moves(explorer: str, quick_scenario: Callable[..
                        arena__obstacles__boxes__snap_to_cells=False)
     run = capture(s)  # the run's decisions, as scripts/deploy_agreement.py measures them
     assert len(run) == 30
-    rng = np.random.SeedSequence(s.seed).spawn(4)[2]  # the run's explorer stream
+    streams = RunStreams(s.seed)  # the planners draw the run's explorer stream
     planner = Planner.from_scenario(s)
-    planner.reset(rng=np.random.default_rng(rng))
+    planner.reset(rng=streams.get("explorer"))
     blind = Planner.from_scenario(s, footprint_m=(0.0, 0.0))  # the grid-only filter
-    blind.reset(rng=np.random.default_rng(rng))
+    blind.reset(rng=streams.get("explorer"))
     res, origin = s.arena.cell_size_m, (0.0, 0.0)
     differs = 0
     for k, d in enumerate(run):

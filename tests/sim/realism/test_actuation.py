@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 
 from trailblaze.sim.cli import main
-from trailblaze.sim.episode.runner import build_setting, field_rng, make_robot
+from trailblaze.sim.episode.runner import build_setting, make_robot
+from trailblaze.sim.episode.streams import RunStreams
 from trailblaze.sim.episode.summary import RunState
 from trailblaze.sim.go1 import constants as C
 from trailblaze.sim.realism.actuation import PD_RATE_HZ, ActuationDelay
@@ -96,8 +97,9 @@ def test_each_new_field_draws_from_its_own_stream(quick_scenario) -> None:
                                            "randomize.link_mass": [0.9, 1.1],
                                            "randomize.friction": [0.4, 1.0]})
     assert both.randomized["joint_damping_scale"] == one.randomized["joint_damping_scale"]
-    a, b = field_rng(5, "link_mass").random(), field_rng(5, "joint_dynamics").random()
-    assert a != b and field_rng(5, "link_mass").random() == a
+    s5 = RunStreams(5)
+    a, b = s5.field("link_mass").random(), s5.field("joint_dynamics").random()
+    assert a != b and s5.field("link_mass").random() == a
 
 
 @pytest.mark.parametrize(("field", "needle"), [

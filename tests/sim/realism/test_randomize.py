@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 from trailblaze.sim.cli import main
-from trailblaze.sim.episode.runner import build_setting, make_robot, realism_rngs
+from trailblaze.sim.episode.runner import build_setting, make_robot
+from trailblaze.sim.episode.streams import RunStreams
 from trailblaze.sim.episode.summary import RunState
 from trailblaze.sim.go1 import constants as C
 from trailblaze.sim.go1.walker import Walker
@@ -68,7 +69,7 @@ def test_a_push_moves_a_standing_robot(quick_scenario) -> None:
         w: Walker = robot.walker
         if push:
             p = Pusher(Push(interval_s=(0.3, 0.31), force_n=(120.0, 120.0)), robot.model,
-                       realism_rngs(0)[2], "go1/")
+                       RunStreams(0).get("push"), "go1/")
             w.physics_hooks.append(p)
         x0 = robot.data.xpos[robot.trunk, :2].copy()
         w.stand(0.8)

@@ -9,11 +9,12 @@ import mujoco
 import numpy as np
 
 from trailblaze.sim.episode.runner import run_scenario
+from trailblaze.sim.episode.streams import RunStreams
 from trailblaze.sim.scenario.loading import parse_scenario
 from trailblaze.sim.world.arena import build_arena
 from trailblaze.sim.world.assembly import build_world
 from trailblaze.sim.world.lidar import MujocoLidar
-from trailblaze.sim.world.people import People, people_rng
+from trailblaze.sim.world.people import People
 from trailblaze.sim.world.spec import ArenaSpec
 
 
@@ -24,7 +25,7 @@ def _setup(count: int = 2):
     arena = build_arena(spec, np.random.default_rng(0))
     start = arena.central_start()
     model, data, info = build_world(arena, "planar", start)
-    ppl = People(model, arena.world, count, (0.8, 1.2), (0.5, 1.0), people_rng(0),
+    ppl = People(model, arena.world, count, (0.8, 1.2), (0.5, 1.0), RunStreams(0).get("people"),
                  tuple(start))
     ppl.place(data)
     mujoco.mj_forward(model, data)

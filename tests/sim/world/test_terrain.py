@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 
 from trailblaze.sim.cli import main
-from trailblaze.sim.episode.runner import REALISM_STREAM, build_setting, realism_rngs
+from trailblaze.sim.episode.runner import build_setting
+from trailblaze.sim.episode.streams import PATHS, RunStreams
 from trailblaze.sim.go1 import constants as C
 from trailblaze.sim.world.arena import build_arena
 from trailblaze.sim.world.assembly import build_world
@@ -89,11 +90,11 @@ def test_a_trunk_on_the_ground_is_counted_and_is_a_fall() -> None:
 def test_the_realism_stream_leaves_the_others_alone() -> None:
     for seed in (0, 7, 2**40):
         three = np.random.SeedSequence(seed).spawn(3)
-        more = np.random.SeedSequence(seed).spawn(REALISM_STREAM + 1)
+        more = np.random.SeedSequence(seed).spawn(PATHS["terrain"][0] + 1)
         for a, b in zip(three, more, strict=False):
             assert a.generate_state(4).tolist() == b.generate_state(4).tolist()
-    one, again, other = realism_rngs(3), realism_rngs(3), realism_rngs(4)
-    assert one[0].random() == again[0].random() != other[0].random()
+    one, again, other = (RunStreams(s).get("terrain") for s in (3, 3, 4))
+    assert one.random() == again.random() != other.random()
 
 
 def test_terrain_does_not_move_the_obstacle_draw(quick_scenario) -> None:
