@@ -246,7 +246,7 @@ class ExplorePhysicsEnv(gym.Env):
             return
         st = self.state
         if not self._done:
-            st.status, st.reason = "interrupted", "reset or closed before the episode ended"
+            st.end("interrupted", "reset or closed before the episode ended")
         summary = build_summary(st.scenario, self._file, self._sha, None, None, st,
                                 time.perf_counter() - self._t0)
         summary.update(explorer="agent", checkpoint=None)

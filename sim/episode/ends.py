@@ -77,21 +77,20 @@ def finished(st: Any) -> bool:
     (``st.status`` and ``st.reason`` then say which)."""
     lim = st.scenario.limits
     if st.coverage >= lim.target_coverage:
-        st.status, st.reason = "target_reached", f"coverage >= {lim.target_coverage}"
+        st.end("target_reached", f"coverage >= {lim.target_coverage}")
         return True
     ep = st.episode
     if ep is not None and ep.map is not None and not reachable_frontiers(ep):
         unknown = int(np.count_nonzero(ep.map.state == UNKNOWN))
-        st.status = "explored"
-        st.reason = (f"no reachable frontier left: every frontier cell the robot can walk to "
-                     f"was scanned from; coverage {st.coverage:.3f}, {unknown} cells still "
-                     "unknown are out of its reach or sight")
+        st.end("explored", f"no reachable frontier left: every frontier cell the robot can walk "
+               f"to was scanned from; coverage {st.coverage:.3f}, {unknown} cells still "
+               "unknown are out of its reach or sight")
         return True
     if st.decisions >= lim.max_decisions:
-        st.status, st.reason = "budget_spent", f"{lim.max_decisions} decisions"
+        st.end("budget_spent", f"{lim.max_decisions} decisions")
         return True
     if st.sim_time_s >= lim.max_sim_time_s:
-        st.status, st.reason = "budget_spent", f"{lim.max_sim_time_s} s sim time"
+        st.end("budget_spent", f"{lim.max_sim_time_s} s sim time")
         return True
     if ep is None:
         return False
@@ -111,9 +110,8 @@ def finished(st: Any) -> bool:
             kind, idle = "wandering", ep.map_idle
             what = "no scan found anything new (the robot paced known cells)"
         left = reachable_frontiers(ep, count=True)
-        st.status = "stuck"
-        st.reason = (f"{what} for {idle} decisions, at cell {list(ep.cell)}, {left} "
-                     "reachable frontier cells left")
+        st.end("stuck", f"{what} for {idle} decisions, at cell {list(ep.cell)}, {left} "
+               "reachable frontier cells left")
         xy = st.arena.grid.cell_center(*ep.cell)
         cells = len(dict.fromkeys(st.cells[-(idle + 1):]))
         st.stuck_at = {"cell": list(ep.cell), "position_m": [round(float(v), 3) for v in xy],

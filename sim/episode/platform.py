@@ -181,7 +181,7 @@ class RobotPlatform:
                 return c
         if res.status == "fell":
             st.sim_time_s = float(self.data.time)
-            st.status, st.reason = "fell", res.reason
+            st.end("fell", res.reason)
             self.log_fall(f"fell: {res.reason}", res.reason)
             return None
         if res.status == "arrived":

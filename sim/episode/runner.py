@@ -124,13 +124,12 @@ def run_scenario(
                     log_setting(rec, state, spec, text)
                 _explore(state, robot, explorer, stop, on_progress)
             except KeyboardInterrupt:
-                state.status, state.reason = "interrupted", "second interrupt: move abandoned"
+                state.end("interrupted", "second interrupt: move abandoned")
             except Exception as err:  # reported in the summary; the CLI shows it
-                state.status, state.reason = "error", f"{type(err).__name__}: {err}"
+                state.end("error", f"{type(err).__name__}: {err}")
                 error, tb = state.reason, traceback.format_exc()
-            if stop.requested and state.status not in ("fell", "error"):
-                state.status = "interrupted"
-                state.reason = f"{stop.name or 'signal'} received"
+            if stop.requested:  # a fall or an error stands (RunState.end)
+                state.end("interrupted", f"{stop.name or 'signal'} received")
             wall = time.perf_counter() - t_wall0
             summary = build_summary(scenario, file, sha, explorer, base, state, wall)
             if tb is not None:
@@ -286,7 +285,7 @@ def start_episode(st: RunState, robot: RobotPlatform) -> Episode | None:
     if s.locomotion == "legged":
         reason = robot.walker.stand(SETTLE_S, robot.on_step)
         if reason != "ok":
-            st.status, st.reason = "fell", f"while standing: {reason}"
+            st.end("fell", f"while standing: {reason}")
             robot.log_fall(f"fell while standing: {reason}", reason)
             return None
     robot.on_step()

@@ -15,7 +15,7 @@ from trailblaze.policy.explorers.registry import LEARNED
 from trailblaze.policy.mapping.grid import FREE, OCCUPIED, UNKNOWN
 from trailblaze.sim.episode.build import explorer_file, resolve_checkpoint
 from trailblaze.sim.episode.motion import empty_report
-from trailblaze.sim.episode.status import EXIT_CODES
+from trailblaze.sim.episode.status import EXIT_CODES, STATUSES
 from trailblaze.sim.realism.actuation import PD_RATE_HZ
 from trailblaze.sim.scenario.loading import Scenario
 from trailblaze.sim.scenario.provenance import checkpoint_identity, versions
@@ -104,6 +104,15 @@ class RunState:
     """How old the sensing each scan's mapping used was, seconds (``robot.latency_s``)."""
     walker: Any = None
     """The locomotion stack (``sim/go1/stack.py``) once the robot is placed."""
+
+    def end(self, status: str, reason: str) -> None:
+        """End the run as ``status`` (one of ``STATUSES``) because of ``reason``: the one place
+        a run's status is set. An interrupt does not replace a fall or an error, which stand."""
+        if status not in STATUSES:
+            raise ValueError(f"status {status!r} is not one of {', '.join(STATUSES)}")
+        if status == "interrupted" and self.status in ("fell", "error"):
+            return
+        self.status, self.reason = status, reason
 
     @property
     def decisions(self) -> int:
