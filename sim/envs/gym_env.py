@@ -26,6 +26,7 @@ from trailblaze.sim.episode.runner import (
     start_episode,
 )
 from trailblaze.sim.episode.summary import RunState, build_summary
+from trailblaze.sim.recording.null import NullRecorder
 from trailblaze.sim.recording.writer import Recorder
 from trailblaze.sim.scenario.loading import Scenario, load_scenario, override, resolve_scenario
 from trailblaze.sim.scenario.provenance import sha256_file
@@ -134,7 +135,7 @@ class ExplorePhysicsEnv(gym.Env):
         self.robot: RobotPlatform | None = None
         """The episode's platform: ``robot.model`` / ``robot.data`` are the MuJoCo world."""
         self.episodes = 0
-        self._rec: Recorder | None = None
+        self._rec: Recorder = NullRecorder()
         self._done = True
         self._potential = 0.0
         self._t0 = 0.0
@@ -151,8 +152,7 @@ class ExplorePhysicsEnv(gym.Env):
         st = self.state = RunState(s, arena, start)
         self._rec = rec = self._recorder()
         self.robot = make_robot(st, None, rec)
-        if rec is not None:
-            log_setting(rec, st, s.arena, self._text)
+        log_setting(rec, st, s.arena, self._text)
         self._t0 = time.perf_counter()
         ep = start_episode(st, self.robot)
         if ep is None:
@@ -234,15 +234,15 @@ class ExplorePhysicsEnv(gym.Env):
             **terms,
         }
 
-    def _recorder(self) -> Recorder | None:
+    def _recorder(self) -> Recorder:
         if self.record is None:
-            return None
+            return NullRecorder()
         return Recorder(self.record.replace("{episode}", str(self.episodes)))
 
     def _finish_recording(self) -> None:
         """The episode's summary into its recording, then close it (idempotent)."""
-        rec, self._rec = self._rec, None
-        if rec is None:
+        rec, self._rec = self._rec, NullRecorder()
+        if not rec.active:  # no recording, or this one already finished
             return
         st = self.state
         if not self._done:

@@ -42,7 +42,7 @@ class RobotPlatform:
 
     def __init__(self, *, arena: Any, model: mujoco.MjModel, data: mujoco.MjData, site: int,
                  lidar: Any, monitor: Any, walker: Any, geoms: RobotGeoms, trunk: int,
-                 explorer: Any, state: RunState, rec: Recorder | None,
+                 explorer: Any, state: RunState, rec: Recorder,
                  estimator: PoseEstimator | None = None, latency_s: float = 0.0,
                  support: SupportPlane | None = None) -> None:
         self.grid = arena.grid
@@ -68,7 +68,7 @@ class RobotPlatform:
     def on_step(self) -> None:
         """Collisions, and the body poses at the recording's rate."""
         st, data, rec = self.st, self.data, self.rec
-        if st.people is not None and st.people.update(data) and rec is not None:
+        if st.people is not None and st.people.update(data):
             rec.set_time(float(data.time), st.decisions)
             rec.log_event("collision", "collision: the robot touched a person",
                           body="robot", obstacle="person",
@@ -89,8 +89,6 @@ class RobotPlatform:
             st.fall_watch.update(data)
         if st.motion is not None:
             st.motion.update(data)
-        if rec is None:
-            return
         if new:
             rec.set_time(float(data.time), st.decisions)
             rec.log_metrics(collisions=st.collisions)
@@ -127,7 +125,7 @@ class RobotPlatform:
         n_d = ep.map.integrate(scan)
         st.coverage = coverage(ep.map.state, self.gt)
         st.sim_time_s = float(data.time)
-        if rec is not None:
+        if rec.active:  # the frontier mask only for the recording
             rec.set_time(st.sim_time_s, st.decisions)
             rec.log_scan(data.site_xpos[self.site], scan.points(), scan.hits)
             frontier = frontier_mask(ep.map.state)
@@ -149,7 +147,7 @@ class RobotPlatform:
     def before_move(self, ep: Episode, a_pi: int, a_sigma: int) -> None:
         """The decision in the recording: its graph, a_pi, a_sigma, the path so far."""
         rec = self.rec
-        if rec is None:
+        if not rec.active:  # drawing the graph costs a graph build: only for a recording
             return
         rec.set_time(float(self.data.time), ep.steps)
         cells, ei, alpha = draw_graph(self.explorer, ep.context, ep.cell, self.builder)
@@ -207,10 +205,9 @@ class RobotPlatform:
     def log_event(self, kind: str, text: str, **fields: object) -> None:
         """An event at the current sim time in the recording (``record_data``); at the trunk's
         position unless ``position`` is given."""
-        if self.rec is not None:
-            fields.setdefault("position", tuple(float(v) for v in self.data.xpos[self.trunk]))
-            self.rec.set_time(float(self.data.time), self.st.decisions)
-            self.rec.log_event(kind, text, **fields)
+        fields.setdefault("position", tuple(float(v) for v in self.data.xpos[self.trunk]))
+        self.rec.set_time(float(self.data.time), self.st.decisions)
+        self.rec.log_event(kind, text, **fields)
 
 
 def draw_graph(explorer: Any, ctx: MapContext, cell: tuple[int, int],

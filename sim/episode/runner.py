@@ -59,6 +59,7 @@ from trailblaze.sim.realism.estimator import PoseEstimator
 from trailblaze.sim.realism.falls import FallWatch
 from trailblaze.sim.realism.randomize import Pusher, apply_randomization
 from trailblaze.sim.realism.sensor_noise import ControlRealism
+from trailblaze.sim.recording.null import NullRecorder
 from trailblaze.sim.recording.writer import Recorder, RobotGeoms
 from trailblaze.sim.scenario.loading import Scenario
 from trailblaze.sim.scenario.provenance import sha256_file
@@ -110,7 +111,7 @@ def run_scenario(
     explorer = load_explorer(scenario, file, base)
 
     t_wall0 = time.perf_counter()
-    rec = recorder or (Recorder(rrd_path, live=live) if rrd_path is not None else None)
+    rec = recorder or (Recorder(rrd_path, live=live) if rrd_path is not None else NullRecorder())
     stop = SignalGuard(active=handle_signals)
     state = RunState(scenario, arena, start)
     error: str | None = None
@@ -120,8 +121,7 @@ def run_scenario(
             try:
                 explorer.reset(rng_explorer)  # a plugin's own code: its failure is an error
                 robot = make_robot(state, explorer, rec, rng_sensing)
-                if rec is not None:
-                    log_setting(rec, state, spec, text)
+                log_setting(rec, state, spec, text)
                 _explore(state, robot, explorer, stop, on_progress)
             except KeyboardInterrupt:
                 state.end("interrupted", "second interrupt: move abandoned")
@@ -138,11 +138,9 @@ def run_scenario(
                 out = Path(summary_path)
                 out.parent.mkdir(parents=True, exist_ok=True)
                 out.write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
-            if rec is not None:
-                rec.log_summary(summary)
+            rec.log_summary(summary)
         finally:
-            if rec is not None:
-                rec.close()
+            rec.close()
     return RunResult(summary, Path(rrd_path) if rrd_path is not None else None, error, tb)
 
 
@@ -181,8 +179,9 @@ def make_robot(st: RunState, explorer: Any, rec: Recorder | None,
     """The world model with the robot at the start cell's centre, its LiDAR, collision
     monitor, walker and pose estimate: the episode's platform (``explorer``: whose graph the
     recording draws; None draws the paper's graph; ``rng_sensing``: the sensor noise's
-    generator, default the seed's stream ``sensing``)."""
+    generator, default the seed's stream ``sensing``; ``rec`` None: a ``NullRecorder``)."""
     s, arena = st.scenario, st.arena
+    rec = rec if rec is not None else NullRecorder()
     streams = RunStreams(s.seed)
     lid = s.robot.lidar
     start_xy = arena.grid.cell_center(*st.start)
@@ -263,6 +262,8 @@ def make_robot(st: RunState, explorer: Any, rec: Recorder | None,
 
 def log_setting(rec: Recorder, st: RunState, spec: ArenaSpec, text: str) -> None:
     """The static part of the recording: the scenario (file and as run), arena, map legend."""
+    if not rec.active:  # the scenario's text and the arena's shapes only for a recording
+        return
     rec.set_time(0.0, 0)
     effective = yaml.safe_dump(effective_scenario(st.scenario), sort_keys=False)
     rec.log_text("scenario", (text.rstrip() + "\n\n" if text else "") +

@@ -65,6 +65,9 @@ _rgb, _quat_xyzw = rd.rgb, rd.quat_xyzw
 class Recorder:
     """Writes one run to an .rrd file; ``close`` flushes it so the file verifies."""
 
+    active = True
+    """A recording is being written (``null.NullRecorder``: False)."""
+
     def __init__(self, path: str | Path, recording_id: str | None = None,
                  live: str | None = None) -> None:
         """``live``: also stream to the Rerun gRPC server at this URL, the file still whole."""
