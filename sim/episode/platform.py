@@ -20,7 +20,7 @@ robot's pose estimate before it is mapped, the walker steers by that estimate, a
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import TYPE_CHECKING
 
 import mujoco
 import numpy as np
@@ -36,13 +36,21 @@ from trailblaze.sim.realism.estimator import DelayLine, PoseEstimator, Sensed, r
 from trailblaze.sim.recording.writer import Recorder, RobotGeoms
 from trailblaze.sim.world.terrain import SupportPlane
 
+if TYPE_CHECKING:  # the robot's parts, for the annotations only
+    from trailblaze.policy.explorers.base import Explorer
+    from trailblaze.sim.go1.walker import Walker
+    from trailblaze.sim.world.arena import Arena
+    from trailblaze.sim.world.collisions import CollisionMonitor
+    from trailblaze.sim.world.lidar import MujocoLidar
+
 
 class RobotPlatform:
     """Scan, move and per-control-step hooks of one physics run; figures go to ``state``."""
 
-    def __init__(self, *, arena: Any, model: mujoco.MjModel, data: mujoco.MjData, site: int,
-                 lidar: Any, monitor: Any, walker: Any, geoms: RobotGeoms, trunk: int,
-                 explorer: Any, state: RunState, rec: Recorder,
+    def __init__(self, *, arena: Arena, model: mujoco.MjModel, data: mujoco.MjData, site: int,
+                 lidar: MujocoLidar, monitor: CollisionMonitor, walker: Walker,
+                 geoms: RobotGeoms, trunk: int, explorer: Explorer | None, state: RunState,
+                 rec: Recorder,
                  estimator: PoseEstimator | None = None, latency_s: float = 0.0,
                  support: SupportPlane | None = None) -> None:
         self.grid = arena.grid
@@ -210,7 +218,7 @@ class RobotPlatform:
         self.rec.log_event(kind, text, **fields)
 
 
-def draw_graph(explorer: Any, ctx: MapContext, cell: tuple[int, int],
+def draw_graph(explorer: Explorer | None, ctx: MapContext, cell: tuple[int, int],
                builder: GraphBuilder) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
     """(node cells, edge index, alpha or None) of the graph to draw for this decision.
 

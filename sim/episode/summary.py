@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -19,6 +19,18 @@ from trailblaze.sim.episode.status import EXIT_CODES, STATUSES
 from trailblaze.sim.realism.actuation import PD_RATE_HZ
 from trailblaze.sim.scenario.loading import Scenario
 from trailblaze.sim.scenario.provenance import checkpoint_identity, versions
+
+if TYPE_CHECKING:  # the parts a run is made of, for the annotations only
+    from trailblaze.sim.episode.motion import MotionWatch
+    from trailblaze.sim.go1.walker import Walker
+    from trailblaze.sim.realism.actuation import ActuationDelay
+    from trailblaze.sim.realism.falls import FallWatch
+    from trailblaze.sim.realism.randomize import Pusher
+    from trailblaze.sim.realism.sensor_noise import ControlRealism
+    from trailblaze.sim.world.arena import Arena
+    from trailblaze.sim.world.collisions import CollisionEvent
+    from trailblaze.sim.world.people import People
+    from trailblaze.sim.world.terrain import GroundContactMonitor
 
 MAX_EVENTS = 200
 """Collision events listed in the summary (the count is never capped)."""
@@ -60,7 +72,7 @@ class RunState:
     the episode's (zero and (0, 0) when the run failed before the robot was placed)."""
 
     scenario: Scenario
-    arena: Any
+    arena: Arena
     start: tuple[int, int]
     status: str = "budget_spent"
     reason: str = ""
@@ -70,27 +82,27 @@ class RunState:
     distance_m: float = 0.0
     sim_time_s: float = 0.0
     timeouts: int = 0
-    _live: list[Any] = field(default_factory=list)
+    _live: list[CollisionEvent] = field(default_factory=list)
     """The listed collision events (``collisions.CollisionEvent``s, still growing while open)."""
     min_clearance_m: float | None = None
-    ground: Any = None
+    ground: GroundContactMonitor | None = None
     """The ``GroundContactMonitor`` (terrain with body-ground contact), else None."""
     randomized: dict[str, Any] = field(default_factory=dict)
     """The domain-randomization draws (``randomize.apply_randomization``)."""
-    pusher: Any = None
+    pusher: Pusher | None = None
     """The ``randomize.Pusher`` (randomize.push set, legged), else None."""
-    control: Any = None
+    control: ControlRealism | None = None
     """The ``control.ControlRealism`` (robot.control set, legged), else None."""
-    people: Any = None
+    people: People | None = None
     """The walking ``people.People`` (arena.people.count > 0), else None."""
-    actuation: Any = None
+    actuation: ActuationDelay | None = None
     """The ``actuation.ActuationDelay`` (a delay set, legged), else None."""
-    motion: Any = None
+    motion: MotionWatch | None = None
     """The ``motion.MotionWatch`` (tracking, arrival, slip, torque, near misses)."""
     stuck_cell: tuple[int, int] | None = None
     """Where the run stopped making progress (status stuck, or nothing left to explore)."""
     episode: Episode | None = None
-    fall_watch: Any = None
+    fall_watch: FallWatch | None = None
     """The ``falls.FallWatch`` (legged), else None."""
     fall: dict[str, Any] | None = None
     """What preceded the fall (``FallWatch.explain``), status fell only."""
@@ -102,7 +114,7 @@ class RunState:
     """Planar error of the pose estimate each scan was mapped with, metres."""
     scan_ages_s: list[float] = field(default_factory=list)
     """How old the sensing each scan's mapping used was, seconds (``robot.latency_s``)."""
-    walker: Any = None
+    walker: Walker | None = None
     """The locomotion stack (``sim/go1/stack.py``) once the robot is placed."""
 
     def end(self, status: str, reason: str) -> None:
@@ -128,7 +140,7 @@ class RunState:
             return (0, 0)
         return self.episode.cell if self.episode.cell is not None else self.start
 
-    def add_events(self, events: list[Any]) -> None:
+    def add_events(self, events: list[CollisionEvent]) -> None:
         """List new collision events, up to ``MAX_EVENTS`` in all."""
         self._live.extend(events[: max(0, MAX_EVENTS - len(self._live))])
 
