@@ -50,12 +50,12 @@ class EvalConfig:
     """Number of worlds."""
     steps: int = 2500
     """Decisions per episode (the paper's n_s* = 2,500)."""
-    size: tuple[int, int] = (50, 50)
-    """Grid rows, cols."""
-    obstacles: int = 45
-    """Circles per world."""
-    radius: tuple[float, float] = (1.0, 3.0)
-    """Circle radius range, metres."""
+    size: tuple[int, int] = (WorldConfig.rows, WorldConfig.cols)
+    """Grid rows, cols (the forest's; ``world``)."""
+    obstacles: int = WorldConfig.circles
+    """Circles per world (the forest's; ``world``)."""
+    radius: tuple[float, float] = WorldConfig.radius
+    """Circle radius range, metres (the forest's; ``world``)."""
     lidar_range: float = 5.0
     """LiDAR range l, metres."""
     seed: int = 1000
@@ -70,10 +70,16 @@ class EvalConfig:
     """forest (the paper's random circles, ``size`` / ``obstacles`` / ``radius``) or the name
     of a registered ``WORLD_SOURCES`` maker (indoor floor plans, a folder of maps)."""
 
-    def env_config(self, observation: str = "paper") -> GridEnvConfig:
+    @property
+    def world(self) -> WorldConfig:
+        """The forest's world config: ``WorldConfig`` (the one home of the world's fields and
+        defaults) with the three this evaluation sets, ``size``, ``obstacles``, ``radius``."""
         rows, cols = self.size
+        return WorldConfig(rows=rows, cols=cols, circles=self.obstacles, radius=self.radius)
+
+    def env_config(self, observation: str = "paper") -> GridEnvConfig:
         return GridEnvConfig(
-            world=WorldConfig(rows=rows, cols=cols, circles=self.obstacles, radius=self.radius),
+            world=self.world,
             lidar_range=self.lidar_range,
             max_steps=self.steps,
             terminate_on_coverage=False,

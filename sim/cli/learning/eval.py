@@ -126,16 +126,16 @@ def run(args: argparse.Namespace) -> int:
         return 0
     names = _validate(args)
     from trailblaze.policy.evaluation.evaluate import EvalConfig, evaluate, save
-    from trailblaze.policy.mapping.worlds import WorldConfig, WorldError, generate_world
+    from trailblaze.policy.mapping.worlds import WorldError, generate_world
 
     worlds = _register_worlds(args)
     import numpy as np
 
     try:  # fail fast, with the option named, if no world of this kind can be drawn
         if worlds == "forest":  # --obstacles and --radius apply to the forest only
-            generate_world(np.random.default_rng(args.seed), WorldConfig(
-                rows=args.size[0], cols=args.size[1], circles=args.obstacles,
-                radius=tuple(args.radius)))
+            forest = EvalConfig(size=tuple(args.size), obstacles=args.obstacles,
+                                radius=tuple(args.radius)).world
+            generate_world(np.random.default_rng(args.seed), forest)
     except WorldError as err:
         field = {"obstacles": "--obstacles", "size": "--size", "radius": "--radius"}.get(
             err.field, f"--{err.field}")
