@@ -20,7 +20,7 @@ robot's pose estimate before it is mapped, the walker steers by that estimate, a
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import TYPE_CHECKING
 
 import mujoco
 import numpy as np
@@ -36,13 +36,21 @@ from trailblaze.sim.realism.estimator import DelayLine, PoseEstimator, Sensed, r
 from trailblaze.sim.recording.writer import Recorder, RobotGeoms
 from trailblaze.sim.world.terrain import SupportPlane
 
+if TYPE_CHECKING:  # the robot's parts, for the annotations only
+    from trailblaze.policy.explorers.base import Explorer
+    from trailblaze.sim.go1.walker import Walker
+    from trailblaze.sim.world.arena import Arena
+    from trailblaze.sim.world.collisions import CollisionMonitor
+    from trailblaze.sim.world.lidar import MujocoLidar
+
 
 class RobotPlatform:
     """Scan, move and per-control-step hooks of one physics run; figures go to ``state``."""
 
-    def __init__(self, *, arena: Any, model: mujoco.MjModel, data: mujoco.MjData, site: int,
-                 lidar: Any, monitor: Any, walker: Any, geoms: RobotGeoms, trunk: int,
-                 explorer: Any, state: RunState, rec: Recorder | None,
+    def __init__(self, *, arena: Arena, model: mujoco.MjModel, data: mujoco.MjData, site: int,
+                 lidar: MujocoLidar, monitor: CollisionMonitor, walker: Walker,
+                 geoms: RobotGeoms, trunk: int, explorer: Explorer | None, state: RunState,
+                 rec: Recorder,
                  estimator: PoseEstimator | None = None, latency_s: float = 0.0,
                  support: SupportPlane | None = None) -> None:
         self.grid = arena.grid
@@ -68,7 +76,7 @@ class RobotPlatform:
     def on_step(self) -> None:
         """Collisions, and the body poses at the recording's rate."""
         st, data, rec = self.st, self.data, self.rec
-        if st.people is not None and st.people.update(data) and rec is not None:
+        if st.people is not None and st.people.update(data):
             rec.set_time(float(data.time), st.decisions)
             rec.log_event("collision", "collision: the robot touched a person",
                           body="robot", obstacle="person",
@@ -89,8 +97,6 @@ class RobotPlatform:
             st.fall_watch.update(data)
         if st.motion is not None:
             st.motion.update(data)
-        if rec is None:
-            return
         if new:
             rec.set_time(float(data.time), st.decisions)
             rec.log_metrics(collisions=st.collisions)
@@ -132,7 +138,7 @@ class RobotPlatform:
         n_d = ep.map.integrate(scan)
         st.coverage = coverage(ep.map.state, self.gt)
         st.sim_time_s = float(data.time)
-        if rec is not None:
+        if rec.active:  # the frontier mask only for the recording
             rec.set_time(st.sim_time_s, st.decisions)
             rec.log_scan(data.site_xpos[self.site], scan.points(), scan.hits)
             frontier = frontier_mask(ep.map.state)
@@ -154,7 +160,7 @@ class RobotPlatform:
     def before_move(self, ep: Episode, a_pi: int, a_sigma: int) -> None:
         """The decision in the recording: its graph, a_pi, a_sigma, the path so far."""
         rec = self.rec
-        if rec is None:
+        if not rec.active:  # drawing the graph costs a graph build: only for a recording
             return
         rec.set_time(float(self.data.time), ep.steps)
         cells, ei, alpha = draw_graph(self.explorer, ep.context, ep.cell, self.builder)
@@ -186,7 +192,7 @@ class RobotPlatform:
                 return c
         if res.status == "fell":
             st.sim_time_s = float(self.data.time)
-            st.status, st.reason = "fell", res.reason
+            st.end("fell", res.reason)
             self.log_fall(f"fell: {res.reason}", res.reason)
             return None
         if res.status == "arrived":
@@ -212,13 +218,12 @@ class RobotPlatform:
     def log_event(self, kind: str, text: str, **fields: object) -> None:
         """An event at the current sim time in the recording (``record_data``); at the trunk's
         position unless ``position`` is given."""
-        if self.rec is not None:
-            fields.setdefault("position", tuple(float(v) for v in self.data.xpos[self.trunk]))
-            self.rec.set_time(float(self.data.time), self.st.decisions)
-            self.rec.log_event(kind, text, **fields)
+        fields.setdefault("position", tuple(float(v) for v in self.data.xpos[self.trunk]))
+        self.rec.set_time(float(self.data.time), self.st.decisions)
+        self.rec.log_event(kind, text, **fields)
 
 
-def draw_graph(explorer: Any, ctx: MapContext, cell: tuple[int, int],
+def draw_graph(explorer: Explorer | None, ctx: MapContext, cell: tuple[int, int],
                builder: GraphBuilder) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
     """(node cells, edge index, alpha or None) of the graph to draw for this decision.
 

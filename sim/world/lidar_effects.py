@@ -23,16 +23,8 @@ from typing import Any
 import mujoco
 import numpy as np
 
-LIDAR_STREAM = 10
-"""Index of the LiDAR's own stream (clustered dropout) among ``SeedSequence(seed).spawn(...)``'s
-children: after the people's, so it moves no other draw."""
 SKEW_HISTORY = 256
 """Scans whose skew a ``RollingScan`` keeps (``skew_at``): more than one delay line's worth."""
-
-
-def lidar_rng(seed: int) -> np.random.Generator:
-    """The generator of ``seed``'s clustered LiDAR dropout (child ``LIDAR_STREAM``)."""
-    return np.random.default_rng(np.random.SeedSequence(seed).spawn(LIDAR_STREAM + 1)[-1])
 
 
 def clustered_dropout(n: int, rate: float, run: float, rng: np.random.Generator) -> np.ndarray:

@@ -6,14 +6,8 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from trailblaze.sim.episode.runner import (
-    REALISM_STREAM,
-    TRACKING_CHILD,
-    build_setting,
-    field_rng,
-    make_robot,
-    tracking_rng,
-)
+from trailblaze.sim.episode.runner import build_setting, make_robot
+from trailblaze.sim.episode.streams import REALISM, TRACKING, RunStreams
 from trailblaze.sim.episode.summary import RunState
 from trailblaze.sim.go1 import constants as C
 
@@ -51,6 +45,7 @@ def test_joint_offsets_draw_from_their_own_stream(quick_scenario) -> None:
     assert both.randomized["joint_offset_rad"] == one.randomized["joint_offset_rad"]
     mass, _ = _robot(quick_scenario, 5, **{"randomize.link_mass": [0.9, 1.1]})
     assert both.randomized["link_mass_scale"] == mass.randomized["link_mass_scale"]
-    child = np.random.SeedSequence(5).spawn(REALISM_STREAM + 1)[REALISM_STREAM]
-    tracking = np.random.default_rng(child.spawn(TRACKING_CHILD + 1)[TRACKING_CHILD]).random()
-    assert tracking_rng(5).random() == tracking != field_rng(5, "joint_offset_rad").random()
+    child = np.random.SeedSequence(5).spawn(REALISM + 1)[REALISM]
+    tracking = np.random.default_rng(child.spawn(TRACKING + 1)[TRACKING]).random()
+    streams = RunStreams(5)
+    assert streams.get("tracking").random() == tracking != streams.field("joint_offset_rad").random()

@@ -16,7 +16,8 @@ from trailblaze.sim.go1.model import place_robot
 from trailblaze.sim.world.arena import build_arena
 from trailblaze.sim.world.assembly import build_world
 from trailblaze.sim.world.lidar import MujocoLidar
-from trailblaze.sim.world.lidar_effects import clustered_dropout, lidar_rng
+from trailblaze.sim.episode.streams import RunStreams
+from trailblaze.sim.world.lidar_effects import clustered_dropout
 from trailblaze.sim.world.spec import ArenaSpec
 
 ROOM = ArenaSpec(size_m=(6.0, 6.0))  # a closed box of walls, nothing inside
@@ -100,7 +101,7 @@ def test_clustered_dropout_misses_in_runs_at_the_same_rate(room: tuple) -> None:
     _, model, data, info = room
     _at(room, 3.0)
     lid = MujocoLidar(model, 360, 5.0, info.lidar_site, dropout=0.1, dropout_run_beams=6.0,
-                      dropout_rng=lidar_rng(0))
+                      dropout_rng=RunStreams(0).get("lidar_dropout"))
     dropped = np.concatenate([np.isnan(lid.scan(data).ranges) for _ in range(40)])
     assert dropped.mean() == pytest.approx(0.1, abs=0.02) and _runs(dropped).mean() > 3
 
