@@ -281,6 +281,9 @@ def make_robot(st: RunState, explorer: Any, rec: Recorder | None,
         st.actuation = ActuationDelay(latency, model, data, info.prefix)
         walker.actuation = st.actuation
         walker.physics_hooks.append(st.actuation)
+    drawn = s.randomize.actuation_latency_s  # the controller knows the nominal lag, not a draw
+    walker.lag_s = (0.5 * (drawn[0] + drawn[1]) if drawn else s.robot.actuation.latency_s
+                    ) if s.locomotion == "legged" else 0.0
     walker.reset_controller()
     st.motion = MotionWatch(model, walker, trunk, info.prefix, s.locomotion == "legged")
     if s.locomotion == "legged":  # what preceded a fall (summary "fall")

@@ -82,6 +82,9 @@ class Walker:
         """(sensordata, qpos) the legged controller reads (IMU / encoder noise); None: true."""
         self.actuation: ActuationHook | None = None
         """Carries the joint targets to the motors (a delay); None: ``ctrl`` acts at once."""
+        self.lag_s = 0.0
+        """The actuation delay the controller is built for (the robot's nominal figure, s);
+        > 0 selects the lag-aware gains (``WalkerConfig.lag_attitude_gain``)."""
         self.cmd = np.zeros(3)
         self.yaw_ref: float | None = None
         self._warn0 = self._bad_warnings()
@@ -111,11 +114,8 @@ class Walker:
         # Nominal joint damping (as compiled, not randomized): feed-forward with the PD's kd.
         self.damp = [float(v) for v in m.dof_damping[self.dadr]]
         adr = {n: m.sensor(p + n).adr[0] for n in (C.SENSOR_QUAT, C.SENSOR_GYRO, C.SENSOR_VEL)}
-        self.s_quat, self.s_gyro, self.s_vel = (
-            adr[C.SENSOR_QUAT],
-            adr[C.SENSOR_GYRO],
-            adr[C.SENSOR_VEL],
-        )
+        self.s_quat, self.s_gyro, self.s_vel = (adr[C.SENSOR_QUAT], adr[C.SENSOR_GYRO],
+                                                adr[C.SENSOR_VEL])
         root = m.joint(p + C.ROOT_JOINT)
         self.root_q = int(root.qposadr[0])
         self.root_d = int(root.dofadr[0])
@@ -171,7 +171,7 @@ class Walker:
         gx = 2.0 * (qx * qz - qw * qy)
         gy = 2.0 * (qy * qz + qw * qx)
         gz = 1.0 - 2.0 * (qx * qx + qy * qy)
-        k = cfg.attitude_gain
+        k = cfg.attitude_gain if self.lag_s <= 0.0 else cfg.lag_attitude_gain
         stance = self.gait.stance
         n_st = sum(stance)
         fmag = self.mass * GRAVITY / n_st if n_st else 0.0

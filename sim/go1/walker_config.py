@@ -40,6 +40,12 @@ class WalkerConfig:
     counts as settled; pass_tol_m: distance at which an intermediate target counts as passed;
     stop_radius_m: distance to the final target at which the trot stops (feet down).
     attitude_gain: extra stance-height correction per rad of roll/pitch error [m/(m rad)].
+    lag_attitude_gain: the same when the robot has an actuation delay (``Walker.lag_s`` > 0).
+    The attitude loop acts through joint targets; with targets reaching the motors 60 ms late
+    the full gain of 1.0 over-corrects each roll/pitch error a control period after it is
+    gone and the trunk rocks itself over. Measured on hardware_like's realism without boxes
+    (a 1 m x 0.6 m loop of six moves, seeds 0-2): 1.0 fell 3 of 3 at 60 ms of lag, 0.5 walked
+    3 of 3 at 60 and 90 ms (0.3: 2 of 3 at 120 ms). Without lag the full gain stays.
     velocity_ki [1/s], velocity_int_limit [m/s; x2.5 in rad/s for yaw]: integral correction of
     the stance sweep so the measured body twist (velocimeter, gyro) matches the command.
     velocity_ref_tau_s: time constant [s] of the first-order reference model the integral
@@ -65,6 +71,7 @@ class WalkerConfig:
     pass_tol_m: float = 0.2
     stop_radius_m: float = 0.04
     attitude_gain: float = 1.0
+    lag_attitude_gain: float = 0.5
     velocity_ki: float = 3.0
     velocity_int_limit: float = 0.2
     velocity_ref_tau_s: float = 0.16
