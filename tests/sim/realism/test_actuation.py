@@ -68,6 +68,28 @@ def test_a_long_actuation_delay_makes_the_walker_fall(quick_scenario, latency: f
     assert (res.status == "fell") == fell, res.reason
 
 
+def test_the_walker_knows_the_nominal_lag_not_the_draw(quick_scenario) -> None:
+    _, plain = _robot(quick_scenario)
+    _, lagged = _robot(quick_scenario, **{"robot.actuation.latency_s": 0.03})
+    _, drawn = _robot(quick_scenario, **{"randomize.actuation_latency_s": [0.01, 0.05]})
+    assert plain.walker.lag_s == 0.0 and lagged.walker.lag_s == pytest.approx(0.03)
+    assert drawn.walker.lag_s == pytest.approx(0.03)
+
+
+def test_the_lag_aware_gain_keeps_walking_where_the_full_gain_falls(quick_scenario) -> None:
+    """A straight 1.5 m walk with 60 ms of lag: the walker built for the lag arrives; the same
+    walker with the lag-free attitude gain (lag_s 0) rocks itself over."""
+    for aware, status in ((True, "arrived"), (False, "fell")):
+        _, robot = _robot(quick_scenario, **{"robot.actuation.latency_s": 0.06})
+        w = robot.walker
+        if not aware:
+            w.lag_s = 0.0
+        assert w.stand(0.4) == "ok"
+        x, y, _ = w.pose()
+        res = w.walk_to([(x + 1.5, y)], 8.0)
+        assert res.status == status, (aware, res.reason)
+
+
 def test_joint_dynamics_and_link_masses_are_drawn_and_applied(quick_scenario) -> None:
     st, robot = _robot(quick_scenario, 2, **{"randomize.joint_dynamics": [0.9, 1.1],
                                              "randomize.link_mass": [0.9, 1.1],
