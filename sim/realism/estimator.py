@@ -14,7 +14,10 @@
   kinematics of the joint encoders (``encoder_noise_std_rad`` white noise), R the IMU's
   roll / pitch under the ESTIMATED yaw; corrected for the foot sphere's rolling (its centre
   moves by radius x the calf's turn); averaged over the feet in stance at both control
-  steps. A sliding foot and encoder noise enter, as on the robot (no velocimeter).
+  steps. A sliding foot and encoder noise enter, as on the robot (no velocimeter). At the
+  trot's switch of diagonal pairs no foot may have stood at both steps; the last velocity is
+  then held (dropping those steps lost ~12 % of every distance walked: one control step in
+  the ~8 of each half cycle).
 * ``odometry``: dead reckoning from simulated sensors only. Yaw integrates the IMU gyro
   (``imu_gyro``, trunk frame, levelled with the trunk attitude the IMU's framequat gives) plus a
   constant bias and white noise; x, y integrate the trunk velocimeter (``imu_vel``: the body
@@ -78,6 +81,7 @@ class PoseEstimator:
             self._feet_prev: np.ndarray | None = None
             self._phi_prev: np.ndarray | None = None
             self._stance_prev = [False] * 4
+            self._v_leg = np.zeros(2)  # the last leg velocity, world xy [m/s]
             feet = [model.geom(prefix + g).id for g in C.FOOT_GEOMS]
             self._foot_slot = {g: k for k, g in enumerate(feet)}
 
@@ -147,13 +151,17 @@ class PoseEstimator:
         both = [i for i in range(4) if stance[i] and self._stance_prev[i]]
         self._stance_prev = stance
         self.est[2] = yaw
-        if prev is None or phi_prev is None or not both:
+        if prev is None or phi_prev is None:
+            return
+        if not both:  # the trot's switch of diagonal pairs: no foot stood at both steps
+            self.est[:2] += self._v_leg * dt  # the trunk moves on: hold the last velocity
             return
         dr = C.FOOT_RADIUS * (phi[both] - phi_prev[both])  # (forward, -sideways) per foot
         rolled = np.stack([ce * dr[:, 0] + se * dr[:, 1], se * dr[:, 0] - ce * dr[:, 1]], axis=1)
         step = -np.mean(world[both, :2] - prev[both, :2] - rolled, axis=0)
         self.est[0] += float(step[0])
         self.est[1] += float(step[1])
+        self._v_leg = step / dt
 
     def _drift(self, walked: float) -> None:
         """Advance the drift by ``walked`` metres: a random-walk step per knot, linear between."""
