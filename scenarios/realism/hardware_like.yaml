@@ -54,6 +54,9 @@ arena:
     boxes: {count: 4, half_extent_m: [0.35, 0.45], height_m: 0.5, snap_to_cells: true}
   walls: {enabled: false}
   terrain: {kind: rough, amplitude_m: 0.01}
+  # Every free cell reachable: 5 of 43 seeds drew a cell boxed in by three boxes and the
+  # arena's edge, which caps their coverage at 25/26 = 0.962 under the 0.98 target.
+  connected_free: true
 robot:
   model: go1
   model_revision: menagerie_2024

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import mujoco
 import numpy as np
@@ -222,26 +222,10 @@ def _obstacle(
     )
 
 
-def build_arena(spec: ArenaSpec, rng: np.random.Generator, *, max_tries: int = 50,
-                ground_rng: np.random.Generator | None = None, base: Path | None = None
-                ) -> Arena:
-    """Draw the arena's random obstacles from ``rng`` and rasterize the ground truth.
-
-    A pure function of (spec, rng state). Cell-snapped obstacles are drawn first (distinct
-    cells, jointly, then their sizes; cylinders first), then the free-standing random ones
-    by ``policy.mapping.worlds.generate_world`` (up to ``max_tries`` redraws; the ground's
-    noise comes from ``ground_rng``, a stream of its own); explicit ones
-    come first in each list and the union is rasterized with the centre rule. Raises
-    ``WorldError`` with a scenario field path (``arena.obstacles``) when they leave no room.
-    ``kind: map`` builds from the map file instead (``base``: the scenario file's folder,
-    where a relative map path is looked up first).
-    """
-    if spec.kind == "map":
-        return _map_arena(spec, base)
-    if spec.kind == "indoor":
-        return _indoor_arena(spec, rng)
+def _draw_world(spec: ArenaSpec, grid: Any, rng: np.random.Generator, max_tries: int
+                ) -> World:
+    """One draw of the arena's obstacles (``build_arena``'s order) rasterized."""
     ob = spec.obstacles
-    grid = spec.grid()
     circles = [(e.center_m[0], e.center_m[1], float(e.radius_m or 0.0))
                for e in ob.explicit if e.shape == "cylinder"]
     boxes = [(e.center_m[0], e.center_m[1], *(e.half_extent_m or (0.0, 0.0)))
@@ -274,7 +258,36 @@ def build_arena(spec: ArenaSpec, rng: np.random.Generator, *, max_tries: int = 5
             raise WorldError("arena.obstacles", err.message) from None
         circles_a = np.concatenate([circles_a, drawn.circles])
         boxes_a = np.concatenate([boxes_a, drawn.boxes])
-    world = world_from_obstacles(grid, circles_a, boxes_a)
+    return world_from_obstacles(grid, circles_a, boxes_a)
+
+
+def build_arena(spec: ArenaSpec, rng: np.random.Generator, *, max_tries: int = 50,
+                ground_rng: np.random.Generator | None = None, base: Path | None = None
+                ) -> Arena:
+    """Draw the arena's random obstacles from ``rng`` and rasterize the ground truth.
+
+    A pure function of (spec, rng state). Cell-snapped obstacles are drawn first (distinct
+    cells, jointly, then their sizes; cylinders first), then the free-standing random ones
+    by ``policy.mapping.worlds.generate_world`` (up to ``max_tries`` redraws; the ground's
+    noise comes from ``ground_rng``, a stream of its own); explicit ones
+    come first in each list and the union is rasterized with the centre rule. Raises
+    ``WorldError`` with a scenario field path (``arena.obstacles``) when they leave no room.
+    ``connected_free``: a draw that walls free cells off from the rest is drawn again.
+    ``kind: map`` builds from the map file instead (``base``: the scenario file's folder,
+    where a relative map path is looked up first).
+    """
+    if spec.kind == "map":
+        return _map_arena(spec, base)
+    if spec.kind == "indoor":
+        return _indoor_arena(spec, rng)
+    grid = spec.grid()
+    world, tries = _draw_world(spec, grid, rng, max_tries), 1
+    while spec.connected_free and (np.count_nonzero(largest_free_region(world.occupied))
+                                   < world.n_free):  # a free cell walled off: redraw
+        if tries >= max_tries:
+            raise WorldError("arena.connected_free", f"no draw of {max_tries} left every free "
+                             "cell connected; use fewer obstacles or connected_free: false")
+        world, tries = _draw_world(spec, grid, rng, max_tries), tries + 1
     need = max(1.0, spec.min_free_fraction * grid.rows * grid.cols)
     if np.count_nonzero(largest_free_region(world.occupied)) < need:
         raise WorldError(

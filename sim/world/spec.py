@@ -276,6 +276,10 @@ class ArenaSpec(StrictModel):
     """Boundary walls."""
     min_free_fraction: Annotated[float, Field(gt=0, le=1)] = 0.2
     """Random draws whose largest connected free region is below this share are redrawn."""
+    connected_free: bool = False
+    """Redraw (up to 50 times) a random draw that walls free cells off from the rest (a cell
+    boxed in by obstacles and the arena's edge: no robot reaches it, and no LiDAR sees it past
+    0.5 m boxes), so that every free cell the coverage counts can be explored."""
     terrain: Terrain = Terrain()
     """The ground (flat by default)."""
     kind: Literal["forest", "map", "indoor"] = "forest"

@@ -229,3 +229,33 @@ def test_start_inside_an_obstacle_raises() -> None:
     with pytest.raises(WorldError) as err:
         build_world(arena, "planar", (-1.0, 2.5))
     assert err.value.field == "start"
+
+
+LAB = ArenaSpec(size_m=(6.0, 5.0), walls=Walls(enabled=False), obstacles=Obstacles(
+    boxes=BoxField(count=4, half_extent_m=(0.35, 0.45), height_m=0.5, snap_to_cells=True)))
+
+
+def test_connected_free_redraws_only_the_draws_that_wall_a_cell_off() -> None:
+    from trailblaze.policy.mapping.worlds import largest_free_region
+
+    def walled_off(arena) -> bool:
+        return int(largest_free_region(arena.world.occupied).sum()) < arena.world.n_free
+
+    connected = LAB.model_copy(update={"connected_free": True})
+    pockets = 0
+    for k in range(40, 100):  # draws 48, 60, 66, 81, 82, 93 and 94 wall a cell off
+        plain, fixed = (build_arena(s, np.random.default_rng(k)) for s in (LAB, connected))
+        assert not walled_off(fixed)
+        if walled_off(plain):
+            pockets += 1
+        else:  # a connected draw is kept as it was
+            np.testing.assert_array_equal(fixed.world.boxes, plain.world.boxes)
+    assert pockets == 7  # the lab arena does draw boxed-in cells without it
+
+
+def test_connected_free_that_cannot_be_met_names_the_field() -> None:
+    corner = LAB.model_copy(update={"connected_free": True, "obstacles": Obstacles(
+        explicit=(_box(1.5, 0.5, 0.45, 0.45), _box(0.5, 1.5, 0.45, 0.45)))})
+    with pytest.raises(WorldError) as err:
+        build_arena(corner, np.random.default_rng(0), max_tries=3)
+    assert err.value.field == "arena.connected_free"
