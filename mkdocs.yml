@@ -24,6 +24,7 @@ nav:
   - Reference:
       - Explorer reference: EXPLORER.md
       - "Hardware realism": REALISM.md
+      - "Margins to failure": MARGINS.md
       - "Locomotion stacks": LOCOMOTION.md
       - "Worlds: maps, buildings, people": WORLDS.md
       - Deploying a validated policy: DEPLOY.md
