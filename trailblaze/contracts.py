@@ -128,6 +128,8 @@ class RunSummary(_RunSummaryRequired, total=False):
     ground_contacts: int
     people_collisions: int
     """Contact episodes between the robot and the walking people (``arena.people``)."""
+    dropoffs: int
+    """Entries of the robot's footprint into a hole in the floor (``arena.indoor.dropoff``)."""
     terrain: str
     randomized: dict[str, Any]
     control: dict[str, Any]

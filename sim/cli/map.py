@@ -119,6 +119,9 @@ def draw(arena: Any, start: tuple[int, int] | None, out: Path) -> None:
     for cx, cy, _, hx, hy, _ in arena.tops:
         ax.add_patch(Rectangle((cx - hx, cy - hy), 2 * hx, 2 * hy, fill=False, ec=(0.5, 0.3, 0.1),
                                ls="--", lw=0.8))
+    for cx, cy, hx, hy in arena.holes:  # drop-offs: black, hatched
+        ax.add_patch(Rectangle((cx - hx, cy - hy), 2 * hx, 2 * hy, fc=(0, 0, 0), ec=(0.9, 0.1, 0.1),
+                               hatch="xx", lw=1.0))
     if start is not None:
         x, y = g.cell_center(*start)
         ax.plot([x], [y], "o", color=np.array(START_RGB) / 255, ms=8)

@@ -73,6 +73,10 @@ class RobotPlatform:
             rec.log_event("collision", "collision: the robot touched a person",
                           body="robot", obstacle="person",
                           position=tuple(float(v) for v in data.xpos[self.trunk]))
+        if st.dropoff is not None and st.dropoff.update() and rec is not None:
+            rec.set_time(float(data.time), st.decisions)
+            rec.log_event("dropoff", "drop-off: the footprint entered a hole in the floor",
+                          position=tuple(float(v) for v in data.xpos[self.trunk]))
         if self.support is not None:
             self.support.update(data)
         if self.estimator is not None:

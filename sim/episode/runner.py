@@ -35,6 +35,7 @@ import numpy as np
 import yaml
 
 from trailblaze.policy.explorers.episode import Episode, StepResult
+from trailblaze.policy.mapping.dynamic import LiveMap
 from trailblaze.policy.mapping.occupancy import OccupancyMap
 from trailblaze.policy.mapping.worlds import WorldError, check_start, random_start
 from trailblaze.sim.episode.build import input_error, load_explorer
@@ -64,6 +65,7 @@ from trailblaze.sim.scenario.provenance import sha256_file
 from trailblaze.sim.world.arena import FLOOR_GEOM_GROUP, MATERIAL_RGBA, ArenaSpec, build_arena
 from trailblaze.sim.world.assembly import build_world
 from trailblaze.sim.world.collisions import CollisionMonitor
+from trailblaze.sim.world.dropoff import DropoffWatch, hole_cells, keepout_border
 from trailblaze.sim.world.lidar import MujocoLidar
 from trailblaze.sim.world.people import People, people_rng
 from trailblaze.sim.world.surfaces import SurfaceModel
@@ -253,6 +255,10 @@ def make_robot(st: RunState, explorer: Any, rec: Recorder | None,
         st.people = People(model, arena.world, ppl.count, ppl.speed_mps, ppl.pause_s,
                            people_rng(s.seed), tuple(start_xy))
         st.people.place(data)
+    if len(arena.holes):  # drop-offs: counted, and in planar mode a fall
+        st.dropoff = DropoffWatch(arena.holes, tuple(s.robot.footprint_m), data, model.body(
+            info.prefix + C.TRUNK_BODY).id, s.locomotion == "planar")
+        walker.fall_checks.append(st.dropoff.fall_reason)
     walker.physics_hooks.append(monitor)  # contacts at the physics rate near obstacles
     support = None
     if arena.ground is not None and s.locomotion == "legged":  # falls relative to the ground
@@ -309,7 +315,8 @@ def log_setting(rec: Recorder, st: RunState, spec: ArenaSpec, text: str) -> None
     a = st.arena
     rgba = (np.array([[255 * v for v in MATERIAL_RGBA[m]] for m in a.materials], dtype=np.uint8)
             if a.materials else None)
-    rec.log_arena(a.spec.size_m, *a.placed(), ground=a.ground, box_rgba=rgba, tops=a.tops)
+    rec.log_arena(a.spec.size_m, *a.placed(), ground=a.ground, box_rgba=rgba, tops=a.tops,
+                  holes=a.holes)
     rec.log_map_legend()
 
 
@@ -317,8 +324,15 @@ def start_episode(st: RunState, robot: RobotPlatform) -> Episode | None:
     """Stand (legged), then the first scan: the episode, ready for its first decision (also
     ``st.episode``). None when the robot fell while standing (``st.status`` says so)."""
     s = st.scenario
-    amap = OccupancyMap(st.arena.grid, max_range_hint=s.robot.lidar.range_m,
-                        clearance=tuple(s.robot.footprint_m))
+    holes, marked = st.arena.holes, s.arena.indoor.dropoff.marked
+    if s.mapping.clear_dynamic or (len(holes) and marked):
+        amap = LiveMap(st.arena.grid, max_range_hint=s.robot.lidar.range_m,
+                       clearance=tuple(s.robot.footprint_m), clear_dynamic=s.mapping.clear_dynamic)
+        if len(holes) and marked:  # the deployment map's keepout layer
+            amap.set_keepout(hole_cells(st.arena.grid, holes), keepout_border(holes))
+    else:
+        amap = OccupancyMap(st.arena.grid, max_range_hint=s.robot.lidar.range_m,
+                            clearance=tuple(s.robot.footprint_m))
     ep = st.episode = Episode(robot)
     if s.locomotion == "legged":
         reason = robot.walker.stand(SETTLE_S, robot.on_step)

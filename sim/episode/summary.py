@@ -83,6 +83,8 @@ class RunState:
     """The ``control.ControlRealism`` (robot.control set, legged), else None."""
     people: Any = None
     """The walking ``people.People`` (arena.people.count > 0), else None."""
+    dropoff: Any = None
+    """The ``dropoff.DropoffWatch`` (an arena with drop-offs), else None."""
     actuation: Any = None
     """The ``actuation.ActuationDelay`` (a delay set, legged), else None."""
     motion: Any = None
@@ -181,6 +183,7 @@ def build_summary(s: Scenario, file: str, sha: str, explorer: Any, base: Path | 
         "final_map": final_map(st),
         "ground_contacts": 0 if st.ground is None else st.ground.count,
         "people_collisions": 0 if st.people is None else st.people.collisions,
+        "dropoffs": 0 if st.dropoff is None else st.dropoff.count,
         "terrain": s.arena.terrain.kind,
         "controller": s.robot.controller if s.locomotion == "legged" else "planar",
         "mpc": _mpc(st),

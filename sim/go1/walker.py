@@ -246,8 +246,8 @@ class Walker:
             return "physics diverged"
         if self._bad_warnings() > self._warn0:
             return "physics diverged"
-        if self.mode == "planar":
-            return None
+        if self.mode == "planar":  # only a check of the world's can fell it (a drop-off)
+            return next((r for r in (c() for c in self.fall_checks) if r is not None), None)
         z = float(d.xpos[self.trunk_id, 2])  # above the local ground
         g = self.ground_height(d.xpos[self.trunk_id]) if self.ground_height else None
         z = z - g if g is not None else z

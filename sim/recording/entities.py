@@ -26,7 +26,8 @@ DECISIONS_ENTITY = "decisions"
 TRUNK_ENTITY = "world/robot/trunk"
 EVENTS_ENTITY = "events"
 EVENT_LEVELS = {"collision": rr.TextLogLevel.WARN, "timeout": rr.TextLogLevel.WARN,
-                "fall": rr.TextLogLevel.ERROR, "stuck": rr.TextLogLevel.WARN}
+                "fall": rr.TextLogLevel.ERROR, "stuck": rr.TextLogLevel.WARN,
+                "dropoff": rr.TextLogLevel.ERROR}
 """Event kinds and their TextLog level."""
 
 

@@ -110,7 +110,8 @@ class Recorder:
 
     def log_arena(self, size_m: tuple[float, float], cylinders: np.ndarray, boxes: np.ndarray,
                   walls: np.ndarray | None, ground: Any = None, *,
-                  box_rgba: np.ndarray | None = None, tops: np.ndarray | None = None) -> None:
+                  box_rgba: np.ndarray | None = None, tops: np.ndarray | None = None,
+                  holes: np.ndarray | None = None) -> None:
         """Floor (``ground``: a ``terrain.Ground`` drawn as its mesh; None: the plane z = 0),
         obstacles and walls where they stand (``Arena.placed``: cylinders (n, 5) x, y, radius,
         centre z, half height; boxes and walls centre xyz + half sizes), all static;
@@ -143,6 +144,12 @@ class Recorder:
                 colors = box_rgba if box_rgba is not None and path.endswith("boxes") else [rgb]
                 rec.log(path, rr.Boxes3D(centers=b[:, :3], half_sizes=b[:, 3:6], colors=colors,
                                          fill_mode="solid"), static=True)
+        if holes is not None and len(holes):  # drop-offs (cx, cy, hx, hy): black on the floor
+            h = np.asarray(holes, dtype=float)
+            rec.log("world/arena/dropoff", rr.Boxes3D(
+                centers=np.column_stack([h[:, :2], np.full(len(h), 0.002)]),
+                half_sizes=np.column_stack([h[:, 2:4], np.full(len(h), 0.002)]),
+                colors=[(10, 10, 10)], fill_mode="solid"), static=True)
 
     def log_people(self, xy: np.ndarray, radius: float, height: float) -> None:
         """The walking people now (``world/people``: a cylinder each)."""

@@ -192,6 +192,14 @@ class RecordingSection(StrictModel):
     """Rate at which the robot's body poses are logged, Hz of sim time."""
 
 
+class Mapping(StrictModel):
+    """The robot's occupancy map (``trailblaze.policy.mapping.dynamic``)."""
+
+    clear_dynamic: bool = False
+    """Forget hits where later beams pass (a hit / miss log-odds per cell), so that a walking
+    person's trail of hits fades; off: every hit stays (the forest and lab runs)."""
+
+
 class Scenario(StrictModel):
     """One physics experiment."""
 
@@ -219,6 +227,8 @@ class Scenario(StrictModel):
     """Domain randomization per seed (every field off unless set)."""
     recording: RecordingSection = RecordingSection()
     """Recording."""
+    mapping: Mapping = Mapping()
+    """The robot's map."""
 
     @model_validator(mode="after")
     def _check(self) -> Scenario:

@@ -32,6 +32,7 @@ from trailblaze.policy.mapping.worlds import (
     world_from_obstacles,
 )
 from trailblaze.sim.go1 import constants as C
+from trailblaze.sim.world.dropoff import add_floor
 from trailblaze.sim.world.indoor import GLASS_GEOM_GROUP, MATERIAL_RGBA, building_world
 from trailblaze.sim.world.maps import map_world
 from trailblaze.sim.world.people import add_people
@@ -82,6 +83,8 @@ class Arena:
     """Per ``world.boxes`` row: matte, dark or glass (empty: all matte)."""
     box_kinds: tuple[str, ...] = ()
     """Per ``world.boxes`` row, what it is (indoor: wall, glass, low; empty: box)."""
+    holes: np.ndarray = field(default_factory=lambda: np.zeros((0, 4)))
+    """(h, 4) cx, cy, hx, hy of the floor's holes (``indoor.dropoff``; ``sim/world/dropoff``)."""
 
     @property
     def grid(self) -> GridSpec:
@@ -126,6 +129,9 @@ class Arena:
         )
         if self.ground is not None and self.ground.kind != "flat":
             self.ground.add_to(spec, FLOOR_FRICTION, FLOOR_RGBA)
+        elif len(self.holes):  # floor boxes around the holes over a lower floor
+            add_floor(spec, (w, h), float(s.cell_size_m), self.holes, s.indoor.dropoff.depth_m,
+                      FLOOR_FRICTION, FLOOR_RGBA)
         else:  # a finite plane (half-sizes) covering the arena and the walls
             spec.worldbody.add_geom(
                 name="floor",
@@ -297,7 +303,7 @@ def _indoor_arena(spec: ArenaSpec, rng: np.random.Generator) -> Arena:
     """A generated building (``indoor.building_world``) on the arena's grid."""
     b, world = building_world(spec, rng)
     return Arena(spec, world, None, b.box_z, circle_z=b.circle_z, tops=b.tops,
-                 materials=tuple(b.materials), box_kinds=tuple(b.kinds))
+                 materials=tuple(b.materials), box_kinds=tuple(b.kinds), holes=b.holes)
 
 
 def wall_boxes(spec: ArenaSpec) -> np.ndarray | None:

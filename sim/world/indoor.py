@@ -21,11 +21,12 @@ Drawn from the arena's random stream, on the arena's cells (``arena.indoor``, do
   centre), the tops and seats extra geoms above the scan plane.
 * **Low obstacles**: 0.4 m boxes ``low_height_m`` tall centred on room cells, under the scan
   plane, so never seen.
+* **Drop-offs** (``dropoff``): square holes of whole room cells (``sim/world/dropoff.py``).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -35,6 +36,7 @@ from trailblaze.policy.mapping.worlds import (
     largest_free_region,
     world_from_obstacles,
 )
+from trailblaze.sim.world.dropoff import draw_holes, hole_cells
 from trailblaze.sim.world.maps import merge_cells
 from trailblaze.sim.world.spec import ArenaSpec
 
@@ -73,6 +75,8 @@ class Building:
     """Room interiors (i0, j0, i1, j1), cells, half-open."""
     doors: list[tuple[int, int, int]] = field(default_factory=list)
     """(wall row i, first column j, width in cells) of each door."""
+    holes: np.ndarray = field(default_factory=lambda: np.zeros((0, 4)))
+    """(h, 4) cx, cy, hx, hy of the drop-offs (``dropoff``): whole cells, occupied in the truth."""
 
 
 def _split(n: int, lo: int, hi: int, rng: np.random.Generator) -> list[tuple[int, int]]:
@@ -164,9 +168,12 @@ def draw_building(spec: ArenaSpec, rng: np.random.Generator) -> Building:
             box_z.append([0.0, ind.low_height_m])
             materials.append("matte")
             kinds.append("low")
-    return Building(np.asarray(boxes, float).reshape(-1, 4),
-                    np.asarray(box_z, float).reshape(-1, 2), materials, kinds, circles,
-                    circle_z, tops, rooms, doors)
+    b = Building(np.asarray(boxes, float).reshape(-1, 4),
+                 np.asarray(box_z, float).reshape(-1, 2), materials, kinds, circles,
+                 circle_z, tops, rooms, doors)
+    if ind.dropoff.enabled:  # drawn last: a building without them draws as before
+        b.holes = draw_holes(spec, b, near_door, rng)
+    return b
 
 
 def _furniture(spec: ArenaSpec, rooms: list[tuple[int, int, int, int]],
@@ -224,6 +231,8 @@ def building_world(spec: ArenaSpec, rng: np.random.Generator) -> tuple[Building,
     b = draw_building(spec, rng)
     grid = spec.grid()
     world = world_from_obstacles(grid, b.circles, b.boxes)
+    if len(b.holes):  # a hole is no cell to cover: occupied in the truth, though never seen
+        world = replace(world, occupied=world.occupied | hole_cells(grid, b.holes))
     need = max(1.0, spec.min_free_fraction * grid.rows * grid.cols)
     if np.count_nonzero(largest_free_region(world.occupied)) < need:
         raise WorldError("arena.indoor", f"the building leaves no connected free region of "

@@ -206,6 +206,29 @@ class Dark(StrictModel):
     """Probability, per scan and per dark surface hit, that all its beams give no return."""
 
 
+class Dropoff(StrictModel):
+    """Holes in the floor (``kind: indoor``; ``trailblaze.sim.world.dropoff``): stair-wells a
+    2-D LiDAR cannot see (its beams pass over them); legged, falling in is a real fall."""
+
+    enabled: bool = False
+    """Cut the holes (off: a solid floor, and nothing drawn)."""
+    count: Annotated[int, Field(ge=1, le=10)] = 1
+    """Number of holes, one per drawn room."""
+    size_m: tuple[PosFloat, PosFloat] = (1.0, 1.5)
+    """[min, max] side of each square hole, metres (rounded to whole cells, at least one)."""
+    depth_m: Annotated[float, Field(gt=0, le=5)] = 1.0
+    """How far below the floor the lower level lies, metres."""
+    marked: bool = True
+    """The deployment map marks the holes (a keepout layer the robot is given at the start,
+    as a drop-off must be on a real robot with a 2-D LiDAR); false: the robot knows nothing
+    of them."""
+
+    @model_validator(mode="after")
+    def _check(self) -> Dropoff:
+        _range(*self.size_m, "size_m")
+        return self
+
+
 class Indoor(StrictModel):
     """A generated building (``kind: indoor``; ``trailblaze.sim.world.indoor``): a corridor
     along x with rooms on both sides, each with a door onto it; walls one cell thick on the
@@ -234,6 +257,8 @@ class Indoor(StrictModel):
     """Boxes under the LiDAR's scan plane (never seen), one per drawn free room cell."""
     low_height_m: Annotated[float, Field(gt=0, le=1)] = 0.12
     """Height of the low obstacles, metres."""
+    dropoff: Dropoff = Dropoff()
+    """Holes in the floor (off by default)."""
 
     @model_validator(mode="after")
     def _check(self) -> Indoor:
