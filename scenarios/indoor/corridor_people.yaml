@@ -1,8 +1,8 @@
 # corridor_people: a generated office floor, 20 x 8 m of 0.5 m cells, rooms on one side of
 # a 2.5 m corridor, with two people walking routes through it (0.5-1.4 m/s, pausing 0.5-3 s
 # at each end). The robot sees them only by LiDAR; touching one counts in the summary's
-# people_collisions. The map keeps every LiDAR hit, so a person leaves a trail of hits that
-# the body-aware filter treats as obstacles (docs/WORLDS.md).
+# people_collisions. The map forgets hits where later beams pass (mapping.clear_dynamic), so
+# a person's trail of hits fades instead of closing doorways for good (docs/WORLDS.md).
 name: corridor_people
 seed: 0
 arena:
@@ -17,6 +17,7 @@ robot:
 start: random
 explorer: {name: utility}
 locomotion: legged
+mapping: {clear_dynamic: true}
 limits:
   target_coverage: 0.98
   max_decisions: 600
