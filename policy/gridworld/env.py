@@ -8,6 +8,7 @@ truncated after ``max_steps`` (2,500) decisions.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -55,6 +56,9 @@ class GridEnvConfig:
     """n_s*: decisions before truncation."""
     terminate_on_coverage: bool = True
     """Stop at rho*; evaluation sets False to run the whole step budget, as the paper did."""
+    world_maker: Callable[[int], World] | None = None
+    """Draws each episode's world from a seed (indoor floor plans, a folder of maps: training
+    with ``--worlds``), the seed drawn from the env's own stream; None: ``world``'s forest."""
 
 
 def observation_space(builder: GraphBuilder) -> spaces.Dict:
@@ -98,7 +102,9 @@ class GridExploreEnv(gym.Env):
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
         options = options or {}
-        self.world = options.get("world") or generate_world(self.np_random, self.cfg.world)
+        self.world = options.get("world") or (
+            generate_world(self.np_random, self.cfg.world) if self.cfg.world_maker is None
+            else self.cfg.world_maker(int(self.np_random.integers(2**31 - 1))))
         start = options.get("start")
         start = tuple(start) if start is not None else random_start(self.world, self.np_random)
         self._scanned = np.zeros(self.world.grid.shape, dtype=bool)

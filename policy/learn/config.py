@@ -100,6 +100,15 @@ class TrainConfig:
     ("": fresh); imitation_steps, if any, then clone on top of it."""
     max_frontiers: int = 256
     """Frontier nodes kept in the padded observation."""
+    worlds: str = "forest"
+    """The training worlds: forest (the paper's random circles), indoor (a generated floor plan
+    per episode, arena kind indoor with the default building fields, on a world-rows x
+    world-cols grid of 1 m cells) or a folder of map_server YAMLs (1 m cells; the episode's
+    seed picks the map). Held-out and imitation worlds come from the same source."""
+    world_rows: int = 20
+    """Rows (y) of the indoor floor plans, cells of 1 m (indoor only)."""
+    world_cols: int = 40
+    """Columns (x) of the indoor floor plans, cells of 1 m (indoor only)."""
     max_minutes: float = 0.0
     """Stop PPO after this wall time and save what was learned (0: no limit)."""
     save_every: int = 0
@@ -143,7 +152,7 @@ class TrainConfig:
                                   allowed=", ".join(allowed), got=getattr(self, f.name))
         checks = [
             (("timesteps", "n_envs", "n_steps", "mini_batches", "n_epochs", "threads",
-              "max_frontiers"), lambda v: v >= 1, ">= 1"),
+              "max_frontiers", "world_rows", "world_cols"), lambda v: v >= 1, ">= 1"),
             (("imitation_steps", "critic_warmup", "save_every", "max_minutes", "ent_coef",
               "vf_coef", "eval_every", "eval_seed"), lambda v: v >= 0, ">= 0"),
             (("eval_episodes", "eval_steps"), lambda v: v >= 1, ">= 1"),
@@ -155,6 +164,9 @@ class TrainConfig:
                 if not ok(getattr(self, name)):
                     raise ConfigError("{field} must be " + rule + "; got {got}", name,
                                       got=getattr(self, name))
+        if self.worlds not in ("forest", "indoor") and not Path(self.worlds).is_dir():
+            raise ConfigError("{field} must be forest, indoor or a folder of map YAMLs; got "
+                              "{got!r}", "worlds", got=self.worlds)
         if self.imitation_steps and self.imitation_epochs < 1:
             raise ConfigError("{imitation_epochs} must be >= 1 when {imitation_steps} > 0",
                               "imitation_epochs", "imitation_steps")

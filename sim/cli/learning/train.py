@@ -45,6 +45,8 @@ EPILOG = """examples:
   trailblaze train --reward sga --timesteps 400000 --resume --out runs/train/watched
       (continues a stopped run from OUT/resume.pt up to 400,000 steps in all)
   trailblaze train --reward sga --literal-potential --out runs/train/sga-literal
+  trailblaze train --reward sga --observation trailblaze --worlds indoor --out runs/train/indoor
+      (generated floor plans of 20 x 40 cells of 1 m, as eval --worlds indoor --size 20 40)
   trailblaze train --reward sgd --gamma 0.995 --ent-coef 0.01 --no-normalize-reward \\
       --extra note=ablation --out runs/train/sgd-gamma
 """
@@ -170,8 +172,21 @@ def add_parser(sub, full: bool = True) -> argparse.ArgumentParser:
 
 def run(args: argparse.Namespace) -> int:
     cfg = checked_config(args)
+    from pydantic import ValidationError
+
     from trailblaze.policy.learn.logs import TensorBoardMissing  # deferred: torch + SB3 load
     from trailblaze.policy.learn.training import train
+    from trailblaze.policy.mapping.worlds import WorldError
+    from trailblaze.sim.world.worldsets import register_train_worlds
+
+    try:  # the same worlds as eval --worlds: floor plans by seed, or a folder of maps
+        register_train_worlds(cfg)
+    except ValidationError as err:  # the building's own check (too small a grid)
+        msg = err.errors(include_url=False)[0]
+        raise InputError(str(msg.get("ctx", {}).get("error", msg["msg"])),
+                         field="--world-rows / --world-cols") from None
+    except (WorldError, FileNotFoundError) as err:
+        raise InputError(str(err), field="--worlds") from None
 
     try:
         path = train(cfg)

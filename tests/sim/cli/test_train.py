@@ -52,7 +52,7 @@ def test_defaults_are_the_config_s_and_every_field_is_reachable():
         "--vf-coef", "0.5", "--max-grad-norm", "1.5", "--no-normalize-reward",
         "--vec-env", "subproc", "--threads", "2", "--imitation-steps", "10",
         "--imitation-epochs", "2", "--critic-warmup", "1", "--init-from", "c.pt",
-        "--max-frontiers", "64",
+        "--max-frontiers", "64", "--worlds", "indoor", "--world-rows", "24", "--world-cols", "30",
         "--max-minutes", "1.5", "--save-every", "32", "--no-progress", "--resume",
         "--literal-potential", "--device", "cpu", "--tensorboard", "--eval-every", "64",
         "--eval-episodes", "3", "--eval-seed", "5000", "--eval-steps", "200", "--no-eval-greedy",
