@@ -290,6 +290,12 @@ class CollisionMonitor:
                 np.where(self._obs_is_box, 0.0, m.geom_rbound[obs]))
             self._all_obs = np.arange(len(obs), dtype=np.int64)
             self._rg_rbound = m.geom_rbound[self._robot_geoms].copy()
+            gt = m.geom_type[obs]  # vertical extents: a table top above the body is far
+            ext = np.where(self._obs_is_box, m.geom_size[obs, 2], np.where(
+                gt == mujoco.mjtGeom.mjGEOM_CYLINDER, m.geom_size[obs, 1], m.geom_rbound[obs]))
+            z = data.geom_xpos[obs, 2]
+            self._obs_z = (z - ext, z + ext)
+            self._raised = bool(np.any(z - ext > 1e-6))  # only then can the gap bound help
         trunk = data.xpos[self.trunk, None, :2]
         tx, ty = trunk[0].tolist()
         self._since_refresh += 1
@@ -329,6 +335,13 @@ class CollisionMonitor:
             cand = np.argwhere(pair < best)
             cand = cand[np.argsort(pair[cand[:, 0], cand[:, 1]])]
             ii, kk, bounds = cand[:, 0], near[cand[:, 1]], pair[cand[:, 0], cand[:, 1]]
+        if self._raised and len(ii):  # the vertical gap too: sqrt(horizontal^2 + vertical^2)
+            gz, gr = data.geom_xpos[rg[ii], 2], self._rg_rbound[ii]
+            vz = np.maximum(0.0, np.maximum(self._obs_z[0][kk] - (gz + gr),
+                                            (gz - gr) - self._obs_z[1][kk]))
+            bounds = np.where(vz > 0, np.hypot(np.maximum(bounds, 0.0), vz), bounds)
+            order = np.argsort(bounds, kind="stable")
+            ii, kk, bounds = ii[order], kk[order], bounds[order]
         m, cap, obs = self.model, min(best, CLEARANCE_CAP_M), self._obstacles
         for i, k, b in zip(ii.tolist(), kk.tolist(), bounds.tolist(), strict=True):
             if b >= cap:
