@@ -33,5 +33,6 @@ nav:
       - Reliability: RELIABILITY.md
   - Figures:
       - Results: RESULTS.md
+      - "Worlds: results": WORLDS-RESULTS.md
       - Benchmarks: BENCHMARKS.md
       - Changelog of the figures: CHANGELOG.md
