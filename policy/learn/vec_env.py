@@ -14,7 +14,7 @@ from trailblaze.policy.mapping.worlds import World
 
 WORLD_MAKERS: dict[str, Callable[[int], World]] = {}
 """Seed -> world makers of ``TrainConfig.worlds`` other than the forest, by ``worlds_key``;
-the physics side registers them (``trailblaze train --worlds``: ``sim/world/worldsets.py``)."""
+``trailblaze train --worlds`` registers them (``sim/world/worldsets.py``'s makers)."""
 
 
 def worlds_key(cfg: TrainConfig) -> str:
@@ -32,8 +32,8 @@ def world_maker(cfg: TrainConfig) -> Callable[[int], World] | None:
         return WORLD_MAKERS[worlds_key(cfg)]
     except KeyError:
         raise ConfigError("{field} {got!r}: no world maker registered (trailblaze train "
-                          "registers it; in Python: trailblaze.sim.world.worldsets."
-                          "register_train_worlds)", "worlds", got=cfg.worlds) from None
+                          "registers it; in Python: trailblaze.sim.cli.learning.train."
+                          "register_worlds)", "worlds", got=cfg.worlds) from None
 
 
 def env_config(cfg: TrainConfig) -> GridEnvConfig:

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
@@ -43,18 +42,3 @@ def map_worlds(folder: Path, resolution: float = 1.0) -> tuple[Callable[[int], W
               for p in files]
     return (lambda seed: worlds[seed % len(worlds)]), len(worlds)
 
-
-def register_train_worlds(cfg: Any) -> None:
-    """Register the world maker of a ``TrainConfig``'s ``worlds`` (indoor floor plans of
-    ``world_rows`` x ``world_cols`` 1 m cells, or a folder of maps) for ``train``; nothing for
-    the forest. WorldError / FileNotFoundError as ``indoor_worlds`` / ``map_worlds`` give."""
-    from trailblaze.policy.learn.vec_env import WORLD_MAKERS, worlds_key
-
-    if cfg.worlds == "forest":
-        return
-    if cfg.worlds == "indoor":
-        make = indoor_worlds(cfg.world_rows, cfg.world_cols)
-        make(0)  # a building too small for its corridor and rooms fails here, not in a worker
-    else:
-        make, _ = map_worlds(Path(cfg.worlds))
-    WORLD_MAKERS[worlds_key(cfg)] = make

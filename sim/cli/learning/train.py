@@ -161,6 +161,24 @@ def options_table() -> str:
     return "\n".join(rows) + "\n"
 
 
+def register_worlds(cfg: TrainConfig) -> None:
+    """Register the world maker of ``cfg.worlds`` for ``train`` (the floor plans of
+    ``world_rows`` x ``world_cols`` 1 m cells, or a folder of maps, as ``eval --worlds``
+    draws them); nothing for the forest. WorldError / FileNotFoundError / a pydantic
+    ValidationError for worlds that cannot be built."""
+    from trailblaze.policy.learn.vec_env import WORLD_MAKERS, worlds_key
+    from trailblaze.sim.world.worldsets import indoor_worlds, map_worlds
+
+    if cfg.worlds == "forest":
+        return
+    if cfg.worlds == "indoor":
+        make = indoor_worlds(cfg.world_rows, cfg.world_cols)
+        make(0)  # a grid too small for a building fails here, not in a worker
+    else:
+        make, _ = map_worlds(Path(cfg.worlds))
+    WORLD_MAKERS[worlds_key(cfg)] = make
+
+
 def add_parser(sub, full: bool = True) -> argparse.ArgumentParser:
     """The ``train`` parser. ``full`` is the CLI's contract for costly parsers; these options
     come from a config module that imports nothing heavy, so they are always built."""
@@ -177,10 +195,9 @@ def run(args: argparse.Namespace) -> int:
     from trailblaze.policy.learn.logs import TensorBoardMissing  # deferred: torch + SB3 load
     from trailblaze.policy.learn.training import train
     from trailblaze.policy.mapping.worlds import WorldError
-    from trailblaze.sim.world.worldsets import register_train_worlds
 
     try:  # the same worlds as eval --worlds: floor plans by seed, or a folder of maps
-        register_train_worlds(cfg)
+        register_worlds(cfg)
     except ValidationError as err:  # the building's own check (too small a grid)
         msg = err.errors(include_url=False)[0]
         raise InputError(str(msg.get("ctx", {}).get("error", msg["msg"])),

@@ -12,7 +12,7 @@ from trailblaze.policy.gridworld.env import GridExploreEnv
 from trailblaze.policy.learn.config import TrainConfig
 from trailblaze.policy.learn.vec_env import env_config
 from trailblaze.sim.cli import main
-from trailblaze.sim.world.worldsets import register_train_worlds
+from trailblaze.sim.cli.learning.train import register_worlds
 
 TINY = ["--n-envs", "2", "--n-steps", "32", "--mini-batches", "4", "--epochs", "1",
         "--timesteps", "64", "--max-frontiers", "32", "--no-progress", "--seed", "3"]
@@ -27,7 +27,7 @@ def test_train_on_indoor_floor_plans(tmp_path: Path) -> None:
     assert (out / "policy.pt").is_file()
     # the envs it trained in draw buildings: outer walls all round, a corridor of free cells
     cfg = TrainConfig(worlds="indoor", world_rows=16, world_cols=24, out=out)
-    register_train_worlds(cfg)
+    register_worlds(cfg)
     env = GridExploreEnv(env_config(cfg))
     env.reset(seed=5)
     occ = env.world.occupied
