@@ -29,6 +29,7 @@ if TYPE_CHECKING:  # the parts a run is made of, for the annotations only
     from trailblaze.sim.realism.sensor_noise import ControlRealism
     from trailblaze.sim.world.arena import Arena
     from trailblaze.sim.world.collisions import CollisionEvent
+    from trailblaze.sim.world.dropoff import DropoffWatch
     from trailblaze.sim.world.people import People
     from trailblaze.sim.world.terrain import GroundContactMonitor
 
@@ -95,6 +96,8 @@ class RunState:
     """The ``control.ControlRealism`` (robot.control set, legged), else None."""
     people: People | None = None
     """The walking ``people.People`` (arena.people.count > 0), else None."""
+    dropoff: DropoffWatch | None = None
+    """The ``dropoff.DropoffWatch`` (an arena with drop-offs), else None."""
     actuation: ActuationDelay | None = None
     """The ``actuation.ActuationDelay`` (a delay set, legged), else None."""
     motion: MotionWatch | None = None
@@ -206,6 +209,7 @@ def build_summary(s: Scenario, file: str, sha: str, explorer: Any, base: Path | 
         "final_map": final_map(st),
         "ground_contacts": 0 if st.ground is None else st.ground.count,
         "people_collisions": 0 if st.people is None else st.people.collisions,
+        "dropoffs": 0 if st.dropoff is None else st.dropoff.count,
         "terrain": s.arena.terrain.kind,
         "controller": s.robot.controller if s.locomotion == "legged" else "planar",
         "mpc": _mpc(st),

@@ -41,3 +41,4 @@ def map_worlds(folder: Path, resolution: float = 1.0) -> tuple[Callable[[int], W
                                     map={"file": str(p.resolve())}), None).world  # type: ignore[arg-type]
               for p in files]
     return (lambda seed: worlds[seed % len(worlds)]), len(worlds)
+
