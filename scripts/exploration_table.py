@@ -6,12 +6,15 @@
         --obstacles 65 --out runs/exploration/forest_dense
     python -m scripts.exploration_table --explorers utility,tour,oracle --worlds 777000:777030 \
         --size 75 75 --obstacles 101 --out runs/exploration/forest_large
+    python -m scripts.exploration_table --explorers utility,tour,oracle --worlds 777000:777030 \
+        --kind indoor --out runs/exploration/indoor
 
 The grid world of ``trailblaze eval`` (world e from seed e: the same worlds as ``trailblaze
-eval --seed FIRST``), each episode run until it reaches the highest coverage level (95 %)
-or the step budget, so a world costs only the steps that the metric reads (an eval runs the
-whole budget). Per world and explorer: decisions to 80, 90 and 95 % (inf: never), and the
-analytic lower bound on the decisions to 95 % (``policy/explorers/oracle.py``
+eval --seed FIRST``; ``--kind indoor``: the generated floor plan of each seed, as
+``trailblaze eval --worlds indoor``), each episode run until it reaches the highest coverage
+level (95 %) or the step budget, so a world costs only the steps that the metric reads (an
+eval runs the whole budget). Per world and explorer: decisions to 80, 90 and 95 % (inf:
+never), and the analytic lower bound on the decisions to 95 % (``policy/explorers/oracle.py``
 ``lower_bound``). Writes OUT/table.json (every world's figures) and OUT/table.md: median and
 quartiles of the steps to 95 % (``policy/evaluation/stats.py`` ``quartiles``), how many
 never reached it, and each explorer's ratio to the oracle (of the medians, and the median of
@@ -43,6 +46,15 @@ def _env(a: argparse.Namespace) -> GridExploreEnv:
         terminate_on_coverage=False, max_steps=a.steps))
 
 
+def _reset(a: argparse.Namespace, env: GridExploreEnv, seed: int) -> None:
+    if a.kind == "indoor":
+        from trailblaze.sim.world.worldsets import indoor_worlds
+
+        env.reset(seed=seed, options={"world": indoor_worlds(*a.size)(seed)})
+    else:
+        env.reset(seed=seed)
+
+
 def world_row(job: tuple[argparse.Namespace, int, dict | None]) -> dict:
     """The steps to each level on world ``seed`` of every explorer the stored ``row`` (if
     any) lacks, the bound and wall times, merged into it."""
@@ -55,7 +67,7 @@ def world_row(job: tuple[argparse.Namespace, int, dict | None]) -> dict:
         if name in row["steps"]:
             continue
         env = _env(a)
-        env.reset(seed=seed)
+        _reset(a, env, seed)
         ex = make_explorer(name)
         ex.reset(np.random.default_rng([seed, 7]))
         t0 = time.perf_counter()
@@ -76,7 +88,7 @@ def world_row(job: tuple[argparse.Namespace, int, dict | None]) -> dict:
         row["wall_s"][name] = round(time.perf_counter() - t0, 3)
     if "bound" not in row:
         env = _env(a)
-        env.reset(seed=seed)
+        _reset(a, env, seed)
         vis = visibility(env.world.occupied, env.world.grid, env.cfg.lidar_range,
                          env.cfg.lidar_beams)
         row["bound"] = lower_bound(vis, ~env.world.occupied, env.cell, LEVELS[-1])
@@ -135,6 +147,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--worlds", default="777000:777100", help="seeds FIRST:END (end exclusive)")
     p.add_argument("--size", type=int, nargs=2, default=(50, 50))
     p.add_argument("--obstacles", type=int, default=45)
+    p.add_argument("--kind", choices=("forest", "indoor"), default="forest",
+                   help="forest: the random circles; indoor: a generated floor plan per seed")
     p.add_argument("--steps", type=int, default=1000)
     p.add_argument("--workers", type=int, default=2)
     p.add_argument("--out", type=Path, required=True)
@@ -163,11 +177,13 @@ def main(argv: list[str] | None = None) -> int:
                   f"{len(seeds)})", flush=True)
     rows = [done[s] for s in seeds]
     summary, md = table(rows, a.explorers)
+    what = "floor plans" if a.kind == "indoor" else f"{a.obstacles} circles"
     head = (f"Worlds {seeds[0]}-{seeds[-1]} ({len(seeds)}), {a.size[0]} x {a.size[1]} cells, "
-            f"{a.obstacles} circles, budget {a.steps} steps.\n\n")
+            f"{what}, budget {a.steps} steps.\n\n")
     (a.out / "table.md").write_text(head + md)
     (a.out / "table.json").write_text(json.dumps(
-        {"seeds": [seeds[0], seeds[-1]], "size": list(a.size), "obstacles": a.obstacles,
+        {"seeds": [seeds[0], seeds[-1]], "kind": a.kind, "size": list(a.size),
+         "obstacles": a.obstacles,
          "steps": a.steps, "summary": summary, "worlds": rows}, indent=1) + "\n")
     print(head + md)
     return 0
