@@ -80,7 +80,8 @@ class TourExplorer(Explorer):
 
     def __init__(self, cluster_extent: int = DEFAULT_EXTENT, lam: float = DEFAULT_LAMBDA,
                  max_nodes: int = DEFAULT_MAX_NODES, prize: float = DEFAULT_PRIZE,
-                 replan: int = DEFAULT_REPLAN, range_m: float = DEFAULT_RANGE_M) -> None:
+                 replan: int = DEFAULT_REPLAN, range_m: float = DEFAULT_RANGE_M,
+                 first_gain: float = 0.0) -> None:
         if int(cluster_extent) < 1:
             raise ValueError(f"tour cluster_extent must be >= 1 cell, got {cluster_extent}")
         if not lam >= 0:
@@ -93,12 +94,17 @@ class TourExplorer(Explorer):
             raise ValueError(f"tour replan must be >= 1 decision, got {replan}")
         if not range_m > 0:
             raise ValueError(f"tour gain range must be > 0 m, got {range_m}")
+        if not first_gain >= 0:
+            raise ValueError(f"tour first_gain must be >= 0, got {first_gain}")
         self.cluster_extent = int(cluster_extent)
         self.lam = float(lam)
         self.max_nodes = int(max_nodes)
         self.prize = float(prize)
         self.replan = int(replan)
         self.range_m = float(range_m)
+        self.first_gain = float(first_gain)
+        """Moves per unit of gain taken off the first leg (0: plain path lengths; screened
+        on training worlds, docs/EXPLORATION.md: worse than 0)."""
         self.reset(np.random.default_rng(0))
 
     def reset(self, rng: np.random.Generator) -> None:
@@ -163,6 +169,11 @@ class TourExplorer(Explorer):
         pen = None
         if self.prize > 0:
             pen = np.concatenate([[0], np.rint(self.prize * np.asarray(gs))]).astype(np.int64)
+        if self.first_gain > 0:  # first leg d - first_gain * g, all costs in tenths of a move
+            d0 = dist[0, 1:] - self.first_gain * np.asarray(gs, float)
+            dist = np.where(dist < 0, -1, 10 * dist)
+            dist[0, 1:] = np.rint(10 * (d0 - d0.min() + 1))
+            pen = None if pen is None else 10 * pen
         order = open_path(dist, pen)
         self.plans += 1
         if not order:  # every cluster left out: the one of least d - lambda * g
