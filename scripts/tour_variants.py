@@ -3,6 +3,8 @@
     python -m scripts.tour_variants --variant first_leg --param first_gain=0.15 --worlds 0:20
     python -m scripts.tour_variants --variant switch --param known=0.6 --worlds 0:20
     python -m scripts.tour_variants --variant optimistic --worlds 0:10
+    python -m scripts.tour_variants --variant tour --worlds 0:20      # the baselines, as
+    python -m scripts.tour_variants --variant utility --worlds 0:20   # shipped
 
 Each episode of the nominal grid world (seed e: world e) runs until 95 % coverage or 1,000
 steps; printed: median and mean steps to 95 % and the medians to 90 and 80 %.
@@ -130,7 +132,9 @@ class OptimisticTour(Explorer):
 
 
 def _make(variant: str, params: dict) -> Explorer:
-    if variant == "first_leg":
+    if variant == "utility":
+        return UtilityFrontierExplorer(**params)
+    if variant in ("first_leg", "tour"):
         return TourExplorer(**params)
     if variant == "switch":
         return SwitchExplorer(**params)
@@ -160,7 +164,8 @@ def steps(job: tuple[str, dict, int]) -> list[int]:
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--variant", choices=("first_leg", "switch", "optimistic"), required=True)
+    p.add_argument("--variant", required=True,
+                   choices=("first_leg", "switch", "optimistic", "tour", "utility"))
     p.add_argument("--param", action="append", default=[], metavar="NAME=VALUE")
     p.add_argument("--worlds", default="0:20", help="training seeds FIRST:END (< 1000)")
     p.add_argument("--workers", type=int, default=2)
