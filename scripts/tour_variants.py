@@ -141,12 +141,14 @@ def _make(variant: str, params: dict) -> Explorer:
     return OptimisticTour(**params)
 
 
-def steps(job: tuple[str, dict, int]) -> list[int]:
+def steps(job: tuple[str, dict, int, int]) -> list[int]:
     """Steps to 80, 90, 95 % on world ``seed`` (10**4: never within 1,000)."""
     from trailblaze.policy.gridworld.env import GridEnvConfig, GridExploreEnv
+    from trailblaze.policy.mapping.worlds import WorldConfig
 
-    variant, params, seed = job
-    env = GridExploreEnv(GridEnvConfig(terminate_on_coverage=False, max_steps=1000))
+    variant, params, seed, circles = job
+    env = GridExploreEnv(GridEnvConfig(world=WorldConfig(circles=circles),
+                                       terminate_on_coverage=False, max_steps=1000))
     env.reset(seed=seed)
     ex = _make(variant, params)
     ex.reset(np.random.default_rng([seed, 7]))
@@ -168,6 +170,7 @@ def main(argv: list[str] | None = None) -> int:
                    choices=("first_leg", "switch", "optimistic", "tour", "utility"))
     p.add_argument("--param", action="append", default=[], metavar="NAME=VALUE")
     p.add_argument("--worlds", default="0:20", help="training seeds FIRST:END (< 1000)")
+    p.add_argument("--obstacles", type=int, default=45, help="circles per world")
     p.add_argument("--workers", type=int, default=2)
     a = p.parse_args(argv)
     params = {k: float(v) for k, _, v in (s.partition("=") for s in a.param)}
@@ -175,7 +178,7 @@ def main(argv: list[str] | None = None) -> int:
     seeds = list(range(int(first), int(end)))
     if any(s >= 1000 for s in seeds):
         p.error("--worlds: training seeds only (< 1000)")
-    jobs = [(a.variant, params, s) for s in seeds]
+    jobs = [(a.variant, params, s, a.obstacles) for s in seeds]
     if a.workers > 1:
         with mp.get_context("fork").Pool(a.workers) as pool:
             res = np.array(pool.map(steps, jobs), dtype=float)
