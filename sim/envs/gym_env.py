@@ -150,7 +150,7 @@ class ExplorePhysicsEnv(gym.Env):
         arena, start, _ = build_setting(s, self._file)  # the explorer's stream is the agent's
         st = self.state = RunState(s, arena, start)
         self._rec = rec = self._recorder()
-        self.robot = make_robot(st, None, rec)
+        self.robot = make_robot(st, None, rec, file=self._file)
         if rec is not None:
             log_setting(rec, st, s.arena, self._text)
         self._t0 = time.perf_counter()

@@ -11,12 +11,39 @@ from trailblaze.policy.explorers.registry import BASELINES, LEARNED, make_explor
 from trailblaze.policy.mapping.worlds import WorldError
 from trailblaze.resources import CHECKPOINT_DIR
 from trailblaze.sim.errors import InputError
+from trailblaze.sim.go1.custom import (
+    LegMap,
+    RobotFileError,
+    RobotSource,
+    resolve_model_path,
+    robot_spec_from_file,
+)
 from trailblaze.sim.scenario.model import Scenario
 
 
 def input_error(err: WorldError, file: str) -> InputError:
     """A world-generation error as bad input; its field is already the scenario field path."""
     return InputError(err.message, file=file, field=err.field)
+
+
+def robot_source(s: Scenario, file: str, check: bool = False) -> RobotSource | None:
+    """The scenario's robot.model file and its names (None: the shipped Go1); ``check``: load
+    it once, so a file that does not fit is an InputError naming ``file`` and the field."""
+    r = s.robot
+    if r.model == "go1":
+        return None
+    base = Path(file).resolve().parent if file != "<scenario>" else None
+    legs = {k: LegMap(tuple(v.joints), v.foot) for k, v in (r.legs or {}).items()}
+    mount = r.lidar_mount
+    source = RobotSource(resolve_model_path(r.model, base), legs,  # type: ignore[arg-type]
+                         mount.body if mount else None,
+                         tuple(mount.offset) if mount else (0.0, 0.0, r.lidar.mount_height_m))
+    if check:
+        try:
+            robot_spec_from_file(source)
+        except RobotFileError as err:
+            raise InputError(err.message, file=file, field=err.field) from None
+    return source
 
 
 def resolve_checkpoint(s: Scenario, base: Path | None) -> Path:

@@ -72,7 +72,7 @@ class MotionWatch:
             root = model.body_rootid[model.geom_bodyid]
             self._is_robot = root == model.body_rootid[trunk]
             self.act = np.array([model.actuator(prefix + a).id for a in C.ACTUATOR_NAMES])
-            self.stall = np.array([C.TORQUE_LIMITS[C.JOINT_KINDS[k % 3]]
+            self.stall = np.array([walker.robot.torque_limits[k]
                                    for k in range(len(self.act))])
             self.samples = 0
             self.saturated = 0

@@ -37,7 +37,7 @@ import yaml
 from trailblaze.policy.explorers.episode import Episode, StepResult
 from trailblaze.policy.mapping.occupancy import OccupancyMap
 from trailblaze.policy.mapping.worlds import WorldError, check_start, random_start
-from trailblaze.sim.episode.build import input_error, load_explorer
+from trailblaze.sim.episode.build import input_error, load_explorer, robot_source
 from trailblaze.sim.episode.ends import finished, pacing_window, reachable_frontiers
 from trailblaze.sim.episode.interrupts import SignalGuard
 from trailblaze.sim.episode.motion import MotionWatch
@@ -118,7 +118,7 @@ def run_scenario(
         try:
             try:
                 explorer.reset(rng_explorer)  # a plugin's own code: its failure is an error
-                robot = make_robot(state, explorer, rec, rng_sensing)
+                robot = make_robot(state, explorer, rec, rng_sensing, file=file)
                 if rec is not None:
                     log_setting(rec, state, spec, text)
                 _explore(state, robot, explorer, stop, on_progress)
@@ -173,6 +173,7 @@ def build_setting(scenario: Scenario, file: str = "<scenario>", sensing: bool = 
             check_start(arena.world, start)
     except WorldError as err:
         raise input_error(err, file) from None
+    robot_source(scenario, file, check=True)  # a robot.model file that does not fit
     if sensing:
         return arena, start, rng_explorer, rng_sensing
     return arena, start, rng_explorer
@@ -217,18 +218,22 @@ def tracking_rng(seed: int) -> np.random.Generator:
 
 
 def make_robot(st: RunState, explorer: Any, rec: Recorder | None,
-               rng_sensing: np.random.Generator | None = None) -> RobotPlatform:
+               rng_sensing: np.random.Generator | None = None, file: str = "<scenario>",
+               ) -> RobotPlatform:
     """The world model with the robot at the start cell's centre, its LiDAR, collision
     monitor, walker and pose estimate: the episode's platform (``explorer``: whose graph the
     recording draws; None draws the paper's graph; ``rng_sensing``: the sensor noise's
-    generator, default the seed's fourth stream)."""
+    generator, default the seed's fourth stream; ``file``: the scenario file a relative
+    robot.model path is read from)."""
     s, arena = st.scenario, st.arena
     lid = s.robot.lidar
     start_xy = arena.grid.cell_center(*st.start)
     model, data, info = build_world(arena, s.locomotion, start_xy, 0.0, prefix=ROBOT_PREFIX,
-                                    revision=s.robot.model_revision)
+                                    revision=s.robot.model_revision,
+                                    source=robot_source(s, file))
     site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, info.lidar_site)
-    model.site_pos[site, 2] = lid.mount_height_m  # scan plane above the trunk origin
+    if s.robot.lidar_mount is None:  # else the mount's offset placed it
+        model.site_pos[site, 2] = lid.mount_height_m  # scan plane above the trunk origin
     mujoco.mj_forward(model, data)
     if rng_sensing is None:
         rng_sensing = np.random.default_rng(np.random.SeedSequence(s.seed).spawn(4)[3])
@@ -246,7 +251,8 @@ def make_robot(st: RunState, explorer: Any, rec: Recorder | None,
 
         walker = TrackedWalker(model, data, s.robot.tracking, tracking_rng(s.seed), info.prefix)
     else:
-        walker = make_walker(model, data, s.locomotion, s.robot.controller, prefix=info.prefix)
+        walker = make_walker(model, data, s.locomotion, s.robot.controller, prefix=info.prefix,
+                             robot=info.robot)
     st.walker = walker
     if s.arena.people.count:  # walking people, seen through the LiDAR only
         ppl = s.arena.people

@@ -12,8 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from trailblaze.sim.go1 import constants as C
-from trailblaze.sim.go1.ik import HIP_POS, LEG_SIDE
+from trailblaze.sim.go1.description import GO1, RobotDescription
 
 # Leg phase offsets (FR, FL, RR, RL): diagonal pairs FR+RL and FL+RR alternate.
 TROT_OFFSETS: np.ndarray = np.array([0.0, 0.5, 0.5, 0.0])
@@ -46,14 +45,14 @@ class TrotGait:
     small numpy arrays, and this runs once per control step.
     """
 
-    def __init__(self, params: GaitParams) -> None:
+    def __init__(self, params: GaitParams, robot: RobotDescription = GO1) -> None:
         self.params = params
         self.nominal: list[tuple[float, float, float]] = [
-            (0.0, float(side) * (C.THIGH_OFFSET_Y + params.stance_width_m), -params.leg_height_m)
-            for side in LEG_SIDE
+            (0.0, math.copysign(abs(l1) + params.stance_width_m, l1), -params.leg_height_m)
+            for l1 in robot.l1
         ]
         self.offsets: list[float] = [float(o) for o in TROT_OFFSETS]
-        self.hips: list[tuple[float, float]] = [(float(h[0]), float(h[1])) for h in HIP_POS]
+        self.hips: list[tuple[float, float]] = [(float(h[0]), float(h[1])) for h in robot.hip_pos]
         self.reset()
 
     def reset(self) -> None:

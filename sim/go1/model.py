@@ -3,13 +3,18 @@
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import mujoco
 import numpy as np
 
 from trailblaze.contracts import Locomotion
 from trailblaze.sim.go1 import constants as C
+from trailblaze.sim.go1.description import GO1, RobotDescription
 from trailblaze.sim.go1.revision import ModelRevision, apply_revision
+
+if TYPE_CHECKING:
+    from trailblaze.sim.go1.custom import RobotSource
 
 RobotMode = Locomotion
 """How the robot moves: ``legged`` (real leg physics) or ``planar`` (velocity servos)."""
@@ -37,7 +42,17 @@ def _pitch_quat(angle: float) -> list[float]:
 
 def robot_spec(mode: RobotMode = "legged", revision: ModelRevision = "menagerie_2024",
                ) -> mujoco.MjSpec:
-    """Load go1.xml as an MjSpec, with ``revision``'s inertials (``sim.go1.revision``).
+    """Load go1.xml as an MjSpec, with ``revision``'s inertials (``sim.go1.revision``); see
+    ``robot_spec_described``."""
+    return robot_spec_described(mode, revision)[0]
+
+
+def robot_spec_described(mode: RobotMode = "legged", revision: ModelRevision = "menagerie_2024",
+                         source: RobotSource | None = None,
+                         ) -> tuple[mujoco.MjSpec, RobotDescription]:
+    """The robot as an MjSpec and its description: go1.xml with ``revision``'s inertials
+    (``sim.go1.revision``), or with ``source`` a user's quadruped MJCF in the harness's names
+    (``sim.go1.custom``; ``revision`` concerns the Go1 only).
 
     legged: the trunk has a freejoint and 12 torque-limited PD actuators (real legged physics).
     planar: NOT LEGGED PHYSICS. The freejoint and leg joints are removed, the legs are frozen
@@ -46,17 +61,23 @@ def robot_spec(mode: RobotMode = "legged", revision: ModelRevision = "menagerie_
     servos (ctrl: vx, vy in m/s world frame, yaw rate rad/s). Feet do not touch the floor;
     every robot geom still collides with obstacles.
     """
-    spec = mujoco.MjSpec.from_file(str(C.GO1_XML))
-    apply_revision(spec, revision)
+    if source is None:
+        spec, desc = mujoco.MjSpec.from_file(str(C.GO1_XML)), GO1
+        apply_revision(spec, revision)
+    else:
+        from trailblaze.sim.go1.custom import robot_spec_from_file
+
+        spec, desc = robot_spec_from_file(source)
+        apply_sim_options(spec)  # the file's own options would conflict at attach
     if mode == "legged":
-        return spec
+        return spec, desc
     if mode != "planar":
         raise ValueError(f"unknown robot mode {mode!r}")
     for name in C.ACTUATOR_NAMES:
         spec.delete(spec.actuator(name))
     for key in list(spec.keys):
         spec.delete(key)
-    home = dict(zip(C.JOINT_KINDS, C.HOME_JOINT_ANGLES, strict=True))
+    home = dict(zip(C.JOINT_KINDS, desc.home_joint_angles, strict=True))
     for leg in C.LEG_NAMES:
         for kind in C.JOINT_KINDS:
             spec.delete(spec.joint(f"{leg}_{kind}_joint"))
@@ -86,7 +107,7 @@ def robot_spec(mode: RobotMode = "legged", revision: ModelRevision = "menagerie_
         a.forcerange = [-lim, lim]
     # The frozen legs become frames of the trunk: one body, cheaper collision broad-phase.
     spec.fuse_static()
-    return spec
+    return spec, desc
 
 
 def apply_sim_options(world_spec: mujoco.MjSpec) -> None:
@@ -109,19 +130,22 @@ def attach_robot(
     yaw: float = 0.0,
     prefix: str = "",
     revision: ModelRevision = "menagerie_2024",
-) -> None:
-    """Attach a fresh robot of `mode` (model `revision`) to `world_spec.worldbody`, element
-    names `prefix` + name.
+    source: RobotSource | None = None,
+) -> RobotDescription:
+    """Attach a fresh robot of `mode` (model `revision`; ``source``: a user's quadruped file
+    instead of the Go1) to `world_spec.worldbody`, element names `prefix` + name; returns the
+    robot's description.
 
     Also calls apply_sim_options(world_spec). The spec pose is (x, y) [world, m] and, in legged
     mode, heading `yaw` [rad]; planar joints are world-aligned, so in planar mode the heading
     is set by place_robot. Call place_robot after every mj_resetData to get the home pose.
     """
     apply_sim_options(world_spec)
-    child = robot_spec(mode, revision)
+    child, desc = robot_spec_described(mode, revision, source)
     quat = _yaw_quat(yaw) if mode == "legged" else [1.0, 0.0, 0.0, 0.0]
     frame = world_spec.worldbody.add_frame(pos=[x, y, 0.0], quat=quat)
     frame.attach_body(child.body(C.TRUNK_BODY), prefix, "")
+    return desc
 
 
 def robot_mode(model: mujoco.MjModel, prefix: str = "") -> RobotMode:
@@ -138,13 +162,15 @@ def place_robot(
     yaw: float,
     prefix: str = "",
     ground_z: float = 0.0,
+    robot: RobotDescription = GO1,
 ) -> None:
     """Put the robot at world (x, y) [m] with heading yaw [rad], legs in the home pose, at rest.
 
     ``ground_z`` [m]: the ground's height under the feet (legged: the trunk goes that much
     higher; uneven ground: its highest point under the body, so the feet start above it).
 
-    legged: trunk at HOME_TRUNK_HEIGHT, leg joints and their actuator targets at home.
+    legged: trunk at the home height, leg joints and their actuator targets at the home
+    angles (``robot``'s: the Go1's HOME_TRUNK_HEIGHT and HOME_JOINT_ANGLES by default).
     planar: planar joint positions relative to the trunk's compiled position (the attach
     frame); the trunk's parent must be the world body. Runs mj_forward.
     """
@@ -152,11 +178,11 @@ def place_robot(
     if mode == "legged":
         jnt = model.joint(prefix + C.ROOT_JOINT)
         qa, va = int(jnt.qposadr[0]), int(jnt.dofadr[0])
-        data.qpos[qa : qa + 7] = [x, y, C.HOME_TRUNK_HEIGHT + ground_z, *_yaw_quat(yaw)]
+        data.qpos[qa : qa + 7] = [x, y, robot.home_trunk_height + ground_z, *_yaw_quat(yaw)]
         data.qvel[va : va + 6] = 0.0
         for i, name in enumerate(C.JOINT_NAMES):
             j = model.joint(prefix + name)
-            angle = C.HOME_JOINT_ANGLES[i % 3]
+            angle = robot.home_joint_angles[i % 3]
             data.qpos[int(j.qposadr[0])] = angle
             data.qvel[int(j.dofadr[0])] = 0.0
             data.ctrl[model.actuator(prefix + C.ACTUATOR_NAMES[i]).id] = angle

@@ -40,7 +40,8 @@ from scipy import sparse
 
 from trailblaze.sim.go1 import constants as C
 from trailblaze.sim.go1 import ik as leg_ik
-from trailblaze.sim.go1.mpc_gait import MpcConfig, MpcGait, composite_inertia, skew
+from trailblaze.sim.go1.description import GO1, RobotDescription
+from trailblaze.sim.go1.mpc_gait import MpcConfig, MpcGait, composite_inertia, mpc_config_for, skew
 from trailblaze.sim.go1.walker import Walker
 from trailblaze.sim.go1.walker_config import GRAVITY
 
@@ -53,9 +54,10 @@ class MpcWalker(Walker):
     """
 
     def __init__(self, model: mujoco.MjModel, data: mujoco.MjData, mode: str = "legged",
-                 config=None, prefix: str = "", mpc: MpcConfig | None = None) -> None:
-        self.mpc = mpc or MpcConfig()
-        super().__init__(model, data, mode, config, prefix)  # type: ignore[arg-type]
+                 config=None, prefix: str = "", mpc: MpcConfig | None = None,
+                 robot: RobotDescription = GO1) -> None:
+        self.mpc = mpc or mpc_config_for(robot)
+        super().__init__(model, data, mode, config, prefix, robot)  # type: ignore[arg-type]
 
     # ------------------------------------------------------------------ set-up
     def _init_legged(self) -> None:
@@ -69,8 +71,9 @@ class MpcWalker(Walker):
         for a in self.act:
             m.actuator_gainprm[a, 0] = cfg.kp
             m.actuator_biasprm[a, 0:3] = [0.0, -cfg.kp, -cfg.kd]
-        self.l1 = leg_ik.LEG_SIDE * C.THIGH_OFFSET_Y
-        self.hips = leg_ik.HIP_POS.copy()
+        self.l1 = self.robot.l1_array
+        self.hips = self.robot.hip_array
+        self.lt, self.lc = self.robot.thigh_length, self.robot.calf_length
         mujoco.mj_kinematics(m, d)
         self.mass, self.inertia, self.com_b = composite_inertia(m, d, self.trunk_id)
         adr = {n: m.sensor(p + n).adr[0] for n in (C.SENSOR_QUAT, C.SENSOR_GYRO, C.SENSOR_VEL)}
@@ -198,7 +201,8 @@ class MpcWalker(Walker):
         cx, cy, cw = (float(cmd[0]) + vi[0], float(cmd[1]) + vi[1], float(cmd[2]) + vi[2])
         lifted = self.gait.advance(self.dt)
         stance = self.gait.stance
-        foot_b = leg_ik.forward(q, self.l1) + self.hips  # trunk frame, from the trunk origin
+        # Trunk frame, from the trunk origin.
+        foot_b = leg_ik.forward(q, self.l1, self.lt, self.lc) + self.hips
         for i in range(4):
             if lifted[i]:
                 self.liftoff[i] = foot_b[i] - self.hips[i]
@@ -246,7 +250,7 @@ class MpcWalker(Walker):
             self._stance_solved = list(stance)
         f = self.forces
         f_b = (rot.T @ f.T).T
-        jac = leg_ik.jacobian(q, self.l1)  # (4, 3, 3)
+        jac = leg_ik.jacobian(q, self.l1, self.lt, self.lc)  # (4, 3, 3)
         tau_st = -np.einsum("nij,ni->nj", jac, f_b)
         # Swing legs: foot trajectory (trunk frame, hip-relative) -> IK -> joint PD.
         t_st = mc.duty * mc.period_s
@@ -270,7 +274,7 @@ class MpcWalker(Walker):
             px = lo[0] + (td_x - lo[0]) * blend
             py = lo[1] + (td_y - lo[1]) * blend
             pz = lo[2] + (td_z - lo[2]) * blend + mc.swing_height_m * math.sin(math.pi * s)
-            qn = np.array(leg_ik.inverse_leg(px, py, pz, float(self.l1[i])))
+            qn = np.array(leg_ik.inverse_leg(px, py, pz, float(self.l1[i]), self.lt, self.lc))
             qn = np.clip(qn, self.qlo[3 * i:3 * i + 3], self.qhi[3 * i:3 * i + 3])
             q_des[i] = qn
             qp = qn if self.q_prev is None else self.q_prev[i]

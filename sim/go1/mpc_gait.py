@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import mujoco
 import numpy as np
+
+from trailblaze.sim.go1.description import RobotDescription
 
 TROT_OFFSETS: tuple[float, float, float, float] = (0.0, 0.5, 0.5, 0.0)  # FR, FL, RR, RL
 
@@ -40,6 +42,20 @@ class MpcConfig:
     velocity_ki: float = 1.0
     velocity_int_limit: float = 0.15
     solve_every: int = 2
+
+
+def mpc_config_for(robot: RobotDescription) -> MpcConfig:
+    """The MPC's default settings for ``robot``: the Go1's ``MpcConfig()``; another model
+    stands at its own stance height, swing height and touchdown drop scaled by its leg length,
+    the largest foot force by its mass."""
+    cfg = MpcConfig()
+    if robot.is_go1:
+        return cfg
+    k = robot.gait_scale()
+    return replace(cfg, leg_height_m=robot.stance_height,
+                   swing_height_m=round(cfg.swing_height_m * k, 4),
+                   touchdown_drop_m=round(cfg.touchdown_drop_m * k, 4),
+                   fz_max_n=round(cfg.fz_max_n * max(1.0, robot.mass / 12.74), 1))
 
 
 class MpcGait:

@@ -26,6 +26,7 @@ from typing import Literal, Protocol, get_args
 import mujoco
 import numpy as np
 
+from trailblaze.sim.go1.description import GO1, RobotDescription
 from trailblaze.sim.go1.model import RobotMode
 from trailblaze.sim.go1.walker import Walker
 from trailblaze.sim.go1.walker_config import MoveResult
@@ -59,13 +60,15 @@ class VelocityStack(Protocol):
 
 
 def make_walker(model: mujoco.MjModel, data: mujoco.MjData, mode: RobotMode = "legged",
-                controller: Controller = "raibert", prefix: str = "") -> Walker:
-    """The locomotion stack ``controller`` for the robot ``prefix`` in ``model``; planar mode
-    is the same velocity servos for both (the controller only matters with legs)."""
+                controller: Controller = "raibert", prefix: str = "",
+                robot: RobotDescription = GO1) -> Walker:
+    """The locomotion stack ``controller`` for the robot ``prefix`` in ``model`` (``robot``:
+    its figures, ``sim.go1.description``); planar mode is the same velocity servos for both
+    (the controller only matters with legs)."""
     if controller not in CONTROLLERS:
         raise ValueError(f"unknown controller {controller!r}; one of {', '.join(CONTROLLERS)}")
     if controller == "mpc" and mode == "legged":
         from trailblaze.sim.go1.mpc import MpcWalker
 
-        return MpcWalker(model, data, mode, prefix=prefix)
-    return Walker(model, data, mode, prefix=prefix)
+        return MpcWalker(model, data, mode, prefix=prefix, robot=robot)
+    return Walker(model, data, mode, prefix=prefix, robot=robot)

@@ -27,6 +27,7 @@ import numpy as np
 from trailblaze.sim.geometry import wrap_angle
 from trailblaze.sim.go1 import constants as C
 from trailblaze.sim.go1 import ik as leg_ik
+from trailblaze.sim.go1.description import GO1, RobotDescription
 from trailblaze.sim.go1.gait import TrotGait
 from trailblaze.sim.go1.model import RobotMode
 from trailblaze.sim.go1.walker_config import (  # noqa: F401 - re-exported
@@ -40,6 +41,7 @@ from trailblaze.sim.go1.walker_config import (  # noqa: F401 - re-exported
     PhysicsHook,
     WalkerConfig,
     _quat_to_mat,
+    config_for,
 )
 
 _WARN_IDX = tuple(int(k) for k in _DIVERGENCE_WARNINGS)
@@ -59,9 +61,12 @@ class Walker:
         mode: RobotMode = "legged",
         config: WalkerConfig | None = None,
         prefix: str = "",
+        robot: RobotDescription = GO1,
     ) -> None:
         self.model, self.data, self.mode = model, data, mode
-        self.cfg = config or WalkerConfig()
+        self.robot = robot
+        """The robot's figures (link lengths, hip offsets, home pose; ``sim.go1.description``)."""
+        self.cfg = config or config_for(robot)
         self.prefix = prefix
         ctrl_dt = self.cfg.control_dt_s if mode == "legged" else self.cfg.planar_control_dt_s
         self.n_sub = max(1, round(ctrl_dt / model.opt.timestep))
@@ -105,21 +110,19 @@ class Walker:
         for a in self.act:  # single source of truth for the PD gains: the config
             m.actuator_gainprm[a, 0] = cfg.kp
             m.actuator_biasprm[a, 0:3] = [0.0, -cfg.kp, -cfg.kd]
-        self.l1 = [float(v) for v in leg_ik.LEG_SIDE * C.THIGH_OFFSET_Y]
-        self.hip_xy = [(float(h[0]), float(h[1])) for h in leg_ik.HIP_POS]
+        self.l1 = [float(v) for v in self.robot.l1]
+        self.hip_xy = [(float(h[0]), float(h[1])) for h in self.robot.hip_pos]
+        self.lt, self.lc = self.robot.thigh_length, self.robot.calf_length
         self.mass = float(m.body_subtreemass[self.trunk_id])
         # Nominal joint damping (as compiled, not randomized): feed-forward with the PD's kd.
         self.damp = [float(v) for v in m.dof_damping[self.dadr]]
         adr = {n: m.sensor(p + n).adr[0] for n in (C.SENSOR_QUAT, C.SENSOR_GYRO, C.SENSOR_VEL)}
-        self.s_quat, self.s_gyro, self.s_vel = (
-            adr[C.SENSOR_QUAT],
-            adr[C.SENSOR_GYRO],
-            adr[C.SENSOR_VEL],
-        )
+        self.s_quat, self.s_gyro, self.s_vel = (adr[C.SENSOR_QUAT], adr[C.SENSOR_GYRO],
+                                                adr[C.SENSOR_VEL])
         root = m.joint(p + C.ROOT_JOINT)
         self.root_q = int(root.qposadr[0])
         self.root_d = int(root.dofadr[0])
-        self.gait = TrotGait(cfg.gait)
+        self.gait = TrotGait(cfg.gait, self.robot)
         self.q_prev: list[float] | None = None
         self.v_filt = [0.0, 0.0, 0.0]
         self.v_int = [0.0, 0.0, 0.0]
@@ -179,6 +182,7 @@ class Walker:
         bias = d.qfrc_bias[self.dadr].tolist()
         q_prev = self.q_prev
         dt, kp, kd = self.dt, cfg.kp, cfg.kd
+        lt, lc = self.lt, self.lc
         damp, lo, hi = self.damp, self.qlo, self.qhi
         out = [0.0] * 12
         q_next: list[float] = [0.0] * 12
@@ -188,18 +192,11 @@ class Walker:
             # Level the trunk: z offset = height error of this hip due to roll/pitch, times k.
             fz += k * (hx * gx + hy * gy)
             l1 = self.l1[i]
-            qn = leg_ik.inverse_leg(fx, fy, fz, l1)
+            qn = leg_ik.inverse_leg(fx, fy, fz, l1, lt, lc)
             j = 3 * i
             if stance[i]:
-                tau = leg_ik.foot_force_torque(
-                    q_now[j],
-                    q_now[j + 1],
-                    q_now[j + 2],
-                    l1,
-                    -fmag * gx,
-                    -fmag * gy,
-                    -fmag * gz,
-                )
+                tau = leg_ik.foot_force_torque(q_now[j], q_now[j + 1], q_now[j + 2], l1,
+                                               -fmag * gx, -fmag * gy, -fmag * gz, lt, lc)
             else:
                 tau = bias[j : j + 3]
             for a in range(3):
@@ -251,8 +248,9 @@ class Walker:
         z = float(d.xpos[self.trunk_id, 2])  # above the local ground
         g = self.ground_height(d.xpos[self.trunk_id]) if self.ground_height else None
         z = z - g if g is not None else z
-        if z < FALL_MIN_TRUNK_HEIGHT_M:
-            return f"trunk height {z:.3f} m below {FALL_MIN_TRUNK_HEIGHT_M} m"
+        z_min = self.robot.fall_min_trunk_height  # the Go1's: FALL_MIN_TRUNK_HEIGHT_M
+        if z < z_min:
+            return f"trunk height {z:.3f} m below {z_min} m"
         tilt = math.acos(max(-1.0, min(1.0, float(d.xmat[self.trunk_id, 8]))))
         if tilt > FALL_MAX_TILT_RAD:
             return f"trunk tilt {tilt:.2f} rad above {FALL_MAX_TILT_RAD} rad"

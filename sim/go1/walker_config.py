@@ -3,12 +3,13 @@ the hooks it calls (physics observers, the actuation between its targets and the
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Literal, Protocol
 
 import mujoco
 import numpy as np
 
+from trailblaze.sim.go1.description import RobotDescription
 from trailblaze.sim.go1.gait import GaitParams
 
 # Fall detection limits (checked every control step).
@@ -69,6 +70,17 @@ class WalkerConfig:
     velocity_int_limit: float = 0.2
     velocity_ref_tau_s: float = 0.16
     planar_speed_scale: float = 1.0
+
+
+def config_for(robot: RobotDescription) -> WalkerConfig:
+    """The walker's default settings for ``robot``: the Go1's ``WalkerConfig()``; another
+    model walks at its own stance height with the swing height scaled by its leg length."""
+    cfg = WalkerConfig()
+    if robot.is_go1:
+        return cfg
+    gait = replace(cfg.gait, leg_height_m=robot.stance_height,
+                   swing_height_m=round(cfg.gait.swing_height_m * robot.gait_scale(), 4))
+    return replace(cfg, gait=gait)
 
 
 @dataclass(frozen=True)

@@ -84,11 +84,38 @@ class Localization(StrictModel):
 _HalfExtent = Annotated[float, Field(ge=0, le=2)]
 
 
+class LegNames(StrictModel):
+    """One leg's names in a robot.model file."""
+
+    joints: tuple[str, str, str]
+    """Its abduction, hip and knee hinge joints, in that order."""
+    foot: str | None = None
+    """Its foot geom or site (default: the leg's name, e.g. FR, else FR_foot)."""
+
+
+class LidarMount(StrictModel):
+    """Where the LiDAR sits on a robot.model file's robot."""
+
+    body: str
+    """The body it is fixed to (the file's name)."""
+    offset: tuple[float, float, float] = (0.0, 0.0, 0.1)
+    """Its position in that body's frame, metres (replaces lidar.mount_height_m)."""
+
+
 class Robot(StrictModel):
     """The robot and its sensor."""
 
-    model: Literal["go1"] = "go1"
-    """Robot model."""
+    model: str = "go1"
+    """go1 (the shipped robot) or the path of a 12-joint quadruped MJCF file, .xml (MuJoCo
+    Menagerie's layout: floating base, legs of abduction / hip / knee, a foot per leg;
+    relative: from the working directory, else from the scenario file's folder;
+    docs/ROBOTS.md)."""
+    legs: dict[Literal["FR", "FL", "RR", "RL"], LegNames] | None = None
+    """With a model file: the joint and foot names of the legs whose names are not
+    Menagerie's (FR_hip_joint, FR_thigh_joint, FR_calf_joint, foot FR)."""
+    lidar_mount: LidarMount | None = None
+    """With a model file: the LiDAR's body and offset (default: the base, 0.1 m above its
+    origin, at lidar.mount_height_m)."""
     lidar: Lidar = Lidar()
     """LiDAR."""
     footprint_m: tuple[_HalfExtent, _HalfExtent] = (0.45, 0.22)
@@ -123,6 +150,20 @@ class Robot(StrictModel):
     """Planar runs only: the robot's velocity tracking (per-axis gain, bias, noise, one
     first-order lag) between the follower's command and the servos, as ``trailblaze calibrate``
     fits it from a log of the real robot; null: ideal servos (every earlier result)."""
+
+    @field_validator("model")
+    @classmethod
+    def _model(cls, v: str) -> str:
+        if v != "go1" and not v.lower().endswith(".xml"):
+            raise ValueError(f"must be go1 or the path of a quadruped MJCF file (.xml), got {v!r}")
+        return v
+
+    @model_validator(mode="after")
+    def _file_only(self) -> Robot:
+        for name in ("legs", "lidar_mount"):
+            if getattr(self, name) is not None and self.model == "go1":
+                raise ValueError(f"{name}: only with a robot.model file, not go1")
+        return self
 
 
 class ExplorerSection(StrictModel):

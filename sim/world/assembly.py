@@ -15,6 +15,8 @@ from trailblaze.policy.mapping.worlds import (
     check_start,
 )
 from trailblaze.sim.go1 import constants as C
+from trailblaze.sim.go1.custom import RobotSource
+from trailblaze.sim.go1.description import GO1, RobotDescription
 from trailblaze.sim.go1.model import RobotMode, attach_robot, place_robot
 from trailblaze.sim.go1.revision import ModelRevision
 from trailblaze.sim.world.arena import Arena, ObstacleRef
@@ -39,6 +41,8 @@ class WorldInfo:
     """Name prefix of the robot's elements."""
     lidar_site: str = C.LIDAR_SITE
     """Full name of the robot's LiDAR site."""
+    robot: RobotDescription = GO1
+    """The robot's figures (``sim.go1.description``): the Go1's, or a user model's."""
 
     @property
     def obstacle_geom_ids(self) -> np.ndarray:
@@ -55,6 +59,7 @@ def build_world(
     lidar_range: float = 5.0,
     prefix: str = "",
     revision: ModelRevision = "menagerie_2024",
+    source: RobotSource | None = None,
 ) -> tuple[mujoco.MjModel, mujoco.MjData, WorldInfo]:
     """Compile the arena with the robot at ``start_xy`` [world m] heading ``start_yaw`` [rad].
 
@@ -62,7 +67,9 @@ def build_world(
     ``policy.mapping.worlds.check_start`` (WorldError field 'start'). ``rangefinder_beams`` > 0 adds
     the (parked) rangefinder ring of ``trailblaze.sim.world.lidar.add_rangefinder_ring`` with cutoff
     ``lidar_range`` [m], needed by ``MujocoLidar(method="rangefinder")``. The robot is
-    placed with ``place_robot``; ``revision``: the robot model's (``sim.go1.revision``).
+    placed with ``place_robot``; ``revision``: the robot model's (``sim.go1.revision``);
+    ``source``: a user's quadruped MJCF instead of the Go1 (``sim.go1.custom``; its errors are
+    ``RobotFileError``s naming the ``robot.*`` field).
     """
     if start_xy is None:
         start_xy = arena.central_start()
@@ -72,7 +79,7 @@ def build_world(
     cell = arena.world_to_cell((x, y))
     check_start(arena.world, cell)
     spec = arena.world_spec()
-    attach_robot(spec, mode, x, y, start_yaw, prefix, revision)
+    robot = attach_robot(spec, mode, x, y, start_yaw, prefix, revision, source)
     if rangefinder_beams > 0:
         add_rangefinder_ring(spec, rangefinder_beams, lidar_range, prefix + C.LIDAR_SITE)
     with warnings.catch_warnings():
@@ -85,12 +92,13 @@ def build_world(
         body = (model.geom_group == C.ROBOT_GEOM_GROUP) & (model.geom_conaffinity == C.BIT_OBSTACLE)
         model.geom_conaffinity[body] |= C.BIT_FLOOR
     ground_z = 0.0 if arena.ground is None else arena.ground.max_under(x, y, (0.3, 0.2))
-    place_robot(model, data, x, y, start_yaw, prefix, ground_z=ground_z)
+    place_robot(model, data, x, y, start_yaw, prefix, ground_z=ground_z, robot=robot)
     lookup = {}
     for ref in arena.obstacle_refs():
         lookup[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, ref.name)] = ref
     floor = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "floor")
     info = WorldInfo(
-        arena, mode, (x, y), float(start_yaw), cell, lookup, floor, prefix, prefix + C.LIDAR_SITE
+        arena, mode, (x, y), float(start_yaw), cell, lookup, floor, prefix, prefix + C.LIDAR_SITE,
+        robot,
     )
     return model, data, info
