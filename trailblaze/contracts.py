@@ -129,6 +129,8 @@ class RunSummary(_RunSummaryRequired, total=False):
     people_collisions: int
     """Contact episodes between the robot and the walking people (``arena.people``)."""
     terrain: str
+    robot_model: str
+    """``robot.model`` as given: ``go1`` or the quadruped MJCF file's path (docs/ROBOTS.md)."""
     randomized: dict[str, Any]
     control: dict[str, Any]
     move_timeouts: int

@@ -264,7 +264,7 @@ def make_robot(st: RunState, explorer: Any, rec: Recorder | None,
     if arena.ground is not None and s.locomotion == "legged":  # falls relative to the ground
         walker.ground_height = lambda p: ground_below(model, data, p)
         if lid.tilt_with_body:  # the floor filter measures from the ground under the feet
-            support = SupportPlane(model, lambda: walker.gait.stance, info.prefix)
+            support = SupportPlane(model, lambda: walker.gait.stance, info.prefix, info.robot)
             lidar.ground = support.height
     if arena.spec.terrain.bodies_touch_ground and s.locomotion == "legged":
         st.ground = GroundContactMonitor(model, info.prefix)
@@ -279,7 +279,8 @@ def make_robot(st: RunState, explorer: Any, rec: Recorder | None,
             walker.physics_hooks.append(st.pusher)
         mujoco.mj_forward(model, data)
     if s.robot.control.active and s.locomotion == "legged":  # after randomize: its motors
-        st.control = ControlRealism(s.robot.control, model, data, control_rng(s.seed), info.prefix)
+        st.control = ControlRealism(s.robot.control, model, data, control_rng(s.seed), info.prefix,
+                                    info.robot)
         walker.sensor_noise = st.control
         walker.physics_hooks.append(st.control)
     latency = float(st.randomized.get("actuation_latency_s", s.robot.actuation.latency_s))
@@ -295,7 +296,8 @@ def make_robot(st: RunState, explorer: Any, rec: Recorder | None,
     estimator = None
     if loc.mode != "ground_truth" or s.robot.latency_s > 0:
         stance = (lambda: walker.gait.stance) if s.locomotion == "legged" else None
-        estimator = PoseEstimator(loc, model, data, trunk, info.prefix, rng_sensing, stance)
+        estimator = PoseEstimator(loc, model, data, trunk, info.prefix, rng_sensing, stance,
+                                  info.robot)
         if loc.mode != "ground_truth":
             walker.pose_source = estimator.pose
     return RobotPlatform(arena=arena, model=model, data=data, site=site, lidar=lidar,

@@ -183,6 +183,7 @@ def build_summary(s: Scenario, file: str, sha: str, explorer: Any, base: Path | 
         "people_collisions": 0 if st.people is None else st.people.collisions,
         "terrain": s.arena.terrain.kind,
         "controller": s.robot.controller if s.locomotion == "legged" else "planar",
+        "robot_model": s.robot.model,
         "mpc": _mpc(st),
         "randomized": ({**st.randomized, "pushes": st.pusher.count} if st.pusher is not None
                        else dict(st.randomized)),

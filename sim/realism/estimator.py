@@ -41,6 +41,7 @@ from trailblaze.policy.mapping.occupancy import Scan
 from trailblaze.sim.geometry import wrap_angle
 from trailblaze.sim.go1 import constants as C
 from trailblaze.sim.go1 import ik as leg_ik
+from trailblaze.sim.go1.description import GO1, RobotDescription
 
 Pose = tuple[float, float, float]
 """(x [m], y [m], yaw [rad]) in the world frame."""
@@ -54,8 +55,10 @@ class PoseEstimator:
     """The trunk pose the robot believes (``pose()``) next to the simulator's (``truth()``)."""
 
     def __init__(self, cfg: Any, model: mujoco.MjModel, data: mujoco.MjData, trunk: int,
-                 prefix: str, rng: np.random.Generator, stance: Any = None) -> None:
+                 prefix: str, rng: np.random.Generator, stance: Any = None,
+                 robot: RobotDescription = GO1) -> None:
         self.cfg, self.mode, self.data, self.trunk, self.rng = cfg, cfg.mode, data, trunk, rng
+        self.robot = robot  # leg kinematics and foot radius of leg_odometry
         self.t = float(data.time)
         self.est = np.array(self.truth(), dtype=float)
         self.bias = np.zeros(2)
@@ -74,7 +77,7 @@ class PoseEstimator:
                 raise ValueError("localization leg_odometry needs the gait's stance (legged)")
             self.stance = stance
             self._qadr = np.array([model.joint(prefix + n).qposadr[0] for n in C.JOINT_NAMES])
-            self._l1 = leg_ik.LEG_SIDE * C.THIGH_OFFSET_Y
+            self._l1 = robot.l1_array
             self._feet_prev: np.ndarray | None = None
             self._phi_prev: np.ndarray | None = None
             self._stance_prev = [False] * 4
@@ -122,7 +125,9 @@ class PoseEstimator:
         """One leg-odometry step (see the module docstring)."""
         cfg = self.cfg
         q = self.data.qpos[self._qadr] + self.rng.normal(0.0, cfg.encoder_noise_std_rad, 12)
-        feet = leg_ik.HIP_POS + leg_ik.forward(q.reshape(4, 3), self._l1)  # trunk frame
+        r = self.robot
+        feet = r.hip_array + leg_ik.forward(q.reshape(4, 3), self._l1, r.thigh_length,
+                                            r.calf_length)  # trunk frame
         yaw_true = self.truth()[2]
         c, s = math.cos(yaw_true), math.sin(yaw_true)
         tilt = np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]]) @ rot  # roll / pitch only
@@ -149,7 +154,7 @@ class PoseEstimator:
         self.est[2] = yaw
         if prev is None or phi_prev is None or not both:
             return
-        dr = C.FOOT_RADIUS * (phi[both] - phi_prev[both])  # (forward, -sideways) per foot
+        dr = self.robot.foot_radius * (phi[both] - phi_prev[both])  # (forward, -sideways) per foot
         rolled = np.stack([ce * dr[:, 0] + se * dr[:, 1], se * dr[:, 0] - ce * dr[:, 1]], axis=1)
         step = -np.mean(world[both, :2] - prev[both, :2] - rolled, axis=0)
         self.est[0] += float(step[0])

@@ -31,6 +31,7 @@ from pydantic import Field
 
 from trailblaze.sim.geometry import quat_mul
 from trailblaze.sim.go1 import constants as C
+from trailblaze.sim.go1.description import GO1, RobotDescription
 from trailblaze.sim.world.spec import StrictModel
 
 
@@ -70,7 +71,7 @@ class ControlRealism:
     physics hook (every step) that sets the motor PD's noise and torque limits."""
 
     def __init__(self, cfg: Control, model: mujoco.MjModel, data: mujoco.MjData,
-                 rng: np.random.Generator, prefix: str) -> None:
+                 rng: np.random.Generator, prefix: str, robot: RobotDescription = GO1) -> None:
         self.cfg, self.model, self.rng = cfg, model, rng
         joints = [model.joint(prefix + n) for n in C.JOINT_NAMES]
         self.qadr = np.array([j.qposadr[0] for j in joints])
@@ -82,7 +83,7 @@ class ControlRealism:
         self.stall = model.actuator_forcerange[self.act, 1].copy()
         kinds = [C.JOINT_KINDS[k % 3] for k in range(len(C.JOINT_NAMES))]
         self.kinds = kinds
-        self.w0 = np.array([C.JOINT_SPEED_LIMITS[k] for k in kinds])
+        self.w0 = np.array(robot.joint_speed_limits)  # the Go1's: C.JOINT_SPEED_LIMITS
         self.torque_speed = cfg.motor_model == "torque_speed"
         self.pd_noise = cfg.encoder_noise_std_rad > 0 or cfg.encoder_velocity_noise_std_rad_s > 0
         self.wants_every_step = self.torque_speed or self.pd_noise

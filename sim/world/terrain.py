@@ -16,6 +16,7 @@ import mujoco
 import numpy as np
 
 from trailblaze.sim.go1 import constants as C
+from trailblaze.sim.go1.description import GO1, RobotDescription
 from trailblaze.sim.world.spec import Terrain
 
 FLOOR_GEOM_GROUP: int = 1
@@ -235,8 +236,9 @@ class SupportPlane:
     feet have stood it is the level plane through the lowest sole seen (or z = 0)."""
 
     def __init__(self, model: mujoco.MjModel, stance: Callable[[], Sequence[bool]],
-                 prefix: str = "") -> None:
+                 prefix: str = "", robot: RobotDescription = GO1) -> None:
         self.stance = stance
+        self.foot_radius = robot.foot_radius
         self.geoms = np.array([model.geom(prefix + n).id for n in C.FOOT_GEOMS])
         self.soles = np.full((len(self.geoms), 3), np.nan)
         """Each foot's sole point when it last stood, world frame, metres (NaN: not yet)."""
@@ -246,7 +248,7 @@ class SupportPlane:
         down = np.flatnonzero(np.asarray(self.stance(), dtype=bool))
         if down.size:
             self.soles[down] = data.geom_xpos[self.geoms[down]]
-            self.soles[down, 2] -= C.FOOT_RADIUS
+            self.soles[down, 2] -= self.foot_radius
 
     def coefficients(self) -> tuple[float, float, float]:
         """(a, b, c) of the plane z = a + b x + c y."""
