@@ -102,7 +102,8 @@ def _load(path: Path) -> mujoco.MjSpec:
 def _drop_missing_meshes(spec: mujoco.MjSpec, path: Path) -> int:
     """Delete geoms (and meshes) whose mesh file is absent; how many geoms went."""
     folder = path.parent / (spec.meshdir or "")
-    missing = {m.name for m in spec.meshes
+    # A mesh without a name is named after its file (MuJoCo's rule).
+    missing = {m.name or Path(m.file).stem for m in spec.meshes
                if m.file and not (folder / m.file).is_file() and not Path(m.file).is_file()}
     dropped = 0
     for g in list(spec.geoms):
@@ -110,12 +111,13 @@ def _drop_missing_meshes(spec: mujoco.MjSpec, path: Path) -> int:
             spec.delete(g)
             dropped += 1
     for m in list(spec.meshes):
-        if m.name in missing:
+        if (m.name or Path(m.file).stem) in missing:
             spec.delete(m)
     folder_t = path.parent / (spec.texturedir or "")
-    gone = {t.name for t in spec.textures if t.file and not (folder_t / t.file).is_file()}
+    gone = {t.name or Path(t.file).stem for t in spec.textures
+            if t.file and not (folder_t / t.file).is_file()}
     for t in list(spec.textures):
-        if t.name in gone:
+        if (t.name or Path(t.file).stem) in gone:
             spec.delete(t)
     if gone:
         for mat in spec.materials:
@@ -155,9 +157,8 @@ def _leg_names(spec: mujoco.MjSpec, source: RobotSource) -> dict[str, LegMap]:
         foot = given.foot if given and given.foot else None
         if foot is None:
             foot = next((n for n in (leg, f"{leg}_foot") if n in geoms or n in sites), None)
-            if foot is None:
-                raise _err(f"robot.legs.{leg}.foot", f"no foot geom or site {leg!r} or "
-                           f"'{leg}_foot' in the model; name it")
+        if foot is None:
+            foot = _unnamed_foot(spec, names[2], leg)
         elif foot not in geoms and foot not in sites:
             raise _err(f"robot.legs.{leg}.foot", f"no geom or site {foot!r} in the model")
         out[leg] = LegMap(tuple(names), foot)  # type: ignore[arg-type]
@@ -165,6 +166,23 @@ def _leg_names(spec: mujoco.MjSpec, source: RobotSource) -> dict[str, LegMap]:
     if len(set(used)) != 12:
         raise _err("robot.legs", "names the same joint for two places")
     return out
+
+
+def _unnamed_foot(spec: mujoco.MjSpec, knee: str, leg: str) -> str:
+    """Name the lowest collision sphere of the knee's body ``{leg}_foot`` (Menagerie's A1
+    leaves its feet unnamed); its name."""
+    body = spec.joint(knee).parent
+    spheres = [g for g in body.geoms if g.type == mujoco.mjtGeom.mjGEOM_SPHERE
+               and (g.contype or g.conaffinity)]
+    if not spheres:
+        raise _err(f"robot.legs.{leg}.foot", f"no foot geom or site {leg!r} or '{leg}_foot', "
+                   f"and no collision sphere in the body of {knee!r}; name the foot")
+    foot = min(spheres, key=lambda g: float(g.pos[2]))
+    if foot.name:
+        return foot.name
+    _free_name(spec, "geom", f"{leg}_foot", None)
+    foot.name = f"{leg}_foot"
+    return foot.name
 
 
 def _geometry(spec: mujoco.MjSpec, base: str, legs: dict[str, LegMap]

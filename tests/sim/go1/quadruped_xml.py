@@ -12,10 +12,11 @@ LEGS = {"FR": ("rf", 1.0, -1.0), "FL": ("lf", 1.0, 1.0), "RR": ("rh", -1.0, -1.0
 
 def quadruped_xml(thigh: float = 0.24, calf: float = 0.25, hip_x: float = 0.21,
                   hip_y: float = 0.055, offset_y: float = 0.09, trunk_mass: float = 6.5,
-                  foot_radius: float = 0.022) -> str:
-    """MJCF text of the generated quadruped (lengths m, masses kg)."""
+                  foot_radius: float = 0.022, menagerie_names: bool = False) -> str:
+    """MJCF text of the generated quadruped (lengths m, masses kg). ``menagerie_names``: its
+    joints named as Menagerie's (FR_hip_joint, ...) and its feet unnamed, as in its A1."""
     legs = []
-    for pre, sx, sy in LEGS.values():
+    for leg, (pre, sx, sy) in LEGS.items():
         legs.append(f"""
       <body name="{pre}_hip_link" pos="{sx * hip_x} {sy * hip_y} 0">
         <inertial pos="{-0.005 * sx} {0.006 * sy} 0" mass="0.75"
@@ -30,13 +31,23 @@ def quadruped_xml(thigh: float = 0.24, calf: float = 0.25, hip_x: float = 0.21,
             <inertial pos="0.004 0 {-0.6 * calf}" mass="0.24" diaginertia="0.0019 0.0019 0.00005"/>
             <joint name="{pre}_kfe" axis="0 1 0" range="-2.7 -0.7" damping="2" armature="0.01"/>
             <geom type="capsule" size="0.011" fromto="0 0 -0.02 0 0 {-(calf - 0.03)}"/>
-            <geom name="{pre}_sole" type="sphere" size="{foot_radius}" pos="0 0 {-calf}"/>
+            <geom{'' if menagerie_names else f' name="{pre}_sole"'} type="sphere"
+                  size="{foot_radius}" pos="0 0 {-calf}"/>
           </body>
         </body>
       </body>""")
+        if menagerie_names:
+            for ours, theirs in (("hip", "haa"), ("thigh", "hfe"), ("calf", "kfe")):
+                legs[-1] = legs[-1].replace(f'"{pre}_{theirs}"', f'"{leg}_{ours}_joint"')
+    # Motors limited by ctrlrange; with Menagerie's names, position servos by forcerange.
+    act = ('<position name="{n}" joint="{jn}" kp="100" forcerange="{lo} {hi}"/>'
+           if menagerie_names else
+           '<motor name="{n}" joint="{jn}" gear="1" ctrlrange="{lo} {hi}"/>')
     acts = "\n".join(
-        f'    <motor name="{pre}_{j}_motor" joint="{pre}_{j}" gear="1" ctrlrange="{-lim} {lim}"/>'
-        for pre, _, _ in LEGS.values() for j, lim in (("haa", 28), ("hfe", 28), ("kfe", 42)))
+        "    " + act.format(n=f"{pre}_{j}_act", jn=jn, lo=-lim, hi=lim)
+        for leg, (pre, _, _) in LEGS.items()
+        for j, ours, lim in (("haa", "hip", 28), ("hfe", "thigh", 28), ("kfe", "calf", 42))
+        for jn in ([f"{leg}_{ours}_joint" if menagerie_names else f"{pre}_{j}"]))
     return f"""<mujoco model="generated_quadruped">
   <compiler angle="radian" meshdir="meshes"/>
   <asset><mesh name="torso_visual" file="torso.stl"/></asset>
@@ -63,7 +74,7 @@ LEG_MAP = {leg: {"joints": [f"{pre}_haa", f"{pre}_hfe", f"{pre}_kfe"], "foot": f
 """The ``robot.legs`` mapping of the generated quadruped."""
 
 
-def write_quadruped(folder: Path, **kw: float) -> Path:
+def write_quadruped(folder: Path, **kw: float | bool) -> Path:
     """Write the generated quadruped to ``folder/quadruped.xml``; its path."""
     path = folder / "quadruped.xml"
     path.write_text(quadruped_xml(**kw), encoding="utf-8")

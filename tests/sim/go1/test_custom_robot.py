@@ -63,6 +63,16 @@ def test_the_description_comes_from_the_file(tmp_path: Path) -> None:
     assert set(model.geom_conaffinity[feet].tolist()) == {C.FOOT_CONAFFINITY}
 
 
+def test_menagerie_names_need_no_mapping(tmp_path: Path) -> None:
+    """Joints named as Menagerie's, feet unnamed (its A1), position servos: found unaided."""
+    spec, d = robot_spec_from_file(RobotSource(write_quadruped(tmp_path, menagerie_names=True)))
+    assert (d.thigh_length, d.calf_length, d.foot_radius) == pytest.approx((0.24, 0.25, 0.022))
+    assert d.torque_limits == (28.0, 28.0, 42.0) * 4  # the servos' forcerange
+    model = spec.compile()
+    for name in C.FOOT_GEOMS:
+        assert model.geom_size[model.geom(name).id, 0] == pytest.approx(0.022)
+
+
 def test_the_go1_file_read_as_any_model_gives_the_go1_figures() -> None:
     """go1.xml has Menagerie's names: read through the same path, its figures are GO1's."""
     _, d = robot_spec_from_file(RobotSource(C.GO1_XML))
@@ -140,3 +150,17 @@ def test_the_generated_robot_explores_lab_6x5(tmp_path: Path, controller: str) -
     assert summary["collisions"] == 0 and summary["fall"] is None
     assert summary["coverage"] >= s.limits.target_coverage
     assert summary["controller"] == controller
+
+
+def test_planar_mode_freezes_the_generated_legs_in_its_home_pose(tmp_path: Path) -> None:
+    spec, d = robot_spec_described("planar", source=_source(write_quadruped(tmp_path)))
+    model = spec.compile()
+    assert model.nu == 3 and model.njnt == 3  # planar_x, planar_y, planar_yaw only
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    feet = [data.geom_xpos[model.geom(n).id] - data.xpos[model.body(C.TRUNK_BODY).id]
+            for n in C.FOOT_GEOMS]
+    # Each foot straight below its hip at the home height (less the foot radius).
+    for foot, hip in zip(feet, d.hip_array, strict=True):
+        assert foot[0] == pytest.approx(hip[0], abs=1e-6)
+        assert foot[2] == pytest.approx(-(d.home_trunk_height - d.foot_radius), abs=1e-3)
