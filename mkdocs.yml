@@ -25,6 +25,7 @@ nav:
       - Explorer reference: EXPLORER.md
       - "Hardware realism": REALISM.md
       - "Locomotion stacks": LOCOMOTION.md
+      - "Any quadruped model": ROBOTS.md
       - "Worlds: maps, buildings, people": WORLDS.md
       - Deploying a validated policy: DEPLOY.md
       - ONNX export: ONNX.md
