@@ -110,12 +110,6 @@ class Robot(StrictModel):
     Menagerie's layout: floating base, legs of abduction / hip / knee, a foot per leg;
     relative: from the working directory, else from the scenario file's folder;
     docs/ROBOTS.md)."""
-    legs: dict[Literal["FR", "FL", "RR", "RL"], LegNames] | None = None
-    """With a model file: the joint and foot names of the legs whose names are not
-    Menagerie's (FR_hip_joint, FR_thigh_joint, FR_calf_joint, foot FR)."""
-    lidar_mount: LidarMount | None = None
-    """With a model file: the LiDAR's body and offset (default: the base, 0.1 m above its
-    origin, at lidar.mount_height_m)."""
     lidar: Lidar = Lidar()
     """LiDAR."""
     footprint_m: tuple[_HalfExtent, _HalfExtent] = (0.45, 0.22)
@@ -150,6 +144,12 @@ class Robot(StrictModel):
     """Planar runs only: the robot's velocity tracking (per-axis gain, bias, noise, one
     first-order lag) between the follower's command and the servos, as ``trailblaze calibrate``
     fits it from a log of the real robot; null: ideal servos (every earlier result)."""
+    legs: dict[Literal["FR", "FL", "RR", "RL"], LegNames] | None = None
+    """With a model file: the joint and foot names of the legs whose names are not
+    Menagerie's (FR_hip_joint, FR_thigh_joint, FR_calf_joint, foot FR)."""
+    lidar_mount: LidarMount | None = None
+    """With a model file: the LiDAR's body and offset (default: the base, 0.1 m above its
+    origin, at lidar.mount_height_m)."""
 
     @field_validator("model")
     @classmethod
