@@ -302,6 +302,8 @@ def robot_spec_from_file(source: RobotSource) -> tuple[mujoco.MjSpec, RobotDescr
         spec.delete(el)
     lidar_el = spec.body(lidar_body)
     _rename(spec, "body", base, C.TRUNK_BODY)
+    # Level, at the home height: planar mode rides there (legged: the freejoint places it).
+    base.pos, base.quat = [0.0, 0.0, desc.home_trunk_height], [1.0, 0.0, 0.0, 0.0]
     _rename(spec, "joint", next(j for j in spec.joints if j.type == mujoco.mjtJoint.mjJNT_FREE),
             C.ROOT_JOINT)
     feet = []

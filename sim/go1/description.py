@@ -12,7 +12,7 @@ leg's length.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -85,7 +85,7 @@ class RobotDescription:
 GO1 = RobotDescription(
     name="go1",
     hip_pos=tuple((*C.HIP_OFFSETS_XY[leg], 0.0) for leg in C.LEG_NAMES),
-    l1=tuple(float(v) for v in np.array([-1.0, 1.0, -1.0, 1.0]) * C.THIGH_OFFSET_Y),  # type: ignore[arg-type]
+    l1=(-C.THIGH_OFFSET_Y, C.THIGH_OFFSET_Y, -C.THIGH_OFFSET_Y, C.THIGH_OFFSET_Y),
     thigh_length=C.THIGH_LENGTH,
     calf_length=C.CALF_LENGTH,
     foot_radius=C.FOOT_RADIUS,
@@ -135,4 +135,4 @@ def derived(name: str, hip_pos: np.ndarray, l1: np.ndarray, thigh_length: float,
 
 
 __all__ = ["FALL_HEIGHT_FRACTION", "GO1", "HOME_HEIGHT_FRACTION", "STANCE_HEIGHT_FRACTION",
-           "RobotDescription", "derived", "replace", "standing_angles"]
+           "RobotDescription", "derived", "standing_angles"]

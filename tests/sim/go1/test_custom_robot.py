@@ -160,7 +160,8 @@ def test_planar_mode_freezes_the_generated_legs_in_its_home_pose(tmp_path: Path)
     mujoco.mj_forward(model, data)
     feet = [data.geom_xpos[model.geom(n).id] - data.xpos[model.body(C.TRUNK_BODY).id]
             for n in C.FOOT_GEOMS]
-    # Each foot straight below its hip at the home height (less the foot radius).
+    # Each foot straight below its hip, its sole on the floor.
+    assert data.xpos[model.body(C.TRUNK_BODY).id][2] == pytest.approx(d.home_trunk_height)
     for foot, hip in zip(feet, d.hip_array, strict=True):
         assert foot[0] == pytest.approx(hip[0], abs=1e-6)
         assert foot[2] == pytest.approx(-(d.home_trunk_height - d.foot_radius), abs=1e-3)
