@@ -149,7 +149,7 @@ def test_the_generated_robot_explores_lab_6x5(tmp_path: Path, controller: str) -
     assert summary["status"] == "target_reached", summary["reason"]
     assert summary["collisions"] == 0 and summary["fall"] is None
     assert summary["coverage"] >= s.limits.target_coverage
-    assert summary["controller"] == controller
+    assert summary["controller"] == controller and summary["robot_model"] == "quadruped.xml"
 
 
 def test_planar_mode_freezes_the_generated_legs_in_its_home_pose(tmp_path: Path) -> None:
