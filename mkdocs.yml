@@ -26,6 +26,7 @@ nav:
       - "Hardware realism": REALISM.md
       - "Margins to failure": MARGINS.md
       - "Locomotion stacks": LOCOMOTION.md
+      - "Any quadruped model": ROBOTS.md
       - "Worlds: maps, buildings, people": WORLDS.md
       - Deploying a validated policy: DEPLOY.md
       - ONNX export: ONNX.md

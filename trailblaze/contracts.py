@@ -140,6 +140,8 @@ class RunSummary(_RunSummaryRequired, total=False):
     dropoffs: int
     """Entries of the robot's footprint into a hole in the floor (``arena.indoor.dropoff``)."""
     terrain: str
+    robot_model: str
+    """``robot.model`` as given: ``go1`` or the quadruped MJCF file's path (docs/ROBOTS.md)."""
     randomized: dict[str, Any]
     control: dict[str, Any]
     move_timeouts: int

@@ -38,7 +38,7 @@ from trailblaze.policy.explorers.episode import Episode, StepResult
 from trailblaze.policy.mapping.dynamic import LiveMap
 from trailblaze.policy.mapping.occupancy import OccupancyMap
 from trailblaze.policy.mapping.worlds import WorldError, check_start, random_start
-from trailblaze.sim.episode.build import input_error, load_explorer
+from trailblaze.sim.episode.build import input_error, load_explorer, robot_source
 from trailblaze.sim.episode.ends import finished, pacing_window, reachable_frontiers
 from trailblaze.sim.episode.interrupts import SignalGuard
 from trailblaze.sim.episode.motion import MotionWatch
@@ -122,7 +122,7 @@ def run_scenario(
         try:
             try:
                 explorer.reset(rng_explorer)  # a plugin's own code: its failure is an error
-                robot = make_robot(state, explorer, rec, rng_sensing)
+                robot = make_robot(state, explorer, rec, rng_sensing, file=file)
                 log_setting(rec, state, spec, text)
                 _explore(state, robot, explorer, stop, on_progress)
             except KeyboardInterrupt:
@@ -171,26 +171,31 @@ def build_setting(scenario: Scenario, file: str = "<scenario>", sensing: bool = 
             check_start(arena.world, start)
     except WorldError as err:
         raise input_error(err, file) from None
+    robot_source(scenario, file, check=True)  # a robot.model file that does not fit
     if sensing:
         return arena, start, rng_explorer, streams.get("sensing")
     return arena, start, rng_explorer
 
 
 def make_robot(st: RunState, explorer: Any, rec: Recorder | None,
-               rng_sensing: np.random.Generator | None = None) -> RobotPlatform:
+               rng_sensing: np.random.Generator | None = None, file: str = "<scenario>",
+               ) -> RobotPlatform:
     """The world model with the robot at the start cell's centre, its LiDAR, collision
     monitor, walker and pose estimate: the episode's platform (``explorer``: whose graph the
     recording draws; None draws the paper's graph; ``rng_sensing``: the sensor noise's
-    generator, default the seed's stream ``sensing``; ``rec`` None: a ``NullRecorder``)."""
+    generator, default the seed's stream ``sensing``; ``rec`` None: a ``NullRecorder``;
+    ``file``: the scenario file a relative robot.model path is read from)."""
     s, arena = st.scenario, st.arena
     rec = rec if rec is not None else NullRecorder()
     streams = RunStreams(s.seed)
     lid = s.robot.lidar
     start_xy = arena.grid.cell_center(*st.start)
     model, data, info = build_world(arena, s.locomotion, start_xy, 0.0, prefix=ROBOT_PREFIX,
-                                    revision=s.robot.model_revision)
+                                    revision=s.robot.model_revision,
+                                    source=robot_source(s, file))
     site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, info.lidar_site)
-    model.site_pos[site, 2] = lid.mount_height_m  # scan plane above the trunk origin
+    if s.robot.lidar_mount is None:  # else the mount's offset placed it
+        model.site_pos[site, 2] = lid.mount_height_m  # scan plane above the trunk origin
     mujoco.mj_forward(model, data)
     if rng_sensing is None:
         rng_sensing = streams.get("sensing")
@@ -201,7 +206,8 @@ def make_robot(st: RunState, explorer: Any, rec: Recorder | None,
                         dropout=lid.dropout, quantization_m=lid.quantization_m,
                         tilt_with_body=lid.tilt_with_body, rng=rng_sensing,
                         min_range_m=lid.min_range_m, scan_period_s=lid.scan_period_s,
-                        dropout_run_beams=lid.dropout_run_beams, dropout_rng=streams.get("lidar_dropout"))
+                        dropout_run_beams=lid.dropout_run_beams,
+                        dropout_rng=streams.get("lidar_dropout"))
     lidar.surfaces = SurfaceModel.of_arena(arena, model)  # dark surfaces (indoor)
     trunk = model.body(info.prefix + C.TRUNK_BODY).id
     monitor = CollisionMonitor(model, info.obstacles.keys(), trunk_body=trunk, cull_far=True)
@@ -211,7 +217,8 @@ def make_robot(st: RunState, explorer: Any, rec: Recorder | None,
         walker = TrackedWalker(model, data, s.robot.tracking, streams.get("tracking"),
                                info.prefix)
     else:
-        walker = make_walker(model, data, s.locomotion, s.robot.controller, prefix=info.prefix)
+        walker = make_walker(model, data, s.locomotion, s.robot.controller, prefix=info.prefix,
+                             robot=info.robot)
     st.walker = walker
     if s.arena.people.count:  # walking people, seen through the LiDAR only
         ppl = s.arena.people
@@ -229,7 +236,7 @@ def make_robot(st: RunState, explorer: Any, rec: Recorder | None,
     if arena.ground is not None and s.locomotion == "legged":  # falls relative to the ground
         walker.ground_height = lambda p: ground_below(model, data, p)
         if lid.tilt_with_body:  # the floor filter measures from the ground under the feet
-            support = SupportPlane(model, lambda: walker.gait.stance, info.prefix)
+            support = SupportPlane(model, lambda: walker.gait.stance, info.prefix, info.robot)
             lidar.ground = support.height
     if arena.spec.terrain.bodies_touch_ground and s.locomotion == "legged":
         st.ground = GroundContactMonitor(model, info.prefix)
@@ -244,7 +251,7 @@ def make_robot(st: RunState, explorer: Any, rec: Recorder | None,
         mujoco.mj_forward(model, data)
     if s.robot.control.active and s.locomotion == "legged":  # after randomize: its motors
         st.control = ControlRealism(s.robot.control, model, data, streams.get("control"),
-                                    info.prefix)
+                                    info.prefix, info.robot)
         walker.sensor_noise = st.control
         walker.physics_hooks.append(st.control)
     if "joint_offset_rad" in st.randomized and s.locomotion == "legged":  # unknown offsets
@@ -266,7 +273,8 @@ def make_robot(st: RunState, explorer: Any, rec: Recorder | None,
     estimator = None
     if loc.mode != "ground_truth" or s.robot.latency_s > 0:
         stance = (lambda: walker.gait.stance) if s.locomotion == "legged" else None
-        estimator = PoseEstimator(loc, model, data, trunk, info.prefix, rng_sensing, stance)
+        estimator = PoseEstimator(loc, model, data, trunk, info.prefix, rng_sensing, stance,
+                                  info.robot)
         estimator.encoder_offset = np.asarray(st.randomized.get("joint_offset_rad", 0.0))
         if loc.mode != "ground_truth":
             walker.pose_source = estimator.pose

@@ -48,4 +48,5 @@ def test_joint_offsets_draw_from_their_own_stream(quick_scenario) -> None:
     child = np.random.SeedSequence(5).spawn(REALISM + 1)[REALISM]
     tracking = np.random.default_rng(child.spawn(TRACKING + 1)[TRACKING]).random()
     streams = RunStreams(5)
-    assert streams.get("tracking").random() == tracking != streams.field("joint_offset_rad").random()
+    offsets = streams.field("joint_offset_rad").random()
+    assert streams.get("tracking").random() == tracking != offsets

@@ -12,11 +12,11 @@ import pytest
 from trailblaze.policy.mapping.grid import GridSpec
 from trailblaze.policy.mapping.occupancy import OccupancyMap, Scan, uniform_angles
 from trailblaze.sim.cli import main
+from trailblaze.sim.episode.streams import RunStreams
 from trailblaze.sim.go1.model import place_robot
 from trailblaze.sim.world.arena import build_arena
 from trailblaze.sim.world.assembly import build_world
 from trailblaze.sim.world.lidar import MujocoLidar
-from trailblaze.sim.episode.streams import RunStreams
 from trailblaze.sim.world.lidar_effects import clustered_dropout
 from trailblaze.sim.world.spec import ArenaSpec
 
