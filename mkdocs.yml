@@ -24,6 +24,7 @@ nav:
   - Reference:
       - Explorer reference: EXPLORER.md
       - "Hardware realism": REALISM.md
+      - "Sensors as they are": SENSORS.md
       - "Margins to failure": MARGINS.md
       - "Locomotion stacks": LOCOMOTION.md
       - "Any quadruped model": ROBOTS.md
