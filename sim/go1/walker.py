@@ -88,8 +88,7 @@ class Walker:
         self.actuation: ActuationHook | None = None
         """Carries the joint targets to the motors (a delay); None: ``ctrl`` acts at once."""
         self.lag_s = 0.0
-        """The actuation delay the controller is built for (the robot's nominal figure, s);
-        > 0 selects the lag-aware gains (``WalkerConfig.lag_attitude_gain``)."""
+        """The robot's nominal actuation delay, s: > 0 selects ``lag_attitude_gain``."""
         self.cmd = np.zeros(3)
         self.yaw_ref: float | None = None
         self._warn0 = self._bad_warnings()
