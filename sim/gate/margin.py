@@ -216,10 +216,13 @@ def plot_margin(doc: dict[str, Any], path: Path) -> None:
                        color="#2e7d32" if ok else "#c62828", zorder=3)
     if doc["passes_up_to"] is not None:
         ax.axvline(doc["passes_up_to"], color="#2e7d32", ls="--",
-                   label=f"passes up to {_fmt(doc['passes_up_to'])}")
+                   label=f"passes {'down' if doc['lo'] > doc['hi'] else 'up'} to "
+                         f"{_fmt(doc['passes_up_to'])}")
     if doc["fails_at"] is not None:
         ax.axvline(doc["fails_at"], color="#c62828", ls=":",
                    label=f"fails at {_fmt(doc['fails_at'])}")
+    seeds = sorted({r["seed"] for lv in doc["levels"] for r in lv["runs"]})
+    ax.set_yticks(seeds)  # whole seeds, not a continuous axis
     ax.set_xlabel(doc["key"])
     ax.set_ylabel("seed")
     ax.set_title(f"margin to failure: {doc['entry']} (o pass, x fail)", fontsize=10)
