@@ -102,6 +102,12 @@ def test_signal_mid_run_is_clean(sig: signal.Signals, tmp_path: Path) -> None:
     deadline = time.monotonic() + 90
     while not rrd.exists() and time.monotonic() < deadline and proc.poll() is None:
         time.sleep(0.2)
+    first = rrd.stat().st_size if rrd.exists() else 0
+    # the recorder flushes its columns each second once moves are made: a grown file means
+    # the run is past its set-up (a loaded machine can take seconds before the first move)
+    while (rrd.exists() and rrd.stat().st_size == first and time.monotonic() < deadline
+           and proc.poll() is None):
+        time.sleep(0.2)
     time.sleep(1.5)  # well inside the run: several moves in (a whole run is minutes)
     assert proc.poll() is None, proc.communicate()
     proc.send_signal(sig)
