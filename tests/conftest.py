@@ -58,3 +58,34 @@ def one_line(capsys: pytest.CaptureFixture[str]) -> Callable[..., str]:
         return lines[0]
 
     return check
+
+
+@pytest.fixture
+def wait_until_moving() -> Callable[..., None]:
+    """``wait_until_moving(rrds, proc, timeout)``: returns once every recording has been written
+    at three moments at least 0.5 s apart after it appeared, i.e. the run has made moves.
+
+    The recorder flushes its buffered columns only when it logs a decision (at the first, then
+    at most once a second), so a file that grew a third time is past decision 0's move: a
+    signal then finds ``decisions >= 1`` however loaded the machine is (a fixed sleep after the
+    file appeared did not, on CI's two cores)."""
+    import time
+
+    def wait(rrds: list[Path], proc, timeout: float = 120.0) -> None:
+        deadline = time.monotonic() + timeout
+        seen = {p: (None, 0, 0.0) for p in rrds}  # size, growths, when the last one counted
+        while any(n < 3 for _, n, _ in seen.values()):
+            assert proc.poll() is None, proc.communicate()
+            assert time.monotonic() < deadline, f"the runs did not get moving: {seen}"
+            now = time.monotonic()
+            for p, (size, n, at) in seen.items():
+                if not p.exists():
+                    continue
+                s = p.stat().st_size
+                if size is None:
+                    seen[p] = (s, 0, now)
+                elif s != size and now - at >= 0.5:
+                    seen[p] = (s, n + 1, now)
+            time.sleep(0.1)
+
+    return wait

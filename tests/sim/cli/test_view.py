@@ -93,12 +93,12 @@ def test_web_viewer_serves_on_loopback_until_ctrl_c(rrd: Path) -> None:
             line, proc.stderr.read() if proc.poll() is not None and proc.stderr else "")
         hint = proc.stdout.readline() if proc.stdout else ""
         assert f"ssh -L {port}:127.0.0.1:{port} -L {port + 1}:127.0.0.1:{port + 1}" in hint
-        with urllib.request.urlopen(f"http://127.0.0.1:{port}/", timeout=10) as r:
+        with urllib.request.urlopen(f"http://127.0.0.1:{port}/", timeout=30) as r:
             assert r.status == 200 and b"<html" in r.read().lower()
         for p in (port, port + 1):  # web viewer and gRPC server: loopback only
             assert _listening(p) == ["0100007F"], (p, _listening(p))
         proc.send_signal(signal.SIGINT)
-        assert proc.wait(timeout=30) == 130
+        assert proc.wait(timeout=90) == 130
     finally:
         if proc.poll() is None:
             proc.kill()
@@ -124,7 +124,7 @@ def test_connect_streams_live_and_the_file_stays_whole(
                                str(port), "--save", str(received)],
                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
-        deadline = time.monotonic() + 30
+        deadline = time.monotonic() + 90
         while not answers("127.0.0.1", port, 0.5):
             assert server.poll() is None and time.monotonic() < deadline
             time.sleep(0.2)
@@ -135,7 +135,7 @@ def test_connect_streams_live_and_the_file_stays_whole(
         capsys.readouterr()
     finally:
         server.send_signal(signal.SIGINT)
-        server.wait(timeout=30)
+        server.wait(timeout=90)
     summary = read_summary(out)
     assert summary["decisions"] == 3
     assert main(["inspect", str(out), "--json"]) == 0  # the file: whole, as without --connect

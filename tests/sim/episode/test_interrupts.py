@@ -44,27 +44,18 @@ def _cli(args: list[str], cwd: Path) -> subprocess.Popen:
     )
 
 
-def _wait_for(paths: list[Path], proc: subprocess.Popen, timeout: float = 120.0) -> None:
-    deadline = time.monotonic() + timeout
-    while not all(p.exists() for p in paths):
-        assert proc.poll() is None, proc.communicate()
-        assert time.monotonic() < deadline, "the runs did not start"
-        time.sleep(0.2)
-
-
 def _verified(rrd: Path) -> None:
     out = subprocess.run([str(RERUN), "rrd", "verify", str(rrd)], capture_output=True,
                          text=True, timeout=60)
     assert out.returncode == 0, out.stdout + out.stderr
 
 
-def test_sigterm_legged_run(tmp_path: Path) -> None:
+def test_sigterm_legged_run(tmp_path: Path, wait_until_moving) -> None:
     scen = _long(tmp_path)
     rrd, out = tmp_path / "run.rrd", tmp_path / "summary.json"
     proc = _cli(["run", str(scen), "--rrd", str(rrd), "--summary", str(out), "--no-progress"],
                 tmp_path)
-    _wait_for([rrd], proc)
-    time.sleep(2.0)  # standing and the first moves
+    wait_until_moving([rrd], proc, timeout=180.0)
     assert proc.poll() is None, proc.communicate()
     proc.send_signal(signal.SIGTERM)
     _, err = proc.communicate(timeout=120)
@@ -77,13 +68,13 @@ def test_sigterm_legged_run(tmp_path: Path) -> None:
     assert read_summary(rrd) == s
 
 
-def _interrupt_two_runs(args: list[str], out: Path, cwd: Path, start_timeout: float) -> None:
-    """Start the sweep, SIGINT its process group once runs 0 and 1 record, check the result:
-    exit 130, one line, both runs stored as interrupted with verifying recordings."""
+def _interrupt_two_runs(args: list[str], out: Path, cwd: Path, start_timeout: float,
+                        wait_until_moving) -> None:
+    """Start the sweep, SIGINT its process group once runs 0 and 1 have made moves, check the
+    result: exit 130, one line, both runs stored as interrupted with verifying recordings."""
     proc = _cli(args, cwd)
     rrds = [out / "recordings" / "big" / f"{k}.rrd" for k in (0, 1)]
-    _wait_for(rrds, proc, timeout=start_timeout)
-    time.sleep(2.0)
+    wait_until_moving(rrds, proc, timeout=start_timeout)
     assert proc.poll() is None, proc.communicate()
     os.killpg(proc.pid, signal.SIGINT)
     _, err = proc.communicate(timeout=180)
@@ -100,13 +91,13 @@ def _interrupt_two_runs(args: list[str], out: Path, cwd: Path, start_timeout: fl
         assert read_summary(rrd)["decisions"] == stored["decisions"]
 
 
-def test_ctrl_c_sweep_is_resumable(tmp_path: Path) -> None:
+def test_ctrl_c_sweep_is_resumable(tmp_path: Path, wait_until_moving) -> None:
     """Ctrl-C in a terminal (SIGINT to the job's process group) mid-sweep."""
     scen = _long(tmp_path, "big")
     out = tmp_path / "sweep"
     args = ["sweep", str(scen), "--seeds", "0:3", "--workers", "2", "--out", str(out),
             "--locomotion", "legged", "--recordings", "--no-progress"]
-    _interrupt_two_runs(args, out, tmp_path, start_timeout=120.0)
+    _interrupt_two_runs(args, out, tmp_path, 180.0, wait_until_moving)
     assert not (out / "recordings" / "big" / "2.rrd").exists()
     summary = json.loads((out / "summary.json").read_text())
     assert summary["interrupted"] and summary["not_run"] == 1
@@ -147,14 +138,14 @@ def test_killed_worker_is_not_a_finished_run(tmp_path: Path) -> None:
     assert [s.seed for s in pending(specs, out)[0]] == [0]
 
 
-def test_ctrl_c_ray_sweep_is_resumable(tmp_path: Path) -> None:
+def test_ctrl_c_ray_sweep_is_resumable(tmp_path: Path, wait_until_moving) -> None:
     """The same Ctrl-C on the Ray backend (a local Ray instance started by the sweep)."""
     pytest.importorskip("ray", reason="Ray is optional: pip install 'trailblaze[ray]'")
     scen = _long(tmp_path, "big")
     out = tmp_path / "sweep"
     args = ["sweep", str(scen), "--seeds", "0:2", "--workers", "2", "--out", str(out),
             "--locomotion", "legged", "--recordings", "--no-progress", "--backend", "ray"]
-    _interrupt_two_runs(args, out, tmp_path, start_timeout=240.0)
+    _interrupt_two_runs(args, out, tmp_path, 300.0, wait_until_moving)
     specs = plan([scen], range(2), field_overrides(locomotion="legged"), out, recordings=True)
     todo, done = pending(specs, out)
     assert [s.seed for s in todo] == [0, 1] and done == []

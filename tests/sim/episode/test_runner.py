@@ -8,7 +8,6 @@ import os
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
@@ -83,7 +82,7 @@ def test_budget_spent(tmp_path: Path) -> None:
 
 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
-def test_signal_mid_run_is_clean(sig: signal.Signals, tmp_path: Path) -> None:
+def test_signal_mid_run_is_clean(sig: signal.Signals, tmp_path: Path, wait_until_moving) -> None:
     """Ctrl-C / SIGTERM: the move in progress ends, then summary and recording are written."""
     scen = tmp_path / "long.yaml"
     scen.write_text(QUICK.read_text().replace("name: quick", "name: long")
@@ -99,16 +98,7 @@ def test_signal_mid_run_is_clean(sig: signal.Signals, tmp_path: Path) -> None:
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=tmp_path,
         env={**os.environ, "PYTHONPATH": str(ROOT)},
     )
-    deadline = time.monotonic() + 90
-    while not rrd.exists() and time.monotonic() < deadline and proc.poll() is None:
-        time.sleep(0.2)
-    first = rrd.stat().st_size if rrd.exists() else 0
-    # the recorder flushes its columns each second once moves are made: a grown file means
-    # the run is past its set-up (a loaded machine can take seconds before the first move)
-    while (rrd.exists() and rrd.stat().st_size == first and time.monotonic() < deadline
-           and proc.poll() is None):
-        time.sleep(0.2)
-    time.sleep(1.5)  # well inside the run: several moves in (a whole run is minutes)
+    wait_until_moving([rrd], proc, timeout=180.0)
     assert proc.poll() is None, proc.communicate()
     proc.send_signal(sig)
     _, err = proc.communicate(timeout=120)
