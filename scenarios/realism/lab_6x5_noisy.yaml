@@ -11,6 +11,10 @@ arena:
   obstacles:
     boxes: {count: 4, half_extent_m: [0.35, 0.45], height_m: 0.5, snap_to_cells: true}
   walls: {enabled: false}
+  # Every free cell reachable: a draw with a cell boxed in by blocks and the arena's edge
+  # (no way in, 4-connected) is drawn again; it capped coverage below the target
+  # (seeds 103, 116, 119 of 100-129: 25 of 26 free cells reachable).
+  connected_free: true
 robot:
   model: go1
   lidar: {beams: 360, range_m: 2.12, mount_height_m: 0.1, noise_std_m: 0.02, dropout: 0.01,

@@ -41,6 +41,22 @@ def test_paper_settings() -> None:
         assert lab.arena.obstacles.boxes.count > 0
 
 
+@pytest.mark.parametrize("name", ["lab_4x5", "lab_6x5"])
+def test_the_lab_arenas_leave_no_free_cell_walled_off(name: str) -> None:
+    """Seeds 103, 107, 116, 119 drew a free cell boxed in by blocks and the arena's edge
+    (no 4-connected way in: the explorer can neither reach nor see it, and coverage, counted
+    over every free cell, stayed under the target); such a draw is drawn again."""
+    from trailblaze.policy.mapping.worlds import largest_free_region
+    from trailblaze.sim.episode.runner import build_setting
+    from trailblaze.sim.scenario.loading import override
+
+    base = load_scenario(ROOT / "scenarios" / f"{name}.yaml")
+    assert base.arena.connected_free
+    for seed in (0, 103, 107, 116, 119):
+        world = build_setting(override(base, {"seed": seed}))[0].world
+        assert int(largest_free_region(world.occupied).sum()) == world.n_free, seed
+
+
 BAD = {
     "unknown_key": ("name: x\narena: {sise_m: [8, 8]}\n", "arena.sise_m", "allowed: size_m"),
     "wrong_type": ("name: x\nseed: three\n", "seed", "must be an integer"),
