@@ -35,6 +35,8 @@ examples:
   trailblaze margin utility --scenario realism/hardware_like --seeds 0:3 \\
       --vary randomize.push.velocity_mps=0:1.5 --out runs/validate/margins/push
   trailblaze margin utility --scenario realism/hardware_like --vary randomize.friction=1.0:0.1
+  trailblaze margin utility --scenario realism/hardware_like --set robot.controller=mpc \\
+      --vary robot.actuation.latency_s=0:0.12 --out runs/margin-mpc
 """
 
 
@@ -57,6 +59,9 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
                    help="stop when the pass / fail values are this close (default |HI-LO|/16)")
     p.add_argument("--out", metavar="DIR", default="runs/margin",
                    help="output folder (default runs/margin)")
+    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", dest="set_fields",
+                   help="override a scenario field at every level, the value read as YAML "
+                   "(repeatable; over the suite entry's overrides): --set robot.controller=mpc")
     return p
 
 
@@ -73,6 +78,7 @@ def run(args: argparse.Namespace) -> int:
         sentence,
     )
     from trailblaze.sim.gate.suite import load_suite
+    from trailblaze.sim.scenario.loading import apply_options, load_scenario, parse_set
 
     key, lo, hi = parse_vary(args.vary)
     seeds = parse_seeds(args.seeds)
@@ -92,6 +98,11 @@ def run(args: argparse.Namespace) -> int:
     entry = next((e for e in suite.entries
                   if e.scenario_path.resolve() == Path(path).resolve()), None)
     overrides = dict(entry.overrides) if entry is not None else dict(fields)
+    sets = parse_set(args.set_fields)
+    if key in sets:
+        raise InputError(f"{key} is the field --vary searches", field=f"--set {key}")
+    apply_options(load_scenario(path), sets, {k: f"--set {k}" for k in sets})
+    overrides.update(sets)
     criteria = entry.criteria if entry is not None else suite.model.criteria
     label = entry.label if entry is not None else Path(path).stem
     task = MarginTask(Path(path).resolve(), key, lo, hi, seeds, overrides, criteria, label, tol)
@@ -105,6 +116,7 @@ def run(args: argparse.Namespace) -> int:
     doc["command"] = shlex.join(["trailblaze", "margin", args.explorer, "--scenario",
                                  args.scenario, "--seeds", args.seeds, "--vary", args.vary,
                                  "--suite", args.suite, "--out", args.out]
+                                + [f"--set={kv}" for kv in args.set_fields]
                                 + (["--tolerance", str(args.tolerance)]
                                    if args.tolerance is not None else []))
     (out / "margin.json").write_text(json.dumps(doc, indent=1) + "\n", encoding="utf-8")

@@ -65,6 +65,10 @@ def test_the_margin_of_the_lidar_range_is_bracketed_by_a_pass_and_a_fail(
     (["--vary", "robot.nothing=0:1"], "--vary"),
     (["--vary", "robot.actuation.latency_s=0:0.1", "--seeds", "3:1"], "--seeds"),
     (["--vary", "robot.actuation.latency_s=0:0.1", "--scenario", "nope"], "--scenario"),
+    (["--vary", "robot.actuation.latency_s=0:0.1", "--set", "robot.controller=wheels"],
+     "--set robot.controller"),
+    (["--vary", "robot.actuation.latency_s=0:0.1", "--set", "robot.actuation.latency_s=0.02"],
+     "--set robot.actuation.latency_s"),
 ])
 def test_bad_margin_input_exits_2_naming_the_option(args: list[str], needle: str,
                                                     tmp_path: Path, one_line,
@@ -74,6 +78,20 @@ def test_bad_margin_input_exits_2_naming_the_option(args: list[str], needle: str
     assert main(base + args) == 2
     one_line(needle)
     assert not (tmp_path / "runs").exists()
+
+
+def test_set_fields_reach_every_level_and_the_command(tmp_path: Path) -> None:
+    out = tmp_path / "m"
+    assert main(["margin", "frontier", "--scenario", str(SCENARIOS_DIR / "quick.yaml"),
+                 "--seeds", "0:1", "--vary", "robot.lidar.range_m=5:0.3", "--suite",
+                 str(_suite(tmp_path)), "--tolerance", "4", "--out", str(out),
+                 "--set", "robot.lidar.beams=90"]) == 0
+    doc = json.loads((out / "margin.json").read_text())
+    assert "--set=robot.lidar.beams=90" in doc["command"]
+    for lv in doc["levels"]:
+        s = json.loads((out / lv["runs"][0]["summary_file"]).read_text())
+        assert s["scenario_effective"]["robot"]["lidar"]["beams"] == 90
+        assert s["margin"]["overrides"]["robot.lidar.beams"] == 90
 
 
 def test_parse_vary() -> None:
