@@ -24,6 +24,13 @@ class MpcConfig:
     force_weight: cost per N^2 of force; touchdown_drop_m: swing ends this much below the
     nominal stance height (reaches down to uneven ground); velocity_ki [1/s] and
     velocity_int_limit [m/s]: integral correction of the commanded velocity from the measured.
+
+    mu is the box pyramid's (|fx|, |fy| <= mu fz), which reaches sqrt(2) mu on the diagonals:
+    it must sit inside MuJoCo's elliptic cone of the lowest floor friction the robot meets, and
+    hardware_like draws the feet's friction from [0.4, 1.0] (0.4 / sqrt(2) = 0.28). At 0.5 the QP
+    asked the feet for up to 0.71 fz sideways; on a floor of 0.43 a foot slid and the trunk
+    rolled over (hardware_like seed 305). Measured on the loop of ``scripts.mpc_lag_walk`` at
+    floor friction 0.35 (seeds 0-2, 20 ms lag): mu 0.5 fell 2 of 3, 0.3 walked 3 of 3.
     """
 
     period_s: float = 0.3
@@ -33,7 +40,7 @@ class MpcConfig:
     raibert_gain_s: float = 0.1
     horizon: int = 6
     dt_s: float = 0.05
-    mu: float = 0.5
+    mu: float = 0.3
     fz_max_n: float = 150.0
     weights: tuple[float, ...] = (25.0, 25.0, 10.0, 2.0, 2.0, 50.0,
                                   0.5, 0.5, 1.0, 4.0, 4.0, 1.0)
