@@ -113,3 +113,28 @@ def test_a_planar_run_applies_robot_tracking_end_to_end() -> None:
     assert plain["decisions"] == tracked["decisions"] == 3
     # A slower, lagging robot takes longer for the same moves.
     assert tracked["sim_time_s"] > plain["sim_time_s"]
+
+
+def test_the_mpc_friction_pyramid_fits_the_slipperiest_hardware_floor() -> None:
+    """The box pyramid (|fx|, |fy| <= mu fz) reaches sqrt(2) mu on its diagonals; at mu 0.5 it
+    asked a foot on hardware_like's 0.43 floor for 0.71 fz sideways and the foot slid (seed
+    305 fell). The diagonal may exceed the lowest floor friction hardware_like draws by at
+    most 10 %."""
+    from trailblaze.resources import shipped_scenarios
+    from trailblaze.sim.go1.mpc_gait import MpcConfig
+    from trailblaze.sim.scenario.loading import load_scenario
+
+    hw = load_scenario(shipped_scenarios()["realism/hardware_like"])
+    assert hw.randomize.friction is not None
+    assert MpcConfig().mu * np.sqrt(2.0) <= 1.1 * hw.randomize.friction[0]
+
+
+@pytest.mark.slow
+def test_the_mpc_walks_the_hardware_loop_on_a_slippery_floor() -> None:
+    """hardware_like's realism (20 ms lag, pushes, noise) on a 0.35 floor, the loop of
+    scripts.mpc_lag_walk, seed 2: with the pyramid at mu 0.5 the trunk rolled over after
+    4.8 s; at 0.3 the loop is walked."""
+    from scripts.mpc_lag_walk import walk
+
+    out = walk(0.02, 2, "mpc", {}, {"randomize.friction": [0.35, 0.35]})
+    assert out.startswith("ok"), out
