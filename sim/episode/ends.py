@@ -6,6 +6,7 @@ run's ``summary.RunState`` (not imported: the summary imports this module)."""
 
 from __future__ import annotations
 
+import dataclasses
 from typing import Any
 
 import numpy as np
@@ -13,7 +14,7 @@ import numpy as np
 from trailblaze.policy.explorers.classical import bfs_distance, descend
 from trailblaze.policy.explorers.episode import Episode
 from trailblaze.policy.mapping.actions import ACTIONS
-from trailblaze.policy.mapping.grid import FREE, UNKNOWN
+from trailblaze.policy.mapping.grid import FREE, OCCUPIED, UNKNOWN
 from trailblaze.sim.scenario.loading import Scenario
 
 
@@ -51,6 +52,46 @@ def reachable_frontiers(ep: Episode, count: bool = False) -> int:
     return int(np.count_nonzero(targets & (bfs_distance(free, src, None, edges) >= 0)))
 
 
+def map_can_be_wrong(scenario: Scenario) -> bool:
+    """Whether a scan can put a hit in a free cell: noisy or dropped ranges, or a pose that is
+    estimated rather than the simulator's (what turns on the second look, ``second_look``)."""
+    lidar = scenario.robot.lidar
+    return (lidar.noise_std_m > 0 or lidar.dropout > 0
+            or scenario.robot.localization.mode != "ground_truth")
+
+
+def _near(mask: np.ndarray) -> np.ndarray:
+    """Cells with a ``mask`` cell among their 8 neighbours (or themselves)."""
+    pad = np.pad(mask, 1)
+    rows, cols = mask.shape
+    out = np.zeros_like(mask)
+    for di in range(3):
+        for dj in range(3):
+            out |= pad[di : di + rows, dj : dj + cols]
+    return out
+
+
+def second_look(ep: Episode) -> bool:
+    """When no frontier is left to walk to: make the free cells next to a blocked cell that
+    borders an unknown one targets (frontier cells not yet scanned from) for this decision,
+    so the robot scans once from beside it. A blocked cell can be a free cell that a hit,
+    off by the range noise or the pose error at an obstacle's edge, marked occupied before
+    any beam saw its centre: it then hides the unknown cells behind it, and no frontier is
+    left next to them. A scan from beside it that sees its centre frees it (free evidence
+    wins over a hit) and the frontier comes back. Each such cell is a target until the robot
+    has scanned from it once, so the run still ends. True when a target was added."""
+    ctx = ep.context
+    nav = ctx.state
+    hiding = (nav == OCCUPIED) & _near(nav == UNKNOWN)
+    extra = (nav == FREE) & _near(hiding) & (ep.visits == 0) & ~ctx.frontier
+    if not extra.any():
+        return False
+    frontier = ctx.frontier | extra
+    cells = np.argwhere(frontier).astype(ctx.frontier_cells.dtype)
+    ep.context = dataclasses.replace(ctx, frontier=frontier, frontier_cells=cells, cache={})
+    return True
+
+
 def _cells_text(cells: list[tuple[int, int]]) -> str:
     return ", ".join(str(list(c)) for c in cells)
 
@@ -80,7 +121,9 @@ def finished(st: Any) -> bool:
         st.end("target_reached", f"coverage >= {lim.target_coverage}")
         return True
     ep = st.episode
-    if ep is not None and ep.map is not None and not reachable_frontiers(ep):
+    if (ep is not None and ep.map is not None and not reachable_frontiers(ep)
+            and not (map_can_be_wrong(st.scenario) and second_look(ep)
+                     and reachable_frontiers(ep))):
         unknown = int(np.count_nonzero(ep.map.state == UNKNOWN))
         st.end("explored", f"no reachable frontier left: every frontier cell the robot can walk "
                f"to was scanned from; coverage {st.coverage:.3f}, {unknown} cells still "
