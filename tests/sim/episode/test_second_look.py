@@ -59,3 +59,16 @@ def test_once_scanned_from_beside_every_such_cell_nothing_is_added() -> None:
 def test_only_maps_that_can_hold_a_false_hit_get_the_second_look(name, sets, wrong) -> None:
     sc = override(load_scenario(resolve_scenario(name)), sets)
     assert map_can_be_wrong(sc) is wrong
+
+
+@pytest.mark.slow
+def test_hardware_like_seed_6_reaches_the_target_after_a_second_look() -> None:
+    """The run that failed the hardware gate: odometry drift put a box edge's hit into the
+    free cell (3, 5) before any beam saw its centre, which hid the corner (4, 5) behind it
+    with no frontier left (``explored`` at 0.923). Scanning from beside it frees both."""
+    from trailblaze.sim.episode.runner import run_scenario
+
+    sc = override(load_scenario(resolve_scenario("realism/hardware_like")), {"seed": 6})
+    s = run_scenario(sc, handle_signals=False).summary
+    assert s["status"] == "target_reached" and s["coverage"] == 1.0, s["end_reason"]
+    assert s["collisions"] == 0 and s["fall"] is None
