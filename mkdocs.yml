@@ -37,5 +37,6 @@ nav:
   - Figures:
       - Results: RESULTS.md
       - "Worlds: results": WORLDS-RESULTS.md
+      - "Figures re-measured": REMEASURED.md
       - Benchmarks: BENCHMARKS.md
       - Changelog of the figures: CHANGELOG.md
