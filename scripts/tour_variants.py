@@ -163,6 +163,15 @@ def steps(job: tuple[str, dict, int, int]) -> list[int]:
     return got
 
 
+def _value(text: str) -> float | str:
+    """A --param value: a number where it reads as one (``prize=0.3``), else the word
+    (``gain=rays``)."""
+    try:
+        return float(text)
+    except ValueError:
+        return text
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -173,7 +182,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--obstacles", type=int, default=45, help="circles per world")
     p.add_argument("--workers", type=int, default=2)
     a = p.parse_args(argv)
-    params = {k: float(v) for k, _, v in (s.partition("=") for s in a.param)}
+    params = {k: _value(v) for k, _, v in (s.partition("=") for s in a.param)}
     first, _, end = a.worlds.partition(":")
     seeds = list(range(int(first), int(end)))
     if any(s >= 1000 for s in seeds):

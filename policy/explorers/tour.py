@@ -36,6 +36,7 @@ from trailblaze.policy.explorers.utility import (
     unknown_within,
 )
 from trailblaze.policy.mapping.actions import NULL_ACTION
+from trailblaze.policy.mapping.gain import visible_unknown
 from trailblaze.policy.mapping.grid import FREE, UNKNOWN
 
 # Tuned on training worlds 0-9 (nominal, steps to 95 %; docs/EXPLORATION.md, "Tuning").
@@ -49,6 +50,9 @@ at every change); reaching the target or losing it re-plans at once."""
 DEFAULT_PRIZE = 0.3
 """Penalty, in moves per unit of gain, for leaving a cluster out of the tour (0: every
 cluster is in)."""
+
+GAINS = ("disc", "rays")
+"""Information-gain terms ``tour`` can use (``gain``)."""
 
 _EIGHT = np.ones((3, 3), dtype=bool)
 
@@ -81,7 +85,7 @@ class TourExplorer(Explorer):
     def __init__(self, cluster_extent: int = DEFAULT_EXTENT, lam: float = DEFAULT_LAMBDA,
                  max_nodes: int = DEFAULT_MAX_NODES, prize: float = DEFAULT_PRIZE,
                  replan: int = DEFAULT_REPLAN, range_m: float = DEFAULT_RANGE_M,
-                 first_gain: float = 0.0) -> None:
+                 first_gain: float = 0.0, gain: str = "disc", standoff: int = 0) -> None:
         if int(cluster_extent) < 1:
             raise ValueError(f"tour cluster_extent must be >= 1 cell, got {cluster_extent}")
         if not lam >= 0:
@@ -96,6 +100,10 @@ class TourExplorer(Explorer):
             raise ValueError(f"tour gain range must be > 0 m, got {range_m}")
         if not first_gain >= 0:
             raise ValueError(f"tour first_gain must be >= 0, got {first_gain}")
+        if gain not in GAINS:
+            raise ValueError(f"tour gain must be one of {', '.join(GAINS)}, got {gain!r}")
+        if int(standoff) < 0:
+            raise ValueError(f"tour standoff must be >= 0 cells, got {standoff}")
         self.cluster_extent = int(cluster_extent)
         self.lam = float(lam)
         self.max_nodes = int(max_nodes)
@@ -105,6 +113,13 @@ class TourExplorer(Explorer):
         self.first_gain = float(first_gain)
         """Moves per unit of gain taken off the first leg (0: plain path lengths; screened
         on training worlds, docs/EXPLORATION.md: worse than 0)."""
+        self.gain = str(gain)
+        """"disc": unknown cells within range (``unknown_within``); "rays": the unknown
+        cells a scan from the cell would see on the current map (``visible_unknown``)."""
+        self.standoff = int(standoff)
+        """0: viewpoints are the cluster's frontier cells; k > 0: any reachable, unvisited
+        known-free cell within k cells (either way) of the cluster, chosen by d - lambda g
+        (a next-best-view viewpoint: it need not stand on the frontier to see past it)."""
         self.reset(np.random.default_rng(0))
 
     def reset(self, rng: np.random.Generator) -> None:
@@ -139,19 +154,44 @@ class TourExplorer(Explorer):
             return None
         key = np.packbits(goal).tobytes()
         self._age += 1
-        if (self._target is not None and goal[self._target] and self._target != view.cell
-                and (key == self._key or self._age < self.replan)):
+        radius = self.range_m / view.map.grid.resolution
+        ok = goal
+        if self.standoff > 0:  # viewpoints: unvisited known-free cells a path reaches
+            ok = goal | (free & reach & (view.visits == 0))
+        if (self._target is not None and ok[self._target] and self._target != view.cell
+                and (key == self._key or self._age < self.replan)
+                and self._sees(view, self._target, radius)):
             return self._target
         self._age = 0
-        gain = unknown_within(ctx.state == UNKNOWN, self.range_m / view.map.grid.resolution)
+        if self.standoff > 0:
+            ok = ok & ndimage.binary_dilation(goal, _EIGHT, iterations=self.standoff)
+        if self.gain == "rays":
+            gain = np.zeros(goal.shape, dtype=np.int32)
+            cand = np.argwhere(ok)
+            gain[cand[:, 0], cand[:, 1]] = visible_unknown(view.map.state, cand, radius)
+        else:
+            gain = unknown_within(ctx.state == UNKNOWN, radius)
         vps, gs, ds = [], [], []
         for cells in frontier_clusters(goal, self.cluster_extent):
+            if self.standoff > 0:
+                near_c = np.zeros_like(goal)
+                near_c[cells[:, 0], cells[:, 1]] = True
+                near_c = ndimage.binary_dilation(near_c, _EIGHT, iterations=self.standoff) & ok
+                more = np.argwhere(near_c)
+                if gain[more[:, 0], more[:, 1]].max() > 0:
+                    cells = more
             d = d_agent[cells[:, 0], cells[:, 1]].astype(float)
             g = gain[cells[:, 0], cells[:, 1]]
-            k = int(np.lexsort((d, d - self.lam * g))[0])
+            cost = d - self.lam * g
+            if self.gain == "rays":  # a viewpoint that sees nothing only if none sees more
+                cost = cost + 1e6 * (g == 0)
+            k = int(np.lexsort((d, cost))[0])
             vps.append((int(cells[k, 0]), int(cells[k, 1])))
             gs.append(int(g[k]))
             ds.append(int(d[k]))
+        if self.gain == "rays" and max(gs) > 0:  # blind frontiers wait for the last
+            vps, gs, ds = zip(*[c for c in zip(vps, gs, ds, strict=True) if c[1] > 0],
+                              strict=True)
         near = np.argsort(np.asarray(ds), kind="stable")[: self.max_nodes]
         vps = [vps[k] for k in near]
         gs = [gs[k] for k in near]
@@ -184,6 +224,12 @@ class TourExplorer(Explorer):
         self._target = self.tour[0]
         self._key = key
         return self._target
+
+    def _sees(self, view: AgentView, cell: tuple[int, int], radius: float) -> bool:
+        """Whether a scan from ``cell`` would still show an unknown cell (ray gain > 0)."""
+        if self.gain != "rays":
+            return True
+        return bool(visible_unknown(view.map.state, np.array([cell]), radius)[0] > 0)
 
     def act(self, view: AgentView) -> int:
         ctx = view.context

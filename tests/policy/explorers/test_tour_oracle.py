@@ -118,7 +118,7 @@ def test_tour_explores_a_small_world_fully(seed: int) -> None:
 def test_tour_targets_an_unvisited_frontier_first_in_its_tour() -> None:
     env = _env()
     env.reset(seed=3, options={"world": _small_connected_world(3)})
-    ex = TourExplorer()
+    ex = TourExplorer(standoff=0)
     ex.reset(np.random.default_rng(0))
     for _ in range(5):
         view = env.view()
@@ -127,6 +127,44 @@ def test_tour_targets_an_unvisited_frontier_first_in_its_tour() -> None:
         assert view.frontier[target] and view.visits[target] == 0
         assert len(ex.tour) == len(ex.gains) >= 1
         env.step(ex.act(view))
+
+
+@pytest.mark.parametrize("gain", ["disc", "rays"])
+def test_tour_with_either_gain_explores_a_small_world_fully(gain: str) -> None:
+    ex = TourExplorer(gain=gain, standoff=0)
+    cov = _run(ex, 4)
+    assert cov[-1] == 1.0 and _first(cov, 1.0) < 300
+
+
+def test_a_standoff_viewpoint_is_a_free_unvisited_cell_near_the_frontier_that_sees() -> None:
+    from scipy import ndimage
+
+    from trailblaze.policy.mapping.gain import visible_unknown
+
+    env = _env()
+    env.reset(seed=5, options={"world": _small_connected_world(5)})
+    ex = TourExplorer(gain="rays", standoff=2)
+    ex.reset(np.random.default_rng(0))
+    off_frontier = 0
+    for _ in range(40):
+        view = env.view()
+        target = ex.plan(view)
+        if target is None:
+            break
+        near = ndimage.binary_dilation(view.frontier & (view.visits == 0), np.ones((3, 3), bool),
+                                       iterations=2)
+        assert view.map.state[target] == FREE and view.visits[target] == 0 and near[target]
+        assert visible_unknown(view.map.state, np.array([target]), 5.0)[0] > 0
+        off_frontier += not view.frontier[target]
+        env.step(ex.act(view))
+    assert off_frontier > 0  # it does stop short of the frontier
+
+
+def test_tour_rejects_an_unknown_gain_and_a_negative_standoff() -> None:
+    with pytest.raises(ValueError, match="gain must be one of disc, rays"):
+        TourExplorer(gain="cone")
+    with pytest.raises(ValueError, match="standoff"):
+        TourExplorer(standoff=-1)
 
 
 def test_oracle_refuses_without_the_true_map() -> None:
