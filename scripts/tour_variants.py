@@ -1,25 +1,30 @@
-"""Variants of the tour planner screened on TRAINING worlds (none shipped: none beat ``tour``).
+"""Variants of the tour planner screened on TRAINING worlds (``tour``'s own options, its
+ray-cast gain and next-best-view standoff among them, through ``--variant tour --param``).
 
     python -m scripts.tour_variants --variant first_leg --param first_gain=0.15 --worlds 0:20
     python -m scripts.tour_variants --variant switch --param known=0.6 --worlds 0:20
     python -m scripts.tour_variants --variant optimistic --worlds 0:10
     python -m scripts.tour_variants --variant tour --worlds 0:20      # the baselines, as
     python -m scripts.tour_variants --variant utility --worlds 0:20   # shipped
+    python -m scripts.tour_variants --variant tour --param gain=disc --param standoff=0 \
+        --param lam=0.15 --worlds 0:20                                # the first tour
+    python -m scripts.tour_variants --variant tour --param standoff=3 --worlds 0:20
 
 Each episode of the nominal grid world (seed e: world e) runs until 95 % coverage or 1,000
 steps; printed: median and mean steps to 95 % and the medians to 90 and 80 %.
 
-* ``first_leg``: ``tour`` with the first leg of the open path priced d - first_gain * g (the
-  TSP then minimises the path length less first_gain x the first viewpoint's gain: a
-  utility-style first choice with the tour as look-ahead). Path lengths in tenths of a move.
+* ``first_leg``: the first ``tour`` (``FIRST_TOUR``) with the first leg of the open path
+  priced d - first_gain * g (the TSP then minimises the path length less first_gain x the
+  first viewpoint's gain: a utility-style first choice with the tour as look-ahead). Path
+  lengths in tenths of a move.
 * ``switch``: ``utility`` until the known fraction of the map reaches ``known``, then
-  ``tour`` (utility is faster to 80 %, tour from 80 to 95 %).
+  the first ``tour`` (utility is faster to 80 %, that tour from 80 to 95 %).
 * ``optimistic``: a coverage tour on the optimistic map (unknown cells passable): viewpoints
   by greedy cover of the unknown cells that can still be seen (unknown regions touching a
   free cell) with discs of ``radius`` cells, never within ``avoid`` cells of a visited cell;
   the ``tsp_nodes`` nearest in an OR-Tools open path; re-planned when the target is reached,
-  blocked, shows less than half ``min_gain`` or after ``replan`` decisions; ``tour`` where no
-  move leads on.
+  blocked, shows less than half ``min_gain`` or after ``replan`` decisions; the first
+  ``tour`` where no move leads on.
 """
 
 from __future__ import annotations
@@ -38,13 +43,18 @@ from trailblaze.policy.explorers.utility import UtilityFrontierExplorer
 from trailblaze.policy.mapping.gain import unknown_within
 from trailblaze.policy.mapping.grid import FREE, OCCUPIED, UNKNOWN
 
+FIRST_TOUR = {"gain": "disc", "standoff": 0, "lam": 0.15}
+"""The tour planner the first three variants were screened against (viewpoints on frontier
+cells, disc gain); ``--variant tour --param gain=disc --param standoff=0 --param lam=0.15``
+runs it."""
+
 
 class SwitchExplorer(Explorer):
     name = "switch"
 
     def __init__(self, known: float = 0.7) -> None:
         self.known = float(known)
-        self.u, self.t = UtilityFrontierExplorer(), TourExplorer()
+        self.u, self.t = UtilityFrontierExplorer(), TourExplorer(**FIRST_TOUR)
         self.reset(np.random.default_rng(0))
 
     def reset(self, rng: np.random.Generator) -> None:
@@ -66,7 +76,7 @@ class OptimisticTour(Explorer):
                  max_views: int = 60, tsp_nodes: int = 20, avoid: int = 2) -> None:
         self.radius, self.min_gain, self.replan = float(radius), int(min_gain), int(replan)
         self.max_views, self.tsp_nodes, self.avoid = int(max_views), int(tsp_nodes), int(avoid)
-        self.fallback = TourExplorer()
+        self.fallback = TourExplorer(**FIRST_TOUR)
         self.reset(np.random.default_rng(0))
 
     def reset(self, rng: np.random.Generator) -> None:
@@ -134,7 +144,9 @@ class OptimisticTour(Explorer):
 def _make(variant: str, params: dict) -> Explorer:
     if variant == "utility":
         return UtilityFrontierExplorer(**params)
-    if variant in ("first_leg", "tour"):
+    if variant == "first_leg":
+        return TourExplorer(**{**FIRST_TOUR, **params})
+    if variant == "tour":
         return TourExplorer(**params)
     if variant == "switch":
         return SwitchExplorer(**params)

@@ -20,7 +20,8 @@ def test_each_variant_explores_a_small_world_fully(make) -> None:
 def test_first_gain_prices_the_first_leg_by_the_gain() -> None:
     env = _env()
     env.reset(seed=3, options={"world": _small_connected_world(3)})
-    plain, greedy = TourExplorer(), TourExplorer(first_gain=5.0)
+    plain = TourExplorer(gain="disc", standoff=0, lam=0.15)
+    greedy = TourExplorer(first_gain=5.0, gain="disc", standoff=0, lam=0.15)
     for ex in (plain, greedy):
         ex.reset(np.random.default_rng(0))
     view = env.view()

@@ -27,7 +27,8 @@ def make_explorer(name: str, **kwargs) -> Explorer:
     """An explorer by name: a baseline (``frontier``, ``utility``, ``mmpf``, ``random``,
     ``tour``; with keyword parameters for ``utility`` (``lam``, ``range_m``), ``mmpf``
     (``k_attract``, ``link``, ``river``) and ``tour`` (``cluster_extent``, ``lam``,
-    ``max_nodes``, ``prize``, ``replan``), their tuned defaults otherwise), or a GNN (``sga``,
+    ``max_nodes``, ``prize``, ``replan``, ``gain``, ``standoff``), their tuned defaults
+    otherwise), or a GNN (``sga``,
     ``sga-paper``, a checkpoint path; ``greedy``), an exported ``*.onnx`` policy
     (``greedy``), or a plugin ``package.module:attr`` / ``path/file.py:attr``
     (``policy/explorers/plugin.py``; keywords ignored; raises ``PluginLoadError``).

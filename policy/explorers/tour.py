@@ -7,9 +7,15 @@ pockets it passes instead of coming back for them. ``TourExplorer`` does that on
 1. goals: the frontier cells not visited yet that a path reaches (all frontiers if none);
 2. clusters: their 8-connected groups, each cut by a grid of tiles ``cluster_extent`` cells
    wide;
-3. a viewpoint per cluster: its cell minimising d - lambda * g (d: moves from the agent, g:
-   unknown cells within the LiDAR's range, the utility explorer's two terms); the cluster's
-   information gain is its viewpoint's g;
+3. a viewpoint per cluster (next-best-view): among the reachable, unvisited known-free
+   cells within ``standoff`` cells of the cluster, the one minimising d - lambda * g (d:
+   moves from the agent; g: the unknown cells a LiDAR scan from there would see on the
+   current map, occupied cells occluding and unknown ones transparent,
+   ``policy.mapping.gain.visible_unknown``), so the robot need not stand on the frontier to
+   see past it; the cluster's information gain is its viewpoint's g; a cluster no viewpoint
+   sees into (a frontier on an obstacle's unseen inside) waits until no other is left.
+   ``gain="disc", standoff=0, lam=0.15`` is the first tour planner: viewpoints on the
+   frontier cells, g the unknown cells within range (``unknown_within``, no line of sight);
 4. the order: an open-path TSP from the agent's cell through the viewpoints of the
    ``max_nodes`` nearest clusters (path lengths by the planners' wavefront over known free
    cells), solved by OR-Tools (``policy/explorers/tsp.py``); with ``prize`` > 0 a cluster
@@ -30,7 +36,6 @@ from trailblaze.policy.explorers.base import AgentView, Explorer
 from trailblaze.policy.explorers.classical import bfs_distance, descend
 from trailblaze.policy.explorers.tsp import open_path
 from trailblaze.policy.explorers.utility import (
-    DEFAULT_LAMBDA,
     DEFAULT_RANGE_M,
     _from_feasible_neighbours,
     unknown_within,
@@ -50,6 +55,14 @@ at every change); reaching the target or losing it re-plans at once."""
 DEFAULT_PRIZE = 0.3
 """Penalty, in moves per unit of gain, for leaving a cluster out of the tour (0: every
 cluster is in)."""
+
+DEFAULT_TOUR_LAMBDA = 0.3
+"""lambda, moves per unit of (ray-cast) gain in a viewpoint's d - lambda g (screened on
+training worlds 0-19: 0.3 over utility's 0.15)."""
+DEFAULT_GAIN = "rays"
+"""The information gain: visible unknown cells (screened on training worlds 0-19)."""
+DEFAULT_STANDOFF = 2
+"""Viewpoints up to this many cells (either way) from their cluster."""
 
 GAINS = ("disc", "rays")
 """Information-gain terms ``tour`` can use (``gain``)."""
@@ -82,10 +95,11 @@ class TourExplorer(Explorer):
 
     name = "tour"
 
-    def __init__(self, cluster_extent: int = DEFAULT_EXTENT, lam: float = DEFAULT_LAMBDA,
+    def __init__(self, cluster_extent: int = DEFAULT_EXTENT, lam: float = DEFAULT_TOUR_LAMBDA,
                  max_nodes: int = DEFAULT_MAX_NODES, prize: float = DEFAULT_PRIZE,
                  replan: int = DEFAULT_REPLAN, range_m: float = DEFAULT_RANGE_M,
-                 first_gain: float = 0.0, gain: str = "disc", standoff: int = 0) -> None:
+                 first_gain: float = 0.0, gain: str = DEFAULT_GAIN,
+                 standoff: int = DEFAULT_STANDOFF) -> None:
         if int(cluster_extent) < 1:
             raise ValueError(f"tour cluster_extent must be >= 1 cell, got {cluster_extent}")
         if not lam >= 0:
@@ -128,7 +142,7 @@ class TourExplorer(Explorer):
         self.tour: list[tuple[int, int]] = []
         """The viewpoints of the current plan, in visiting order (the first is the target)."""
         self.gains: list[int] = []
-        """Each viewpoint's information gain (unknown cells within range), tour order."""
+        """Each viewpoint's information gain (``gain``'s count of unknown cells), tour order."""
         self.plans = 0
         """TSPs solved this episode."""
         self._age = 0
