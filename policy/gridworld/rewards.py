@@ -28,6 +28,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 REWARDS = ("sge", "sgd", "sgpe", "sga", "fe", "fd", "fpe", "fa")
+TIME_REWARD = "time"
+"""Not the paper's: -1 for every step that ends below rho*, 0 for the one that reaches it, so
+an episode's undiscounted return is minus the steps to the coverage target (what
+``trailblaze eval`` measures); no safety gate, no r_exp, no shaping."""
 
 
 @dataclass(frozen=True)
@@ -46,8 +50,9 @@ class RewardConfig:
     """Use the printed Phi_{t-1} - Phi_t instead of Phi_t - Phi_{t-1} (module docstring)."""
 
     def __post_init__(self) -> None:
-        if self.name not in REWARDS:
-            raise ValueError(f"reward must be one of {', '.join(REWARDS)}; got {self.name!r}")
+        if self.name not in (*REWARDS, TIME_REWARD):
+            raise ValueError(f"reward must be one of {', '.join(REWARDS)}, {TIME_REWARD}; "
+                             f"got {self.name!r}")
 
     @property
     def safety_gated(self) -> bool:
@@ -99,7 +104,9 @@ def step_term(cfg: RewardConfig, o: StepOutcome) -> float:
 def reward_terms(cfg: RewardConfig, o: StepOutcome) -> dict[str, float]:
     """The reward split into its terms: at most one is non-zero; they sum to the reward."""
     terms = {"reward_unsafe": 0.0, "reward_exp": 0.0, "reward_step": 0.0}
-    if cfg.safety_gated and o.intervened:
+    if cfg.name == TIME_REWARD:
+        terms["reward_step"] = 0.0 if o.coverage >= o.target_coverage else -1.0
+    elif cfg.safety_gated and o.intervened:
         terms["reward_unsafe"] = cfg.r_unsafe
     elif o.coverage >= o.target_coverage:
         terms["reward_exp"] = cfg.r_exp

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field, fields
 from pathlib import Path
 
 from trailblaze.policy.graph import OBSERVATIONS
-from trailblaze.policy.gridworld.rewards import REWARDS
+from trailblaze.policy.gridworld.rewards import REWARDS, TIME_REWARD
 
 VEC_ENVS = ("dummy", "subproc")
 DEVICES = ("auto", "cpu", "cuda")
@@ -49,8 +49,12 @@ def skrl_batch_size(n_steps: int, n_envs: int, mini_batches: int = 64) -> int:
 class TrainConfig:
     """One training run (defaults: the paper's Table "Parameters")."""
 
-    reward: str = field(default="sga", metadata={"choices": REWARDS})
-    """Reward formulation (the paper's eight; sga is the paper's own)."""
+    reward: str = field(default="sga", metadata={"choices": (*REWARDS, TIME_REWARD)})
+    """Reward formulation (the paper's eight; sga is the paper's own; time: -1 per step below
+    target_coverage, so the return is minus the steps to it)."""
+    target_coverage: float = 0.98
+    """rho*: an episode ends (and r_exp is paid) when coverage reaches it (Table: 0.98; 0.95
+    with reward time trains for the steps to 95 %)."""
     observation: str = field(default="paper", metadata={"choices": OBSERVATIONS})
     """Graph observation and network: paper (the paper's, see TRAINING.md) or trailblaze (ours)."""
     timesteps: int = 400_000
@@ -158,6 +162,7 @@ class TrainConfig:
             (("eval_episodes", "eval_steps"), lambda v: v >= 1, ">= 1"),
             (("learning_rate", "clip_range", "max_grad_norm"), lambda v: v > 0, "> 0"),
             (("gamma", "gae_lambda"), lambda v: 0.0 <= v <= 1.0, "in [0, 1]"),
+            (("target_coverage",), lambda v: 0.0 < v <= 1.0, "in (0, 1]"),
         ]
         for names, ok, rule in checks:
             for name in names:

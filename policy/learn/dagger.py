@@ -56,6 +56,7 @@ def collect(cfg: TrainConfig, teacher: Explorer, steps: int, first_episode: int,
             if term or trunc:
                 episode += 1
                 obs, _ = env.reset(seed=cfg.seed + DEMO_SEED_OFFSET + episode)
+                teacher.reset(rng)  # a planner with a plan (tour) starts each world afresh
     stacked = {k: np.stack(v) for k, v in obs_buf.items()}
     return stacked, np.asarray(acts, dtype=np.int64), episode + 1 - first_episode
 

@@ -40,7 +40,7 @@ def env_config(cfg: TrainConfig) -> GridEnvConfig:
     """The grid world a training run explores (paper defaults besides reward / observation;
     ``worlds``: where each episode's world comes from)."""
     return GridEnvConfig(reward=cfg.reward, observation=cfg.observation,
-                         max_frontiers=cfg.max_frontiers,
+                         max_frontiers=cfg.max_frontiers, target_coverage=cfg.target_coverage,
                          literal_potential=cfg.literal_potential, world_maker=world_maker(cfg))
 
 

@@ -103,3 +103,15 @@ def test_terms_sum_to_reward_exactly_one_nonzero(o, name, literal) -> None:
         assert terms["reward_unsafe"] == cfg.r_unsafe
     elif o.coverage >= o.target_coverage:
         assert terms["reward_exp"] == cfg.r_exp
+
+
+def test_time_reward_is_minus_one_per_step_below_the_target() -> None:
+    """``time`` pays -1 whatever the step did (gain, potential, intervention) until a step
+    reaches rho*, which pays 0: the return is minus the steps to the target."""
+    for kw in ({}, dict(n_discovered=9), dict(intervened=True), dict(potential=9.0)):
+        assert r("time", **kw) == -1.0
+    assert r("time", coverage=0.98) == 0.0
+    assert r("time", coverage=0.95, target_coverage=0.95, intervened=True) == 0.0
+    assert sum(reward_terms(RewardConfig("time"), BASE).values()) == -1.0
+    with pytest.raises(ValueError, match="time"):
+        RewardConfig("tim")

@@ -56,7 +56,7 @@ def test_defaults_are_the_config_s_and_every_field_is_reachable():
         "--max-minutes", "1.5", "--save-every", "32", "--no-progress", "--resume",
         "--literal-potential", "--device", "cpu", "--tensorboard", "--eval-every", "64",
         "--eval-episodes", "3", "--eval-seed", "5000", "--eval-steps", "200", "--no-eval-greedy",
-        "--extra", "note=hi", "--extra", "n=3",
+        "--extra", "note=hi", "--extra", "n=3", "--target-coverage", "0.95",
     ]
     cfg = config_from_args(_parser().parse_args(argv))
     changed = {f.name for f in dataclasses.fields(TrainConfig)
