@@ -14,11 +14,12 @@ eval --seed FIRST``; ``--kind indoor``: the generated floor plan of each seed, a
 ``trailblaze eval --worlds indoor``), each episode run until it reaches the highest coverage
 level (95 %) or the step budget, so a world costs only the steps that the metric reads (an
 eval runs the whole budget). Per world and explorer: decisions to 80, 90 and 95 % (inf:
-never), and the analytic lower bound on the decisions to 95 % (``policy/explorers/oracle.py``
-``lower_bound``). Writes OUT/table.json (every world's figures) and OUT/table.md: median and
-quartiles of the steps to 95 % (``policy/evaluation/stats.py`` ``quartiles``), how many
-never reached it, and each explorer's ratio to the oracle (of the medians, and the median of
-the per-world ratios).
+never; a learned explorer samples its moves from the seed's own stream, ``NAME@greedy``
+takes the likeliest), and the analytic lower bound on the decisions to 95 %
+(``policy/explorers/oracle.py`` ``lower_bound``). Writes OUT/table.json (every world's
+figures) and OUT/table.md: median and quartiles of the steps to 95 %
+(``policy/evaluation/stats.py`` ``quartiles``), how many never reached it, and each
+explorer's ratio to the oracle (of the medians, and the median of the per-world ratios).
 """
 
 from __future__ import annotations
@@ -68,7 +69,8 @@ def world_row(job: tuple[argparse.Namespace, int, dict | None]) -> dict:
             continue
         env = _env(a)
         _reset(a, env, seed)
-        ex = make_explorer(name)
+        base, _, mode = name.partition("@")  # NAME@greedy: a learned policy's likeliest move
+        ex = make_explorer(base, greedy=True) if mode == "greedy" else make_explorer(base)
         ex.reset(np.random.default_rng([seed, 7]))
         t0 = time.perf_counter()
         if hasattr(ex, "bind_world"):
