@@ -28,6 +28,8 @@ class BenchFigures(TypedDict, total=False):
     decision_latency_ms_mmpf_p95: float
     decision_latency_ms_tour: float
     decision_latency_ms_tour_p95: float
+    decision_latency_ms_gnn_tour: float
+    decision_latency_ms_gnn_tour_p95: float
     decision_latency_ms_oracle: float
     decision_latency_ms_oracle_p95: float
     # part "world" (trailblaze.sim.bench.world.world_benchmarks)

@@ -170,6 +170,7 @@ def run_all(quick: bool = False) -> dict[str, float]:
                       ("utility", "decision_latency_ms_utility"),
                       ("mmpf", "decision_latency_ms_mmpf"),
                       ("tour", "decision_latency_ms_tour"),
+                      ("gnn-tour", "decision_latency_ms_gnn_tour"),
                       ("oracle", "decision_latency_ms_oracle")):
         lat = latency_ms(name, n)
         out[key] = lat["median"]

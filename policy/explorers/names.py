@@ -3,7 +3,7 @@ scenario model read them; ``registry`` resolves them)."""
 
 from __future__ import annotations
 
-LEARNED = ("sga", "sga-paper")
+LEARNED = ("sga", "sga-paper", "gnn-tour")
 """Names of the shipped learned policies (a checkpoint each in ``policy/checkpoints``)."""
 BASELINES = ("frontier", "utility", "mmpf", "random", "tour")
 """Names of the classical explorers (docs/EXPLORER.md, "Classical baselines")."""

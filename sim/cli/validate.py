@@ -22,7 +22,7 @@ scenarios and whole runs of the nominal 50 x 50 m forest, so a policy that only 
 small rooms cannot pass; `--suite quick` is the minute-long smoke test, not a verdict.
 
 EXPLORER is any explorer form:
-  utility                      a built-in name (sga, sga-paper, frontier, utility, mmpf, random)
+  utility                      a built-in name (sga, sga-paper, gnn-tour, frontier, utility, ...)
   runs/train/policy.pt         a checkpoint of the learned policy
   runs/sga.onnx                an exported ONNX policy
   my_pkg.policies:Mine         a plugin class or factory in an importable module

@@ -12,7 +12,7 @@ from trailblaze.sim.errors import InputError
 
 log = logger(__name__)
 
-HELP = "export a learned policy (sga, sga-paper, a checkpoint) to ONNX"
+HELP = "export a learned policy (sga, sga-paper, gnn-tour, a checkpoint) to ONNX"
 EXAMPLES = """\
 examples:
   trailblaze export sga --out sga.onnx                   the shipped policy

@@ -130,7 +130,7 @@ def test_shipped_checkpoints_load(name):
     explorer = load_gnn_explorer(name)
     assert explorer.name == name
     assert shipped_checkpoint(name).with_suffix(".json").is_file()
-    obs = "trailblaze" if name == "sga" else "paper"
+    obs = {"sga": "trailblaze", "sga-paper": "paper", "gnn-tour": "trailblaze-v2"}[name]
     assert explorer.builder.observation == obs
     env = GridExploreEnv(observation=obs)
     env.reset(seed=0)

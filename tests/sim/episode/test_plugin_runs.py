@@ -155,8 +155,8 @@ def test_a_scenario_field_names_the_file_and_field(one_line, user: Path,
                                                    capsys: pytest.CaptureFixture[str]) -> None:
     scen = user / "s.yaml"
     for name, needle in [("my_policy.py:NoSuch", "'my_policy.py' has no attribute 'NoSuch'"),
-                         ("oracle", "must be one of sga, sga-paper, frontier, utility, mmpf, "
-                          "random, tour, or a plugin 'package.module:attr' or "
+                         ("oracle", "must be one of sga, sga-paper, gnn-tour, frontier, utility, "
+                          "mmpf, random, tour, or a plugin 'package.module:attr' or "
                           "'path/to/file.py:attr', got 'oracle'")]:
         scen.write_text(f"name: plug\nexplorer: {{name: '{name}'}}\n")
         for cmd in (["run", str(scen)], ["sweep", str(scen), "--seeds", "0:1"]):
