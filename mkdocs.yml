@@ -32,6 +32,7 @@ nav:
       - Deploying a validated policy: DEPLOY.md
       - ONNX export: ONNX.md
       - Exploration near its limit: EXPLORATION.md
+      - A learned explorer against the tour: LEARNED-EXPLORER.md
       - Design: DESIGN.md
       - Reliability: RELIABILITY.md
   - Figures:
