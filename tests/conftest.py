@@ -89,3 +89,14 @@ def wait_until_moving() -> Callable[..., None]:
             time.sleep(0.1)
 
     return wait
+
+
+@pytest.fixture(autouse=True)
+def _ctrl_c_reaches_children() -> None:
+    """Every test starts with Python's own Ctrl-C handler. A SIGINT left ignored by an earlier
+    test in the same worker is inherited by every process a later test starts (an ignored
+    disposition survives exec): the Rerun viewer and server then never stop on Ctrl-C."""
+    import signal
+
+    if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
