@@ -10,6 +10,7 @@ import dataclasses
 from typing import Any
 
 import numpy as np
+from scipy import ndimage
 
 from trailblaze.policy.explorers.classical import bfs_distance, descend
 from trailblaze.policy.explorers.episode import Episode
@@ -60,15 +61,12 @@ def map_can_be_wrong(scenario: Scenario) -> bool:
             or scenario.robot.localization.mode != "ground_truth")
 
 
+_EIGHT = np.ones((3, 3), dtype=bool)
+
+
 def _near(mask: np.ndarray) -> np.ndarray:
     """Cells with a ``mask`` cell among their 8 neighbours (or themselves)."""
-    pad = np.pad(mask, 1)
-    rows, cols = mask.shape
-    out = np.zeros_like(mask)
-    for di in range(3):
-        for dj in range(3):
-            out |= pad[di : di + rows, dj : dj + cols]
-    return out
+    return ndimage.binary_dilation(mask, _EIGHT)
 
 
 def second_look(ep: Episode) -> bool:
