@@ -14,7 +14,7 @@ from scipy import ndimage
 
 from trailblaze.policy.explorers.classical import bfs_distance, descend
 from trailblaze.policy.explorers.episode import Episode
-from trailblaze.policy.mapping.actions import ACTIONS
+from trailblaze.policy.mapping.actions import ACTIONS, NULL_ACTION, action_index
 from trailblaze.policy.mapping.grid import FREE, OCCUPIED, UNKNOWN
 from trailblaze.sim.scenario.loading import Scenario
 
@@ -62,6 +62,7 @@ def map_can_be_wrong(scenario: Scenario) -> bool:
 
 
 _EIGHT = np.ones((3, 3), dtype=bool)
+_AXIAL = ndimage.generate_binary_structure(2, 1)
 
 
 def _near(mask: np.ndarray) -> np.ndarray:
@@ -70,24 +71,101 @@ def _near(mask: np.ndarray) -> np.ndarray:
 
 
 def second_look(ep: Episode) -> bool:
-    """When no frontier is left to walk to: make the free cells next to a blocked cell that
-    borders an unknown one targets (frontier cells not yet scanned from) for this decision,
-    so the robot scans once from beside it. A blocked cell can be a free cell that a hit,
-    off by the range noise or the pose error at an obstacle's edge, marked occupied before
-    any beam saw its centre: it then hides the unknown cells behind it, and no frontier is
-    left next to them. A scan from beside it that sees its centre frees it (free evidence
-    wins over a hit) and the frontier comes back. Each such cell is a target until the robot
-    has scanned from it once, so the run still ends. True when a target was added."""
+    """When no frontier is left to walk to: make free cells beside a cell the map may hold
+    wrongly occupied targets (frontier cells not yet scanned from) for this decision, so the
+    robot scans once from beside it. A hit off by the range noise or the pose error at an
+    obstacle's edge can mark a free cell occupied before any beam saw its centre (free
+    evidence wins over a hit, so a scan that sees the centre frees it). Two kinds are looked
+    at again:
+
+    * a blocked cell that borders an unknown one: it hides the unknown cells behind it, and
+      no frontier is left next to them; its free 8-neighbours become targets;
+    * a mapped-occupied cell none of whose four axial neighbours the robot has scanned from
+      (it was only seen from afar, where its centre lay out of range or behind an obstacle's
+      corner, hardware_like seeds 107, 108 and 119 of the 30 ms lag sweep): its free axial
+      neighbours become targets. A true obstacle stays occupied; a phantom is freed and
+      counts for coverage.
+
+    Each such cell is a target until the robot has scanned from it once, so the run still
+    ends. True when a target was added."""
     ctx = ep.context
     nav = ctx.state
+    free = nav == FREE
     hiding = (nav == OCCUPIED) & _near(nav == UNKNOWN)
-    extra = (nav == FREE) & _near(hiding) & (ep.visits == 0) & ~ctx.frontier
+    extra = free & _near(hiding)
+    unlooked = (ep.map.state == OCCUPIED) & ~ndimage.binary_dilation(ep.visits > 0, _AXIAL)
+    extra |= free & ndimage.binary_dilation(unlooked, _AXIAL)
+    extra &= (ep.visits == 0) & ~ctx.frontier
     if not extra.any():
         return False
     frontier = ctx.frontier | extra
     cells = np.argwhere(frontier).astype(ctx.frontier_cells.dtype)
     ep.context = dataclasses.replace(ctx, frontier=frontier, frontier_cells=cells, cache={})
     return True
+
+
+def way_out(ep: Episode) -> bool:
+    """When the robot stands in a pocket the map now closes: make the move back along the
+    legs it walked in by the only one feasible (the escape, as
+    ``policy.mapping.clearance.way_back`` offers in a trap), one leg per decision until it
+    stands where a frontier is reachable again.
+
+    A leg is allowed on the map of its decision; the scans at its end can add hits that
+    close every way out of the cells it reached (hardware_like seed 117 of the 30 ms lag
+    sweep: a diagonal into a cell whose only ways out then read too tight for the body,
+    frontiers left outside, ``explored`` at 0.962). The robot has just walked that leg the
+    other way, so its reverse skips the body checks, axial or diagonal. Only when no
+    frontier cell still to scan from is reachable from the robot's cell while one is from a
+    cell a few legs back (``_TRAIL_LOOKBACK``). True when the move was offered."""
+    if ep.escape is not None or not ep.trail or ep.map is None or ep.map.clearance <= 0:
+        return False
+    ctx, cell = ep.context, ep.cell
+    targets = ctx.frontier & (ep.visits == 0)
+    if not targets.any():
+        return False
+    dist = bfs_distance(ctx.state == FREE, targets, None, ep.view().edges)
+    if dist[cell] >= 0 or descend(dist, cell, ctx.feasible) is not None:
+        return False
+    # Back along the trail, entry by entry, to the first cell that reaches a target: the
+    # legs walked in, each a neighbour of the next (one walked leg may have closed behind
+    # the robot, so it can take several escapes).
+    cur, first = cell, None
+    for k in range(len(ep.trail) - 1, max(-1, len(ep.trail) - 1 - _TRAIL_LOOKBACK), -1):
+        back = ep.trail[k]
+        if back == cur:
+            continue
+        if max(abs(back[0] - cur[0]), abs(back[1] - cur[1])) != 1 or ep.map.state[back] != FREE:
+            return False
+        if first is None:
+            first = k
+        if dist[back] >= 0:
+            break
+        cur = back
+    else:
+        return False
+    back = ep.trail[first]
+    del ep.trail[first + 1:]  # the escape pops ``back`` when the robot arrives there
+    a = action_index(back[0] - cell[0], back[1] - cell[1])
+    # The only move besides standing still; the runner makes it (``RunState.way_out_move``).
+    feasible = np.zeros_like(ctx.feasible)
+    feasible[a] = feasible[NULL_ACTION] = True
+    ep.context = dataclasses.replace(ctx, feasible=feasible, cache={})
+    ep.escape = a
+    return True
+
+
+_TRAIL_LOOKBACK = 8
+"""Trail entries ``way_out`` looks back over (a diagonal adds two, a leg one)."""
+
+
+def _look_again(st: Any, ep: Episode) -> bool:
+    """A map that can be wrong gets the second look and the way out of a pocket before the
+    run ends ``explored``; True when a frontier is reachable after them."""
+    added = second_look(ep)
+    if way_out(ep):  # the robot walks out first; the frontiers lie beyond the pocket
+        st.way_out_move = ep.escape
+        return True
+    return added and bool(reachable_frontiers(ep))
 
 
 def _cells_text(cells: list[tuple[int, int]]) -> str:
@@ -115,13 +193,13 @@ def finished(st: Any) -> bool:
     reachable left to explore, a decision / sim-time budget spent or the robot stuck
     (``st.status`` and ``st.reason`` then say which)."""
     lim = st.scenario.limits
+    st.way_out_move = None
     if st.coverage >= lim.target_coverage:
         st.end("target_reached", f"coverage >= {lim.target_coverage}")
         return True
     ep = st.episode
     if (ep is not None and ep.map is not None and not reachable_frontiers(ep)
-            and not (map_can_be_wrong(st.scenario) and second_look(ep)
-                     and reachable_frontiers(ep))):
+            and not (map_can_be_wrong(st.scenario) and _look_again(st, ep))):
         unknown = int(np.count_nonzero(ep.map.state == UNKNOWN))
         st.end("explored", f"no reachable frontier left: every frontier cell the robot can walk "
                f"to was scanned from; coverage {st.coverage:.3f}, {unknown} cells still "

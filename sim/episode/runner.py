@@ -350,7 +350,10 @@ def _explore(st: RunState, robot: RobotPlatform, explorer: Any, stop: SignalGuar
     if ep is None:
         return
     while not finished(st) and not stop.requested:
-        if decide(st, robot, int(explorer.act(ep.view()))).ended:  # fell during the move
+        a_pi = int(explorer.act(ep.view()))
+        if st.way_out_move is not None:  # the harness walks it out of a pocket (ends.way_out)
+            a_pi = st.way_out_move
+        if decide(st, robot, a_pi).ended:  # fell during the move
             return
         if on_progress is not None:
             on_progress(st.progress())

@@ -102,6 +102,9 @@ class RunState:
     """The ``actuation.ActuationDelay`` (a delay set, legged), else None."""
     motion: MotionWatch | None = None
     """The ``motion.MotionWatch`` (tracking, arrival, slip, torque, near misses)."""
+    way_out_move: int | None = None
+    """The escape move out of a pocket the harness makes next (``ends.way_out``), else None:
+    set before each decision."""
     stuck_cell: tuple[int, int] | None = None
     """Where the run stopped making progress (status stuck, or nothing left to explore)."""
     episode: Episode | None = None

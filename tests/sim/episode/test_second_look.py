@@ -72,3 +72,104 @@ def test_hardware_like_seed_6_reaches_the_target_after_a_second_look() -> None:
     s = run_scenario(sc, handle_signals=False).summary
     assert s["status"] == "target_reached" and s["coverage"] == 1.0, s["end_reason"]
     assert s["collisions"] == 0 and s["fall"] is None
+
+
+def test_an_occupied_cell_seen_only_from_afar_is_looked_at_from_beside_it() -> None:
+    """hardware_like seed 107 (30 ms lag): a box edge's hit, off by the odometry's pose
+    error, marked the corner cell beside the box occupied; its centre lay out of the
+    LiDAR's 2.12 m from every cell the robot scanned from, so nothing freed it and no
+    unknown cell was left. Its free axial neighbours become targets; once the robot has
+    scanned from one of them, nothing more is added."""
+    layout = ["....",
+              "....",
+              "#...",
+              "#..."]  # row 0 first: (2, 0) a box, (3, 0) the phantom, nothing unknown
+    amap = OccupancyMap(GridSpec(4, 4))
+    amap.state[...] = np.array([[_CODE[c] for c in row] for row in layout])
+    ep = Episode(platform=None)
+    ep.map, ep.cell = amap, (0, 2)
+    ep.visits = np.zeros(amap.grid.shape, dtype=np.int32)
+    for c in [(0, 2), (0, 3), (1, 3)]:
+        ep.visits[c] += 1
+    ep.context = MapContext.build(amap.nav_state(), ep.cell)
+    assert not ep.context.frontier.any()
+    assert second_look(ep)
+    # Beside (2, 0): (1, 0), (2, 1); beside (3, 0): (3, 1); (2, 0) is beside (3, 0) but a box.
+    assert {tuple(c) for c in np.argwhere(ep.context.frontier)} == {(1, 0), (2, 1), (3, 1)}
+    ep.visits[2, 1] += 1  # scanned from beside (2, 0); (3, 0) still unlooked at
+    ep.context = MapContext.build(amap.nav_state(), ep.cell)
+    assert second_look(ep)
+    assert {tuple(c) for c in np.argwhere(ep.context.frontier)} == {(3, 1)}
+    ep.visits[3, 1] += 1
+    ep.context = MapContext.build(amap.nav_state(), ep.cell)
+    assert not second_look(ep)
+
+
+def _pocket() -> Episode:
+    """A 3 x 5 map, robot at (0, 0): the paths out of the pocket {(0, 0), (0, 1)} read too
+    tight for the body (east of (0, 1), north of both), the frontier cells beside the unknown
+    (2, 5) lie outside. The robot walked in along (1, 2) -> (0, 1) -> (0, 0)."""
+    amap = OccupancyMap(GridSpec(3, 6), clearance=0.2)
+    amap.state[...] = FREE
+    amap.state[2, 5] = UNKNOWN
+    amap.east_blocked[0, 1] = True
+    amap.north_blocked[0, 0] = amap.north_blocked[0, 1] = True
+    ep = Episode(platform=None)
+    ep.map, ep.cell = amap, (0, 0)
+    ep.visits = np.zeros(amap.grid.shape, dtype=np.int32)
+    ep.visits[0, 0] = ep.visits[0, 1] = ep.visits[1, 2] = 1
+    ep.trail = [(1, 3), (1, 2), (0, 1)]
+    move_ok = np.ones(9, dtype=bool)
+    move_ok[[5, 6, 7, 8]] = False  # east, north and the diagonals out read blocked
+    move_ok[3] = True  # west: off the map, the context drops it
+    ep.context = MapContext.build(amap.nav_state(), ep.cell, move_ok=move_ok)
+    return ep
+
+
+def test_a_robot_in_a_pocket_is_walked_back_along_the_legs_it_came_by() -> None:
+    """hardware_like seed 117 (30 ms lag): the scans after a diagonal closed every way out
+    of the cells it reached; the run ended ``explored`` at 0.962 with frontiers outside.
+    ``way_out`` makes the move back along the trail the only one (with standing still),
+    one leg per decision, until a frontier is reachable."""
+    from trailblaze.sim.episode.ends import way_out
+
+    ep = _pocket()
+    assert reachable_frontiers(ep) == 0
+    assert way_out(ep)
+    assert ep.escape == 5 and ep.trail == [(1, 3), (1, 2), (0, 1)]  # east, to (0, 1)
+    assert set(np.flatnonzero(ep.context.feasible)) == {4, 5}
+    # Arrived at (0, 1) (the escape popped it): the next leg is the diagonal to (1, 2).
+    ep.trail.pop()
+    ep.cell, ep.escape = (0, 1), None
+    ep.context = MapContext.build(ep.map.nav_state(), ep.cell, move_ok=np.array(
+        [False, False, False, True, True, False, False, False, False]))
+    assert way_out(ep) and ep.escape == 8 and ep.trail == [(1, 3), (1, 2)]
+
+
+def test_no_way_out_without_a_trail_or_when_a_frontier_is_reachable() -> None:
+    from trailblaze.sim.episode.ends import way_out
+
+    ep = _pocket()
+    ep.trail = []
+    assert not way_out(ep)
+    ep = _pocket()
+    ep.map.north_blocked[0, 0] = False  # the way north opens: (1, 0) reaches the frontier
+    ep.context = MapContext.build(ep.map.nav_state(), ep.cell, move_ok=np.array(
+        [False, False, False, False, True, False, False, True, False]))
+    assert reachable_frontiers(ep) == 1 and not way_out(ep)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", [107, 117])
+def test_hardware_like_with_30_ms_lag_reaches_the_target_after_the_look_and_the_way_out(
+        seed: int) -> None:
+    """The two mechanisms on the runs that showed them: 107 (a phantom corner seen only
+    from afar) and 117 (a pocket)."""
+    from trailblaze.sim.episode.runner import run_scenario
+
+    sc = override(load_scenario(resolve_scenario("realism/hardware_like")),
+                  {"seed": seed, "robot.actuation.latency_s": 0.03})
+    s = run_scenario(sc, handle_signals=False).summary
+    assert s["status"] == "target_reached" and s["coverage"] == 1.0, s["end_reason"]
+    assert s["collisions"] == 0 and s["fall"] is None
+    assert (s["escapes"] > 0) == (seed == 117)
