@@ -122,7 +122,7 @@ def main() -> None:  # pragma: no cover - needs a ROS 2 install
         def __init__(self) -> None:
             super().__init__("trailblaze_planner")
             p = {k: self.declare_parameter(k, v).value for k, v in (
-                ("explorer", "utility"), ("cell_m", 1.0), ("footprint_x_m", 0.45),
+                ("explorer", "tour"), ("cell_m", 1.0), ("footprint_x_m", 0.45),
                 ("footprint_y_m", 0.22), ("lidar_range_m", 5.0), ("greedy", True),
                 ("arrive_tolerance_m", 0.25), ("seed", 0))}
             planner = Planner(p["explorer"], cell_m=p["cell_m"],

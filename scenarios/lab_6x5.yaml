@@ -19,7 +19,7 @@ robot:
   model: go1
   lidar: {beams: 360, range_m: 2.12, mount_height_m: 0.1}
 start: random
-explorer: {name: utility}
+explorer: {name: tour}
 locomotion: legged
 limits:
   target_coverage: 0.98

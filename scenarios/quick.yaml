@@ -17,7 +17,7 @@ robot:
   model: go1
   lidar: {beams: 360, range_m: 3.0, mount_height_m: 0.1}
 start: random
-explorer: {name: utility}
+explorer: {name: tour}
 locomotion: legged
 limits:
   target_coverage: 0.9

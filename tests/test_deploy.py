@@ -161,7 +161,7 @@ def test_resample_thresholds_and_the_identity() -> None:
 def test_from_scenario_takes_cell_range_footprint(quick_path: Path) -> None:
     p = Planner.from_scenario(quick_path)
     assert (p.cell_m, p.lidar_range_m, p.footprint_m) == (1.0, 3.0, (0.45, 0.22))
-    assert p.name == "utility"
+    assert p.name == "tour"  # quick's explorer, the default
     q = Planner.from_scenario(quick_path, explorer="frontier", footprint_m=(0.0, 0.0))
     assert q.name == "frontier" and q.footprint_m == (0.0, 0.0)
 

@@ -3,7 +3,7 @@ simulator (no MuJoCo, no Rerun), on the robot's own occupancy grid (docs/DEPLOY.
 
 ```python
 from trailblaze.deploy import Planner
-p = Planner("utility")           # a name, a checkpoint, an .onnx, module:attr, file.py:attr
+p = Planner("tour")              # a name, a checkpoint, an .onnx, module:attr, file.py:attr
 p.reset(seed=0)
 wp = p.plan(grid, resolution_m=0.05, origin_xy_m=(-3.0, -2.0), pose_xy_m=(1.0, 2.0))
 wp.x_m, wp.y_m, wp.move, wp.filtered
@@ -208,7 +208,7 @@ class Planner:
     learned policies take their most likely move; the thresholds: ``resample``.
     """
 
-    def __init__(self, explorer: str | Explorer = "utility", *, cell_m: float = 1.0,
+    def __init__(self, explorer: str | Explorer = "tour", *, cell_m: float = 1.0,
                  footprint_m: tuple[float, float] = (0.45, 0.22), lidar_range_m: float = 5.0,
                  greedy: bool = False, occupied_threshold: int = OCCUPIED_THRESHOLD,
                  free_threshold: int = FREE_THRESHOLD,

@@ -91,7 +91,7 @@ randomize:
   link_mass: [0.9, 1.1]
   joint_offset_rad: 0.02
 start: random
-explorer: {name: utility}
+explorer: {name: tour}
 locomotion: legged
 limits:
   target_coverage: 0.98

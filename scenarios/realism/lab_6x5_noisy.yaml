@@ -22,7 +22,7 @@ robot:
   localization: {mode: odometry}
   latency_s: 0.03
 start: random
-explorer: {name: utility}
+explorer: {name: tour}
 locomotion: legged
 limits:
   target_coverage: 0.98

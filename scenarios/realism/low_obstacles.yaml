@@ -19,7 +19,7 @@ arena:
 robot:
   lidar: {beams: 360, range_m: 3.0, mount_height_m: 0.1}
 start: [3, 3]
-explorer: {name: utility}
+explorer: {name: tour}
 locomotion: legged
 limits:
   target_coverage: 0.9

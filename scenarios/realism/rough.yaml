@@ -13,7 +13,7 @@ arena:
   terrain: {kind: rough, amplitude_m: 0.03}
 robot:
   lidar: {beams: 360, range_m: 3.0, mount_height_m: 0.1}
-explorer: {name: utility}
+explorer: {name: tour}
 locomotion: legged
 limits:
   target_coverage: 0.9

@@ -18,16 +18,21 @@ DECISIONS = {"legged": 30, "planar": 300}
 """Decisions per whole run and mode (``quick``: a third)."""
 
 
+BENCH_EXPLORER = "utility"
+"""The explorer of the whole runs unless named: ``utility`` since 590e89b, kept when the
+scenarios' default became ``tour`` so the bench's figures stay comparable across commits
+(the bench measures the harness, not the explorer)."""
+
+
 def whole_run(locomotion: str, decisions: int, record: bool, seed: int = SEED,
               explorer: str | None = None) -> dict[str, float]:
-    """One nominal run (``explorer``: the scenario's, ``utility`` since 590e89b, unless
-    named): ``rtf`` (sim seconds per wall second, the summary's), ``rtf_cpu``
+    """One nominal run (``explorer``: ``BENCH_EXPLORER`` unless named): ``rtf`` (sim
+    seconds per wall second, the summary's), ``rtf_cpu``
     (per CPU second of this process, all its threads: steadier on a shared machine),
     ``wall_s``, ``cpu_s``, ``sim_s``."""
     fields: dict[str, object] = {"seed": seed, "locomotion": locomotion,
                                  "limits.max_decisions": decisions}
-    if explorer is not None:
-        fields["explorer.name"] = explorer
+    fields["explorer.name"] = explorer or BENCH_EXPLORER
     scenario = override(load_scenario(resolve_scenario("nominal")), fields)
     with tempfile.TemporaryDirectory(prefix="trailblaze-bench-") as tmp:
         rrd = Path(tmp) / "run.rrd" if record else None
@@ -83,8 +88,8 @@ def main() -> None:
     parser.add_argument("--planar", type=int, default=DECISIONS["planar"], metavar="N",
                         help="decisions of the planar runs (0: none)")
     parser.add_argument("--explorer", default=None, metavar="E",
-                        help="explorer of the runs (default: the nominal scenario's; runs "
-                             "measured before 590e89b used sga)")
+                        help="explorer of the runs (default utility, the bench's since 590e89b; "
+                             "runs measured before it used sga)")
     args = parser.parse_args()
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     whole_run("planar", 1, record=False, explorer=args.explorer)  # imports and caches warm

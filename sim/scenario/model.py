@@ -190,10 +190,11 @@ class Robot(StrictModel):
 class ExplorerSection(StrictModel):
     """Which explorer picks the waypoints (always behind the safety filter)."""
 
-    name: str = "utility"
-    """utility (the default: the best explorer of record, docs/RESULTS.md "Classical
-    baselines of record"), sga (the shipped learned policy), sga-paper (the paper's
-    networks), frontier, mmpf, random, or a plugin explorer package.module:attr /
+    name: str = "tour"
+    """tour (the default: the best explorer of record, docs/EXPLORATION.md: a TSP tour over
+    frontier viewpoints), utility (the default before it), sga (the shipped learned policy),
+    sga-paper (the paper's networks), gnn-tour, frontier, mmpf, random, or a plugin explorer
+    package.module:attr /
     path/to/file.py:attr (a relative path: from the scenario file's folder, else the working
     directory; docs/PLUGINS.md)."""
     checkpoint: str | None = None

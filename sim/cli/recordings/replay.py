@@ -34,9 +34,9 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
         "docs/DEPLOY.md.", epilog=EXAMPLES, formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("log", metavar="LOG", help="a rosbag2 folder, or a .mcap / .db3 file")
-    p.add_argument("--explorer", metavar="E", default="utility",
+    p.add_argument("--explorer", metavar="E", default="tour",
                    help="any explorer: a name, a checkpoint (*.pt), an exported policy (*.onnx), "
-                   "a plugin package.module:attr or path/to/file.py:attr (default utility)")
+                   "a plugin package.module:attr or path/to/file.py:attr (default tour)")
     p.add_argument("--out", type=Path, required=True, metavar="RUN.rrd",
                    help="the recording to write")
     p.add_argument("--scan-topic", metavar="T", help="LaserScan topic (default: the only one)")

@@ -106,8 +106,8 @@ def test_progress_bar_only_on_a_terminal(tmp_path: Path, capsys: pytest.CaptureF
     (["run", "quick", "--set", "seed.x=1"], ["--set seed.x: seed is a value, not a section"]),
     (["run", "quick", "--set", "explorer.name=sga", "--set", "explorer.checkpoint=gone.pt"],
      ["--set explorer.checkpoint: checkpoint 'gone.pt' does not exist"]),
-    (["run", "quick", "--set", "explorer.checkpoint=gone.pt"],  # quick's utility has none
-     ["--set explorer.checkpoint: only for sga / sga-paper, not 'utility'"]),
+    (["run", "quick", "--set", "explorer.checkpoint=gone.pt"],  # quick's tour has none
+     ["--set explorer.checkpoint: only for sga / sga-paper, not 'tour'"]),
     (["run", "quick", "--max-decisions", "0"],
      ["--max-decisions (limits.max_decisions): must be >= 1, got 0"]),
     (["sweep", "quick", "--seeds", "0:1", "--set", "seed=3"], ["--set seed: the seed of each"]),

@@ -14,7 +14,7 @@ from trailblaze.deploy import Planner
 from trailblaze.sim.episode.streams import RunStreams
 
 
-@pytest.mark.parametrize("explorer", ["utility", "sga"])
+@pytest.mark.parametrize("explorer", ["tour", "utility", "sga"])
 def test_planner_makes_the_runs_moves(explorer: str, quick_scenario: Callable[..., object]
                                       ) -> None:
     # Obstacles off the cell centres: the body checks (footprint, swept paths) decide moves.

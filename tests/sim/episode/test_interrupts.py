@@ -32,7 +32,7 @@ def _long(tmp_path: Path, name: str = "long") -> Path:
                  .replace("size_m: [8.0, 8.0]", "size_m: [40.0, 40.0]")
                  .replace("target_coverage: 0.9", "target_coverage: 1.0")
                  .replace("max_decisions: 60", "max_decisions: 3000")
-                 .replace("explorer: {name: utility}", "explorer: {name: frontier}"))
+                 .replace("explorer: {name: tour}", "explorer: {name: frontier}"))
     return p
 
 

@@ -163,12 +163,14 @@ def test_no_way_out_without_a_trail_or_when_a_frontier_is_reachable() -> None:
 @pytest.mark.parametrize("seed", [107, 117])
 def test_hardware_like_with_30_ms_lag_reaches_the_target_after_the_look_and_the_way_out(
         seed: int) -> None:
-    """The two mechanisms on the runs that showed them: 107 (a phantom corner seen only
-    from afar) and 117 (a pocket)."""
+    """The two mechanisms on the runs that showed them, with the explorer they were found
+    with (``utility``, the default then): 107 (a phantom corner seen only from afar) and 117
+    (a pocket). (``tour`` never walks into 117's pocket: it ends ``explored`` at 0.962 with the
+    corner behind a passage too tight for the body.)"""
     from trailblaze.sim.episode.runner import run_scenario
 
     sc = override(load_scenario(resolve_scenario("realism/hardware_like")),
-                  {"seed": seed, "robot.actuation.latency_s": 0.03})
+                  {"seed": seed, "robot.actuation.latency_s": 0.03, "explorer.name": "utility"})
     s = run_scenario(sc, handle_signals=False).summary
     assert s["status"] == "target_reached" and s["coverage"] == 1.0, s["end_reason"]
     assert s["collisions"] == 0 and s["fall"] is None

@@ -24,8 +24,9 @@ def test_shipped_scenarios_load_and_are_documented() -> None:
     for path in SCENARIOS:
         s = load_scenario(path)
         assert s.name == path.stem
-        # The best explorer of record (issue 15: the learned policy does not beat it).
-        assert s.explorer.name == "utility", "shipped scenarios default to utility"
+        # The best explorer of record (issue 30: the tour beats utility on held-out worlds,
+        # the learned policies beat neither; docs/LEARNED-EXPLORER.md).
+        assert s.explorer.name == "tour", "shipped scenarios default to tour"
         assert path.read_text().startswith("# "), f"{path.name} needs a header comment"
 
 
