@@ -27,7 +27,6 @@ def unknown_within(unknown: np.ndarray, radius: float) -> np.ndarray:
     return out
 
 
-
 _RAY_TABLES: dict[tuple[float, int], tuple] = {}
 
 

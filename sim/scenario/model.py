@@ -194,9 +194,8 @@ class ExplorerSection(StrictModel):
     """tour (the default: the best explorer of record, docs/EXPLORATION.md: a TSP tour over
     frontier viewpoints), utility (the default before it), sga (the shipped learned policy),
     sga-paper (the paper's networks), gnn-tour, frontier, mmpf, random, or a plugin explorer
-    package.module:attr /
-    path/to/file.py:attr (a relative path: from the scenario file's folder, else the working
-    directory; docs/PLUGINS.md)."""
+    package.module:attr / path/to/file.py:attr (a relative path: from the scenario file's
+    folder, else the working directory; docs/PLUGINS.md)."""
     checkpoint: str | None = None
     """GNN checkpoint path (sga / sga-paper only): absolute, or relative to the working
     directory, else to the scenario file's folder; default: the shipped checkpoint."""
