@@ -14,12 +14,17 @@ the robot really is. A fall ends the episode during the move.
 Sensing realism (``trailblaze.sim.realism.estimator``): every scan is moved into the frame of the
 robot's pose estimate before it is mapped, the walker steers by that estimate, and with
 ``robot.latency_s`` > 0 a decision maps the scan and estimate from ``latency_s`` earlier
-(kept every control step). Each scan's estimate error goes to ``RunState.pose_errors``.
+(kept every control step). With ``robot.localization.scan_matching`` each mapped scan is first
+aligned with the scans before it (``trailblaze.sim.realism.scan_match``) and the estimate
+corrected, as a LiDAR SLAM front end does. Each scan's estimate error (after any correction)
+goes to ``RunState.pose_errors``; the corner look of a diagonal move uses the estimate too.
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import replace
+from functools import partial
 from typing import TYPE_CHECKING
 
 import mujoco
@@ -32,7 +37,10 @@ from trailblaze.policy.mapping.clearance import leg_clear
 from trailblaze.policy.mapping.clearance import route as move_route
 from trailblaze.policy.mapping.frontiers import coverage, frontier_mask
 from trailblaze.sim.episode.summary import RunState
+from trailblaze.sim.geometry import wrap_angle
+from trailblaze.sim.realism import scan_match
 from trailblaze.sim.realism.estimator import DelayLine, PoseEstimator, Sensed, reframe
+from trailblaze.sim.realism.scan_match import ScanMatcher
 from trailblaze.sim.recording.writer import Recorder, RobotGeoms
 from trailblaze.sim.world.terrain import SupportPlane
 
@@ -67,6 +75,9 @@ class RobotPlatform:
         self.support = support
         """The feet's ground plane the LiDAR's floor filter measures from (uneven ground)."""
         self.delay = DelayLine(latency_s) if latency_s > 0 else None
+        self.matcher = (ScanMatcher() if estimator is not None
+                        and s.robot.localization.scan_matching else None)
+        """The LiDAR's correction of the odometry (``robot.localization.scan_matching``)."""
         self._run_clearance: float | None = None
         """The run's smallest clearance before the current move (None outside moves)."""
         self.path: list[tuple[int, int]] = []
@@ -130,6 +141,7 @@ class RobotPlatform:
             if self.delay is not None:
                 self.delay.push(used)
                 used = self.delay.at(float(data.time))
+            used = self.matched(used)
             scan = used.scan
             st.pose_errors.append(math.hypot(used.est[0] - used.truth[0],
                                              used.est[1] - used.truth[1]))
@@ -153,6 +165,28 @@ class RobotPlatform:
             if st.pose_errors:
                 rec.log_metrics(pose_error_m=st.pose_errors[-1])
         return n_d
+
+    def matched(self, used: Sensed) -> Sensed:
+        """``used`` corrected by a scan match (``robot.localization.scan_matching``): the
+        estimate, the delayed scans and this scan move by the offset found; its hits then join
+        the matcher's reference. Unchanged without a matcher."""
+        m = self.matcher
+        if m is None:
+            return used
+        scan = used.scan
+        hits = scan.points()[scan.hits]
+        res = m.match(hits, scan.origin)
+        self.st.scan_matches.append(res)
+        if res.accepted:
+            assert self.estimator is not None
+            self.estimator.correct(res.dx, res.dy, res.dyaw)
+            fix = partial(_moved, res)
+            if self.delay is not None:
+                self.delay.moved(fix)
+            used = fix(used)
+            hits = scan_match.apply(res, hits)
+        m.add(hits)
+        return used
 
     def sense(self) -> Sensed:
         """A scan now, in the frame of the current pose estimate (kinematics must be current)."""
@@ -191,7 +225,9 @@ class RobotPlatform:
             if res.status != "arrived" or k == len(cells) - 1:
                 break
             mujoco.mj_kinematics(self.model, self.data)
-            ep.map.integrate(self.lidar.scan(self.data))  # look again from the corner
+            # Look again from the corner, with the pose the robot believes (not the truth).
+            ep.map.integrate(self.lidar.scan(self.data) if self.estimator is None
+                             else self.matched(self.sense()).scan)
             if not leg_clear(ep.map, c, cells[k + 1]):
                 return c
         if res.status == "fell":
@@ -225,6 +261,14 @@ class RobotPlatform:
         fields.setdefault("position", tuple(float(v) for v in self.data.xpos[self.trunk]))
         self.rec.set_time(float(self.data.time), self.st.decisions)
         self.rec.log_event(kind, text, **fields)
+
+
+def _moved(m: scan_match.Match, s: Sensed) -> Sensed:
+    """A sensing in the frame corrected by ``m``: scan origin and headings, and the estimate."""
+    o = scan_match.apply(m, np.asarray(s.scan.origin))
+    e = scan_match.apply(m, np.asarray(s.est[:2]))
+    return Sensed(s.time, replace(s.scan, origin=o, angles=np.asarray(s.scan.angles) + m.dyaw),
+                  (float(e[0]), float(e[1]), wrap_angle(s.est[2] + m.dyaw)), s.truth)
 
 
 def draw_graph(explorer: Explorer | None, ctx: MapContext, cell: tuple[int, int],

@@ -119,6 +119,8 @@ class RunState:
     pose_errors: list[float] = field(default_factory=list)
     """Planar error of the pose estimate each scan was mapped with, metres."""
     scan_ages_s: list[float] = field(default_factory=list)
+    scan_matches: list[Any] = field(default_factory=list)
+    """Each scan match's result (``scan_match.Match``; robot.localization.scan_matching)."""
     """How old the sensing each scan's mapping used was, seconds (``robot.latency_s``)."""
     scan_skews: list[tuple[float, float, float]] = field(default_factory=list)
     """Per mapped scan of a rolling LiDAR (``robot.lidar.scan_period_s``): how far [m] and how
@@ -207,6 +209,7 @@ def build_summary(s: Scenario, file: str, sha: str, explorer: Any, base: Path | 
         "pose_error_m": _pose_error(st),
         "pose_drift_m_per_m": (round(st.pose_errors[-1] / st.distance_m, 6)
                                if st.pose_errors and st.distance_m > 0 else None),
+        "scan_matching": _scan_matching(st),
         "false_free_cells": _false_free(st),
         "false_occupied_cells": _false_occupied(st),
         "final_map": final_map(st),
@@ -320,6 +323,28 @@ def _lidar_scan(st: RunState) -> dict[str, Any] | None:
     stat = {k: {"median": round(float(np.median(c)), 6), "max": round(float(np.max(c)), 6)}
             for k, c in zip(("skew_m", "skew_rad", "beam_age_s"), cols.T, strict=True)}
     return {"scan_period_s": st.scenario.robot.lidar.scan_period_s, **stat}
+
+
+def _scan_matching(st: RunState) -> dict[str, Any] | None:
+    """The LiDAR's corrections of the odometry (robot.localization.scan_matching; None when
+    off): scans matched, how many corrections were used, {median, max} of their size and the
+    reasons of the rejected ones."""
+    if not st.scenario.robot.localization.scan_matching:
+        return None
+    ms = st.scan_matches
+    used = [m for m in ms if m.accepted]
+    why: dict[str, int] = {}
+    for m in ms:
+        if not m.accepted:
+            why[m.reason] = why.get(m.reason, 0) + 1
+    shift = [m.shift_m for m in used] or [0.0]
+    turn = [abs(m.dyaw) for m in used] or [0.0]
+    return {"scans": len(ms), "accepted": len(used),
+            "correction_m": {"median": round(float(np.median(shift)), 6),
+                             "max": round(float(np.max(shift)), 6)},
+            "correction_rad": {"median": round(float(np.median(turn)), 6),
+                               "max": round(float(np.max(turn)), 6)},
+            "rejected": dict(sorted(why.items()))}
 
 
 def _false_free(st: RunState) -> int:

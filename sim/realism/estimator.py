@@ -34,6 +34,7 @@ from __future__ import annotations
 
 import math
 from collections import deque
+from collections.abc import Callable
 from dataclasses import dataclass, replace
 from typing import Any
 
@@ -171,6 +172,25 @@ class PoseEstimator:
         self.est[1] += float(step[1])
         self._v_leg = step / dt
 
+    def correct(self, dx: float, dy: float, dyaw: float) -> None:
+        """Move the estimate by the map-frame correction ``p' = R(dyaw) p + (dx, dy)`` (a scan
+        match, ``scan_match``): odometry and leg_odometry only; the legs' last foot offsets
+        and velocity turn with it, so the next step carries no jump."""
+        if self.mode not in ("odometry", "leg_odometry"):
+            raise ValueError(f"a scan-match correction needs mode odometry or leg_odometry, "
+                             f"not {self.mode}")
+        c, s = math.cos(dyaw), math.sin(dyaw)
+        x, y = float(self.est[0]), float(self.est[1])
+        self.est[0] = c * x - s * y + dx
+        self.est[1] = s * x + c * y + dy
+        self.est[2] = wrap_angle(self.est[2] + dyaw)
+        if self.mode == "leg_odometry":
+            rz = np.array([[c, -s], [s, c]])
+            self._v_leg = rz @ self._v_leg
+            if self._feet_prev is not None:
+                self._feet_prev = self._feet_prev.copy()
+                self._feet_prev[:, :2] = self._feet_prev[:, :2] @ rz.T
+
     def _drift(self, walked: float) -> None:
         """Advance the drift by ``walked`` metres: a random-walk step per knot, linear between."""
         step = self.cfg.drift_m_per_m * math.sqrt(DRIFT_KNOT_M)
@@ -230,6 +250,11 @@ class DelayLine:
         self._q.append(s)
         while len(self._q) > 1 and self._q[1].time <= s.time - self.latency_s - 1e-9:
             self._q.popleft()
+
+    def moved(self, fn: Callable[[Sensed], Sensed]) -> None:
+        """Every kept sensing replaced by ``fn(sensing)`` (a scan-match correction of the
+        frame: a delayed scan must not be corrected twice)."""
+        self._q = deque(fn(s) for s in self._q)
 
     def at(self, t: float) -> Sensed:
         due = [s for s in self._q if s.time <= t - self.latency_s + 1e-9]

@@ -100,6 +100,18 @@ class Localization(StrictModel):
     velocity_scale_std: Annotated[float, Field(ge=0, le=0.5)] = 0.03
     """odometry: the velocity readings' scale error (foot slip, leg-length error) is drawn
     with this std, per axis."""
+    scan_matching: bool = False
+    """odometry / leg_odometry: align each mapped scan with the hits of the scans before it
+    (point-to-line ICP, ``sim/realism/scan_match.py``) and correct the estimate by the offset,
+    as a LiDAR SLAM front end does on the robot; a match with too few inliers or too large a
+    correction is rejected and the odometry kept."""
+
+    @model_validator(mode="after")
+    def _check(self) -> Localization:
+        if self.scan_matching and self.mode not in ("odometry", "leg_odometry"):
+            raise ValueError(f"scan_matching: true needs mode odometry or leg_odometry, "
+                             f"got mode {self.mode}")
+        return self
 
 
 _HalfExtent = Annotated[float, Field(ge=0, le=2)]

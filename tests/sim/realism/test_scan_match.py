@@ -1,0 +1,86 @@
+"""The scan matcher (robot.localization.scan_matching): real MuJoCo LiDAR scans of a box
+arena, a known pose error put in, the correction that takes it out; bad matches refused."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from trailblaze.sim.go1.model import place_robot
+from trailblaze.sim.realism.estimator import reframe
+from trailblaze.sim.realism.scan_match import ScanMatcher, apply
+from trailblaze.sim.scenario.loading import load_scenario, override, resolve_scenario
+from trailblaze.sim.world.arena import build_arena
+from trailblaze.sim.world.assembly import build_world
+from trailblaze.sim.world.lidar import MujocoLidar
+from trailblaze.sim.world.spec import ArenaSpec, ExplicitObstacle, Obstacles
+
+# 6 x 5 m, four boxes as in the lab arena (no walls): the scene hardware_like matches in.
+LAB = ArenaSpec(size_m=(6.0, 5.0), obstacles=Obstacles(explicit=tuple(
+    ExplicitObstacle(shape="box", center_m=c, half_extent_m=(0.4, 0.4))
+    for c in ((1.5, 1.5), (3.5, 1.5), (2.5, 3.5), (4.5, 3.5)))))
+
+
+@pytest.fixture(scope="module")
+def lab() -> tuple:
+    arena = build_arena(LAB, np.random.default_rng(0))
+    model, data, info = build_world(arena, "planar", (2.5, 2.5), 0.0)
+    return model, data, MujocoLidar(model, 400, 2.12, info.lidar_site)
+
+
+def _scan(lab: tuple, x: float, y: float, yaw: float):
+    model, data, lidar = lab
+    place_robot(model, data, x, y, yaw)
+    return lidar.scan(data)
+
+
+def _hits(scan) -> np.ndarray:
+    return scan.points()[scan.hits]
+
+
+@pytest.mark.parametrize("err", [(0.2, -0.1, 0.04), (-0.25, 0.15, -0.06), (0.1, 0.1, 0.0)])
+def test_a_known_pose_error_is_taken_out(lab: tuple, err: tuple) -> None:
+    m = ScanMatcher()
+    first = _scan(lab, 2.5, 2.5, 0.0)
+    m.add(_hits(first))
+    m.add(_hits(_scan(lab, 2.5, 2.5, 1.0)))
+    truth = (3.0, 2.5, 0.3)  # the robot walked 0.5 m east and turned
+    est = (truth[0] + err[0], truth[1] + err[1], truth[2] + err[2])
+    seen = reframe(_scan(lab, *truth), truth, est)  # the scan where the robot believes it is
+    res = m.match(_hits(seen), seen.origin)
+    assert res.accepted, res
+    fixed = apply(res, np.array(est[:2]))
+    assert math.hypot(fixed[0] - truth[0], fixed[1] - truth[1]) < 0.03
+    assert abs(est[2] + res.dyaw - truth[2]) < 0.01
+    # Without an error the match leaves the pose where it is.
+    still = m.match(_hits(_scan(lab, *truth)), seen.origin)
+    assert still.accepted and still.shift_m < 0.02 and abs(still.dyaw) < 0.005
+
+
+def test_a_scan_of_another_place_is_refused(lab: tuple) -> None:
+    m = ScanMatcher()
+    m.add(_hits(_scan(lab, 1.0, 3.5, 0.0)))  # the west part only
+    far = _scan(lab, 5.3, 0.6, 0.0)  # the east corner: no surface in common
+    res = m.match(_hits(far), far.origin)
+    assert not res.accepted and res.reason
+
+
+def test_a_too_large_correction_is_refused(lab: tuple) -> None:
+    m = ScanMatcher(max_correction_m=0.1)
+    m.add(_hits(_scan(lab, 2.5, 2.5, 0.0)))
+    truth, est = (2.5, 2.5, 0.0), (2.75, 2.5, 0.0)
+    seen = reframe(_scan(lab, *truth), truth, est)
+    res = m.match(_hits(seen), seen.origin)
+    assert not res.accepted and res.reason == "correction too large"
+    assert res.shift_m == pytest.approx(0.25, abs=0.03)
+
+
+def test_scan_matching_needs_an_odometry_estimate() -> None:
+    s = load_scenario(resolve_scenario("lab_6x5"))
+    with pytest.raises(Exception, match="scan_matching: true needs mode odometry"):
+        override(s, {"robot.localization.scan_matching": True})
+    ok = override(s, {"robot.localization.mode": "odometry",
+                      "robot.localization.scan_matching": True})
+    assert ok.robot.localization.scan_matching
