@@ -84,3 +84,29 @@ def test_scan_matching_needs_an_odometry_estimate() -> None:
     ok = override(s, {"robot.localization.mode": "odometry",
                       "robot.localization.scan_matching": True})
     assert ok.robot.localization.scan_matching
+
+
+def _lab_run(matching: bool) -> dict:
+    """lab_6x5, planar, 20 decisions on a deliberately poor odometry (8 % scale error per
+    axis, a 0.01 rad/s gyro bias): the same seed with and without the scan matcher."""
+    from trailblaze.sim.episode.runner import run_scenario
+
+    s = override(load_scenario(resolve_scenario("lab_6x5")), {
+        "seed": 3, "locomotion": "planar", "explorer.name": "utility",
+        "limits.max_decisions": 20, "robot.localization.mode": "odometry",
+        "robot.localization.velocity_scale_std": 0.08,
+        "robot.localization.gyro_bias_std_rad_s": 0.01,
+        "robot.localization.scan_matching": matching})
+    return run_scenario(s, rrd_path=None, handle_signals=False).summary
+
+
+def test_a_run_with_scan_matching_keeps_its_pose_and_says_how() -> None:
+    off, on = _lab_run(False), _lab_run(True)
+    assert off["scan_matching"] is None
+    sm = on["scan_matching"]
+    assert sm["scans"] >= on["decisions"] and sm["accepted"] >= sm["scans"] // 2
+    assert sm["correction_m"]["max"] <= 0.5 and set(sm["rejected"]) <= {
+        "no reference yet", "too few hits", "too few pairs", "too few inliers",
+        "correction too large"}
+    assert on["pose_error_m"]["median"] < 0.5 * off["pose_error_m"]["median"], (on, off)
+    assert on["pose_error_m"]["max"] < off["pose_error_m"]["max"]
