@@ -327,7 +327,8 @@ def _lidar_scan(st: RunState) -> dict[str, Any] | None:
 
 def _scan_matching(st: RunState) -> dict[str, Any] | None:
     """The LiDAR's corrections of the odometry (robot.localization.scan_matching; None when
-    off): scans matched, how many corrections were used, {median, max} of their size and the
+    off): scans matched, how many corrections were used (``partial``: along fewer than all
+    three of x, y, yaw, the scene pinning only those), {median, max} of their size and the
     reasons of the rejected ones."""
     if not st.scenario.robot.localization.scan_matching:
         return None
@@ -340,6 +341,7 @@ def _scan_matching(st: RunState) -> dict[str, Any] | None:
     shift = [m.shift_m for m in used] or [0.0]
     turn = [abs(m.dyaw) for m in used] or [0.0]
     return {"scans": len(ms), "accepted": len(used),
+            "partial": sum(1 for m in used if m.dims < 3),
             "correction_m": {"median": round(float(np.median(shift)), 6),
                              "max": round(float(np.max(shift)), 6)},
             "correction_rad": {"median": round(float(np.median(turn)), 6),

@@ -9,13 +9,17 @@ read free that is not (``false_free_cells``).
 ``ScanMatcher`` keeps the hits of every scan it has placed (thinned to one point per
 ``voxel_m`` square) and matches a new scan's hits to them by point-to-line ICP: each hit is
 paired with its nearest kept point, the residual is measured along that point's surface
-normal (from its neighbours), and a damped Gauss-Newton step solves for (dx, dy, dyaw). The
-damping keeps a direction the scene does not constrain (along a single flat face) where the
-odometry put it, instead of sliding. A match is used only when enough of the scan's hits
-pair within ``inlier_m`` and the correction stays inside ``max_correction_m`` /
-``max_correction_rad``; otherwise the odometry pose is kept (``Match.accepted`` False), as
-a front end that rejects a bad match does. Hits are added to the kept points either way, so
-new ground joins the reference.
+normal (from its neighbours), and damped Gauss-Newton steps solve for (dx, dy, dyaw). Of the
+solution only the part along the directions the pairs constrain is used: a direction whose
+information at the solution (eigenvalue of the normal matrix, in paired hits' worth, the yaw
+as arc length at the hits' lever arm) is under ``min_information`` or
+``min_information_share`` (5 %) of the largest keeps the odometry's value. A single flat
+face pins only its normal and its turn; without that rule a scan of one face beside a few
+points of a corner slid 0.09 m along the face (hardware_like seed 900's second scan). A
+match is used only when enough of the scan's hits pair within ``inlier_m`` and the
+correction stays inside ``max_correction_m`` / ``max_correction_rad``; otherwise the
+odometry pose is kept (``Match.accepted`` False), as a front end that rejects a bad match
+does. Hits are added to the kept points either way, so new ground joins the reference.
 
 The correction is a rigid transform of the map frame, ``p' = R(dyaw) p + t``: applied to the
 scan, to the estimate the walker steers by, and to the scans still in the sensing delay line.
@@ -44,6 +48,9 @@ class Match:
     reason: str = ""
     shift_m: float = 0.0
     """How far the correction moves the scan's origin (the robot), metres."""
+    dims: int = 0
+    """Directions of (x, y, yaw) the scene constrained (0-3); the others kept the odometry's
+    value (a single flat face pins only its normal and its turn)."""
 
 
 IDENTITY = Match(0.0, 0.0, 0.0, False, 0.0, 0.0, "no reference yet")
@@ -55,6 +62,7 @@ class ScanMatcher:
     def __init__(self, *, voxel_m: float = 0.03, max_correction_m: float = 0.5,
                  max_correction_rad: float = 0.2, inlier_m: float = 0.08,
                  min_inliers: int = 40, min_inlier_share: float = 0.35,
+                 min_information: float = 12.0, min_information_share: float = 0.05,
                  iterations: int = 25) -> None:
         self.voxel_m = float(voxel_m)
         self.max_correction_m = float(max_correction_m)
@@ -62,6 +70,8 @@ class ScanMatcher:
         self.inlier_m = float(inlier_m)
         self.min_inliers = int(min_inliers)
         self.min_inlier_share = float(min_inlier_share)
+        self.min_information = float(min_information)
+        self.min_information_share = float(min_information_share)
         self.iterations = int(iterations)
         self._cells: dict[tuple[int, int], tuple[float, float]] = {}
         self._tree: cKDTree | None = None
@@ -126,17 +136,31 @@ class ScanMatcher:
             r = np.einsum("ij,ij->i", p - q, n)  # signed distance along the normal
             w = 1.0 / (1.0 + (r / self.inlier_m) ** 2)  # Cauchy weights: outliers count less
             pr = p - c - t  # the rotated offsets from the pivot
-            jth = -pr[:, 1] * n[:, 0] + pr[:, 0] * n[:, 1]
+            arm = max(float(np.sqrt(np.mean(np.sum(pr * pr, axis=1)))), 0.1)
+            # The yaw as arc length at the points' RMS lever arm, so that the three
+            # directions' information compares in one unit (paired hits' worth).
+            jth = (-pr[:, 1] * n[:, 0] + pr[:, 0] * n[:, 1]) / arm
             jac = np.stack([n[:, 0], n[:, 1], jth], axis=1)
             h = (jac * w[:, None]).T @ jac
             g = (jac * w[:, None]).T @ r
             lam = 1e-3 * max(float(np.trace(h)), 1e-9) + 1e-6
             step = -np.linalg.solve(h + lam * np.eye(3), g)
             t = t + step[:2]
-            th += float(step[2])
+            th += float(step[2]) / arm
             gate = max(self.inlier_m * 1.5, 0.85 * gate)
             if abs(step[2]) < 1e-5 and float(np.hypot(*step[:2])) < 1e-4 and it > 3:
                 break
+        # Keep only what the scene pins: the correction's part along the directions whose
+        # information at the solution clears the bar (the rest stays the odometry's).
+        h, arm = self._information(rel, c, t, th, tree)
+        lam_h, vec = np.linalg.eigh(h)
+        keep = lam_h >= max(self.min_information, self.min_information_share * float(lam_h[-1]))
+        dims = int(np.count_nonzero(keep))
+        if not dims:
+            return Match(0.0, 0.0, 0.0, False, 0.0, float("nan"), "degenerate", 0.0, 0)
+        v = vec[:, keep]
+        z = v @ (v.T @ np.array([t[0], t[1], th * arm]))
+        t, th = z[:2], float(z[2]) / arm
         cs, sn = math.cos(th), math.sin(th)
         cur = rel @ np.array([[cs, sn], [-sn, cs]]) + c + t
         d, idx = tree.query(cur, distance_upper_bound=self.inlier_m)
@@ -149,10 +173,25 @@ class ScanMatcher:
         off = c + t - np.array([cs * c[0] - sn * c[1], sn * c[0] + cs * c[1]])
         dx, dy, shift = float(off[0]), float(off[1]), float(np.hypot(*t))
         if np.count_nonzero(ok) < self.min_inliers or share < self.min_inlier_share:
-            return Match(dx, dy, th, False, share, rms, "too few inliers", shift)
+            return Match(dx, dy, th, False, share, rms, "too few inliers", shift, dims)
         if shift > self.max_correction_m or abs(th) > self.max_correction_rad:
-            return Match(dx, dy, th, False, share, rms, "correction too large", shift)
-        return Match(dx, dy, th, True, share, rms, "", shift)
+            return Match(dx, dy, th, False, share, rms, "correction too large", shift, dims)
+        return Match(dx, dy, th, True, share, rms, "", shift, dims)
+
+
+    def _information(self, rel: np.ndarray, c: np.ndarray, t: np.ndarray, th: float,
+                     tree: cKDTree) -> tuple[np.ndarray, float]:
+        """The normal matrix of (dx, dy, arm x dyaw) at a solution (pairs within
+        ``inlier_m``, weight 1 each) and the lever arm ``arm`` it scales the yaw by."""
+        cs, sn = math.cos(th), math.sin(th)
+        pr = rel @ np.array([[cs, sn], [-sn, cs]])
+        d, idx = tree.query(pr + c + t, distance_upper_bound=self.inlier_m)
+        ok = np.isfinite(d)
+        pr, n = pr[ok], self._normals[idx[ok]]
+        arm = max(float(np.sqrt(np.mean(np.sum(pr * pr, axis=1)))) if len(pr) else 1.0, 0.1)
+        jac = np.stack([n[:, 0], n[:, 1], (-pr[:, 1] * n[:, 0] + pr[:, 0] * n[:, 1]) / arm],
+                       axis=1)
+        return jac.T @ jac, arm
 
 
 def apply(m: Match, xy: np.ndarray) -> np.ndarray:

@@ -59,6 +59,49 @@ def test_a_known_pose_error_is_taken_out(lab: tuple, err: tuple) -> None:
     assert still.accepted and still.shift_m < 0.02 and abs(still.dyaw) < 0.005
 
 
+def test_a_single_face_pins_only_its_normal() -> None:
+    """One long box face in range and nothing else: an error across the face is taken out, an
+    error along it is left where the odometry put it (the face cannot tell), not slid."""
+    wall = ArenaSpec(size_m=(8.0, 6.0), obstacles=Obstacles(explicit=(
+        ExplicitObstacle(shape="box", center_m=(4.0, 1.0), half_extent_m=(3.5, 0.3)),)))
+    arena = build_arena(wall, np.random.default_rng(0))
+    model, data, info = build_world(arena, "planar", (4.0, 2.5), 0.0)
+    lab = (model, data, MujocoLidar(model, 400, 2.12, info.lidar_site))
+    m = ScanMatcher()
+    m.add(_hits(_scan(lab, 3.6, 2.5, 0.0)))
+    truth = (4.0, 2.5, 0.0)
+    est = (4.15, 2.62, 0.0)  # 0.15 m along the face (x), 0.12 m across it (y)
+    seen = reframe(_scan(lab, *truth), truth, est)
+    res = m.match(_hits(seen), seen.origin)
+    assert res.accepted and res.dims < 3, res
+    fixed = apply(res, np.array(est[:2]))
+    assert abs(fixed[1] - truth[1]) < 0.02  # across: corrected
+    assert abs(fixed[0] - est[0]) < 0.02  # along: left alone
+
+
+def test_a_face_beside_a_few_corner_points_does_not_slide() -> None:
+    """hardware_like seed 900's second scan (30 ms lag; kept in tests/data): the reference is
+    one scan seeing a box corner, the new one a long face of that box. The face pins x only;
+    solved in all three directions the few corner pairs slid the pose 0.18 m along the face
+    (error 0.037 -> 0.176 m), which the map then kept."""
+    from pathlib import Path
+
+    d = np.load(Path(__file__).parents[2] / "data" / "scan_match_seed900.npz")
+    before = math.hypot(*(d["est"][:2] - d["truth"][:2]))
+
+    def error(**kw: float) -> tuple[float, int]:
+        m = ScanMatcher(**kw)
+        m.add(d["ref"])
+        res = m.match(d["hits"], d["origin"])
+        assert res.accepted
+        return float(math.hypot(*(apply(res, d["est"][:2]) - d["truth"][:2]))), res.dims
+
+    err, dims = error()
+    assert dims == 1 and err <= before
+    slid, dims = error(min_information=0.0, min_information_share=0.0)
+    assert dims == 3 and slid > 3 * before
+
+
 def test_a_scan_of_another_place_is_refused(lab: tuple) -> None:
     m = ScanMatcher()
     m.add(_hits(_scan(lab, 1.0, 3.5, 0.0)))  # the west part only
@@ -105,8 +148,9 @@ def test_a_run_with_scan_matching_keeps_its_pose_and_says_how() -> None:
     assert off["scan_matching"] is None
     sm = on["scan_matching"]
     assert sm["scans"] >= on["decisions"] and sm["accepted"] >= sm["scans"] // 2
+    assert 0 <= sm["partial"] <= sm["accepted"]
     assert sm["correction_m"]["max"] <= 0.5 and set(sm["rejected"]) <= {
         "no reference yet", "too few hits", "too few pairs", "too few inliers",
-        "correction too large"}
+        "correction too large", "degenerate"}
     assert on["pose_error_m"]["median"] < 0.5 * off["pose_error_m"]["median"], (on, off)
     assert on["pose_error_m"]["max"] < off["pose_error_m"]["max"]
