@@ -177,6 +177,9 @@ class RobotPlatform:
         hits = scan.points()[scan.hits]
         res = m.match(hits, scan.origin)
         self.st.scan_matches.append(res)
+        if self.rec.active:  # each correction on the timeline (0 when refused)
+            self.rec.set_time(float(self.data.time), self.st.decisions)
+            self.rec.log_metrics(scan_match_correction_m=res.shift_m if res.accepted else 0.0)
         if res.accepted:
             assert self.estimator is not None
             self.estimator.correct(res.dx, res.dy, res.dyaw)

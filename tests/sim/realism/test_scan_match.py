@@ -154,3 +154,20 @@ def test_a_run_with_scan_matching_keeps_its_pose_and_says_how() -> None:
         "correction too large", "degenerate"}
     assert on["pose_error_m"]["median"] < 0.5 * off["pose_error_m"]["median"], (on, off)
     assert on["pose_error_m"]["max"] < off["pose_error_m"]["max"]
+
+
+def test_the_recording_has_each_correction(tmp_path) -> None:
+    """A recorded run with the matcher: ``metrics/scan_match_correction_m`` on the timeline."""
+    from trailblaze.sim.episode.runner import run_scenario
+    from trailblaze.sim.recording.reader import read_recording
+
+    s = override(load_scenario(resolve_scenario("lab_6x5")), {
+        "seed": 3, "locomotion": "planar", "explorer.name": "utility",
+        "limits.max_decisions": 4, "robot.localization.mode": "odometry",
+        "robot.localization.scan_matching": True})
+    rrd = tmp_path / "run.rrd"
+    run_scenario(s, rrd_path=rrd, handle_signals=False)
+    ent = "metrics/scan_match_correction_m"
+    rec = read_recording(rrd, (ent,))
+    t, _ = rec.times(ent)
+    assert len(t) >= 4 and rec.summary["scan_matching"]["scans"] == len(t)
