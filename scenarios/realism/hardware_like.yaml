@@ -24,10 +24,9 @@
 #     ~230 Hz bandwidth gives 3.7e-3 rad/s per sample.
 #   control.imu_tilt_noise_std_rad 0.008: 0.5 deg RMS.
 #   localization.gyro_* and velocity_*: the odometry defaults (docs/SCENARIOS.md argues them).
-#   localization.scan_matching true: a robot that maps with a 2-D LiDAR corrects its odometry
-#     by aligning each scan with the map so far (a SLAM front end: slam_toolbox, Cartographer);
-#     without it 0.2-0.5 m of drift put phantom obstacles into free cells (docs/MARGINS.md,
-#     "Scan matching"). Odometry alone stays the noisy labs' check (realism/lab_*_noisy).
+#   localization.scan_matching stays false: odometry alone, the harsher case (a robot with a
+#     LiDAR SLAM front end maps better; `--set robot.localization.scan_matching=true` gates
+#     that case; docs/MARGINS.md, "Scan matching").
 #   control.velocity_noise_std_mps 0.05: the leg-kinematics velocity estimate, as odometry's.
 # Joints and motors (Unitree Go1 URDF, go1_description in unitreerobotics/unitree_ros):
 #   control.motor_model torque_speed: stall torque = the URDF's effort limits 23.7 N m hip /
@@ -74,7 +73,7 @@ robot:
   lidar: {beams: 400, range_m: 2.12, mount_height_m: 0.1, noise_std_m: 0.02, dropout: 0.01,
           quantization_m: 0.001, tilt_with_body: true, floor_filter_m: 0.05,
           dropout_run_beams: 4, min_range_m: 0.15, scan_period_s: 0.1}
-  localization: {mode: odometry, scan_matching: true}
+  localization: {mode: odometry}
   latency_s: 0.02
   actuation: {latency_s: 0.02}
   control:

@@ -1,14 +1,14 @@
 # hardware: the gate before a real Go1 (`trailblaze validate EXPLORER --suite hardware`;
-# docs/VALIDATE.md). What the default suite checks in an ideal world, here with the failures a
-# real robot meets (scenarios/realism/): the lab arena with every realism knob at a Go1's
-# figures (hardware_like: odometry corrected by scan matching, a noisy tilting LiDAR, latency,
-# IMU / encoder noise, the motor's torque-speed line, randomized payload / friction / motors,
-# pushes, a 1 cm rough floor), both lab arenas with the sensing a real Go1 has, and the quick
-# arena on rough ground, a 5-degree slope and a 5 cm step, all legged. Blocks lower than the
-# LiDAR plane (realism/low_obstacles) are left out: no 2-D LiDAR sees them, so every explorer
-# fails there; validate that hazard on its own. Every entry's LiDAR takes its time and has a
-# blind zone as an RPLIDAR A2 does (scan_period_s 0.1 at its typical 10 Hz; min_range_m 0.15,
-# its datasheet's), and the noisy labs' dropouts come in runs of 4 beams (judgement;
+# docs/VALIDATE.md). What the default suite checks in an ideal world, here with the failures
+# a real robot meets (scenarios/realism/): the lab arena with every realism knob at a Go1's
+# figures (hardware_like: odometry, a noisy tilting LiDAR, latency, IMU / encoder noise, the
+# motor's torque-speed line, randomized payload / friction / motors, pushes, a 1 cm rough
+# floor), both lab arenas with the sensing a real Go1 has, and the quick arena on rough
+# ground, a 5-degree slope and a 5 cm step, all legged. Blocks lower than the LiDAR plane
+# (realism/low_obstacles) are left out: no 2-D LiDAR sees them, so every explorer fails
+# there; validate that hazard on its own. Every entry's LiDAR takes its time and has a blind
+# zone as an RPLIDAR A2 does (scan_period_s 0.1 at its typical 10 Hz; min_range_m 0.15, its
+# datasheet's), and the noisy labs' dropouts come in runs of 4 beams (judgement;
 # hardware_like sets the same in its file). A few minutes on 2 cores.
 name: hardware
 description: >-

@@ -65,12 +65,10 @@ def test_only_maps_that_can_hold_a_false_hit_get_the_second_look(name, sets, wro
 def test_hardware_like_seed_6_reaches_the_target_after_a_second_look() -> None:
     """The run that failed the hardware gate: odometry drift put a box edge's hit into the
     free cell (3, 5) before any beam saw its centre, which hid the corner (4, 5) behind it
-    with no frontier left (``explored`` at 0.923). Scanning from beside it frees both. On the
-    odometry alone, as then (hardware_like has matched its scans since)."""
+    with no frontier left (``explored`` at 0.923). Scanning from beside it frees both."""
     from trailblaze.sim.episode.runner import run_scenario
 
-    sc = override(load_scenario(resolve_scenario("realism/hardware_like")),
-                  {"seed": 6, "robot.localization.scan_matching": False})  # as it ran then
+    sc = override(load_scenario(resolve_scenario("realism/hardware_like")), {"seed": 6})
     s = run_scenario(sc, handle_signals=False).summary
     assert s["status"] == "target_reached" and s["coverage"] == 1.0, s["end_reason"]
     assert s["collisions"] == 0 and s["fall"] is None
@@ -168,13 +166,11 @@ def test_hardware_like_with_30_ms_lag_reaches_the_target_after_the_look_and_the_
     """The two mechanisms on the runs that showed them, with the explorer they were found
     with (``utility``, the default then): 107 (a phantom corner seen only from afar) and 117
     (a pocket). (``tour`` never walks into 117's pocket: it ends ``explored`` at 0.962 with the
-    corner behind a passage too tight for the body.) On the odometry alone, as then: with
-    hardware_like's scan matching those runs walk other paths."""
+    corner behind a passage too tight for the body.)"""
     from trailblaze.sim.episode.runner import run_scenario
 
     sc = override(load_scenario(resolve_scenario("realism/hardware_like")),
-                  {"seed": seed, "robot.actuation.latency_s": 0.03, "explorer.name": "utility",
-                   "robot.localization.scan_matching": False})
+                  {"seed": seed, "robot.actuation.latency_s": 0.03, "explorer.name": "utility"})
     s = run_scenario(sc, handle_signals=False).summary
     assert s["status"] == "target_reached" and s["coverage"] == 1.0, s["end_reason"]
     assert s["collisions"] == 0 and s["fall"] is None

@@ -66,7 +66,7 @@ def test_hardware_like_sets_every_realism_knob() -> None:
                    "dropout_run_beams", "min_range_m", "scan_period_s"}
     assert all(getattr(r.lidar, k) != getattr(Lidar(), k) for k in lidar_knobs)
     assert r.localization.mode == "odometry" != Localization().mode
-    assert r.localization.scan_matching and not Localization().scan_matching
+    assert not r.localization.scan_matching  # odometry alone: the harsher case
     assert r.latency_s > Robot().latency_s and r.model_revision == "menagerie_2024"
     assert r.actuation.latency_s > Robot().actuation.latency_s
     assert all(getattr(r.control, k) != getattr(Control(), k) for k in Control.model_fields)
