@@ -171,3 +171,18 @@ def test_the_recording_has_each_correction(tmp_path) -> None:
     rec = read_recording(rrd, (ent,))
     t, _ = rec.times(ent)
     assert len(t) >= 4 and rec.summary["scan_matching"]["scans"] == len(t)
+
+
+def test_leg_odometry_takes_the_corrections_too(quick_scenario) -> None:
+    """Legged, leg odometry with the matcher: the corrections reach the estimate the walker
+    steers by without a jump in the legs' next step (the run walks on, no fall)."""
+    from trailblaze.sim.episode.runner import run_scenario
+
+    sc = quick_scenario("frontier", "legged", seed=1, decisions=4,
+                        robot__localization__mode="leg_odometry",
+                        robot__localization__scan_matching=True)
+    s = run_scenario(sc, handle_signals=False).summary
+    assert s["status"] != "fell", s["reason"]
+    sm = s["scan_matching"]
+    assert sm["scans"] >= s["decisions"] and sm["accepted"] >= 1
+    assert s["pose_error_m"]["max"] < 0.3
