@@ -20,7 +20,7 @@ from trailblaze.sim.cli import main
 from trailblaze.sim.cli.recordings.view import viewer_command, write_blueprint
 from trailblaze.sim.episode.runner import run_scenario
 from trailblaze.sim.recording.live import answers, free_port, has_display, rerun_executable
-from trailblaze.sim.recording.reader import read_recording, read_summary
+from trailblaze.sim.recording.reader import RecordingError, read_recording, read_summary
 
 QUICK = SCENARIOS_DIR / "quick.yaml"
 ROOT = Path(__file__).resolve().parents[3]
@@ -133,6 +133,17 @@ def test_connect_streams_live_and_the_file_stays_whole(
         assert main(["run", str(QUICK), "--locomotion", "planar", "--max-decisions", "3",
                      "--rrd", str(out), "--no-progress", "--connect", url]) == 0
         capsys.readouterr()
+        # The server writes what it receives as it comes; on a loaded machine the last
+        # messages (the summary) can still be on their way when the run returns: wait for
+        # them (a bounded wait) before stopping it.
+        until = time.monotonic() + 30
+        while time.monotonic() < until:
+            try:
+                if read_recording(received).summary is not None:
+                    break
+            except (FileNotFoundError, RecordingError):
+                pass
+            time.sleep(0.5)
     finally:
         server.send_signal(signal.SIGINT)
         server.wait(timeout=90)
