@@ -3,6 +3,7 @@ and at its end: the summary dict (docs/DESIGN.md keys first, then extras) and ``
 
 from __future__ import annotations
 
+from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -334,10 +335,7 @@ def _scan_matching(st: RunState) -> dict[str, Any] | None:
         return None
     ms = st.scan_matches
     used = [m for m in ms if m.accepted]
-    why: dict[str, int] = {}
-    for m in ms:
-        if not m.accepted:
-            why[m.reason] = why.get(m.reason, 0) + 1
+    why = Counter(m.reason for m in ms if not m.accepted)
     shift = [m.shift_m for m in used] or [0.0]
     turn = [abs(m.dyaw) for m in used] or [0.0]
     return {"scans": len(ms), "accepted": len(used),

@@ -123,8 +123,7 @@ class ScanMatcher:
         th, t = 0.0, np.zeros(2)
         gate = max(2.0 * self.inlier_m, 0.3)
         for it in range(self.iterations):
-            cs, sn = math.cos(th), math.sin(th)
-            cur = rel @ np.array([[cs, sn], [-sn, cs]]) + c + t
+            cur = _rotated(rel, th) + c + t
             d, idx = tree.query(cur, distance_upper_bound=gate)
             ok = np.isfinite(d)
             if np.count_nonzero(ok) < self.min_inliers:
@@ -135,12 +134,7 @@ class ScanMatcher:
             p = cur[ok]
             r = np.einsum("ij,ij->i", p - q, n)  # signed distance along the normal
             w = 1.0 / (1.0 + (r / self.inlier_m) ** 2)  # Cauchy weights: outliers count less
-            pr = p - c - t  # the rotated offsets from the pivot
-            arm = max(float(np.sqrt(np.mean(np.sum(pr * pr, axis=1)))), 0.1)
-            # The yaw as arc length at the points' RMS lever arm, so that the three
-            # directions' information compares in one unit (paired hits' worth).
-            jth = (-pr[:, 1] * n[:, 0] + pr[:, 0] * n[:, 1]) / arm
-            jac = np.stack([n[:, 0], n[:, 1], jth], axis=1)
+            jac, arm = _jacobian(p - c - t, n)  # p - c - t: the rotated offsets from the pivot
             h = (jac * w[:, None]).T @ jac
             g = (jac * w[:, None]).T @ r
             lam = 1e-3 * max(float(np.trace(h)), 1e-9) + 1e-6
@@ -161,8 +155,7 @@ class ScanMatcher:
         v = vec[:, keep]
         z = v @ (v.T @ np.array([t[0], t[1], th * arm]))
         t, th = z[:2], float(z[2]) / arm
-        cs, sn = math.cos(th), math.sin(th)
-        cur = rel @ np.array([[cs, sn], [-sn, cs]]) + c + t
+        cur = _rotated(rel, th) + c + t
         d, idx = tree.query(cur, distance_upper_bound=self.inlier_m)
         ok = np.isfinite(d)
         share = float(np.count_nonzero(ok)) / len(src)
@@ -170,7 +163,7 @@ class ScanMatcher:
                                                  self._normals[idx[ok]]) ** 2)))
                if ok.any() else float("nan"))
         # As a rigid transform about the world origin: p' = R p + (c + t - R c).
-        off = c + t - np.array([cs * c[0] - sn * c[1], sn * c[0] + cs * c[1]])
+        off = c + t - _rotated(c, th)
         dx, dy, shift = float(off[0]), float(off[1]), float(np.hypot(*t))
         if np.count_nonzero(ok) < self.min_inliers or share < self.min_inlier_share:
             return Match(dx, dy, th, False, share, rms, "too few inliers", shift, dims)
@@ -178,20 +171,31 @@ class ScanMatcher:
             return Match(dx, dy, th, False, share, rms, "correction too large", shift, dims)
         return Match(dx, dy, th, True, share, rms, "", shift, dims)
 
-
     def _information(self, rel: np.ndarray, c: np.ndarray, t: np.ndarray, th: float,
                      tree: cKDTree) -> tuple[np.ndarray, float]:
         """The normal matrix of (dx, dy, arm x dyaw) at a solution (pairs within
         ``inlier_m``, weight 1 each) and the lever arm ``arm`` it scales the yaw by."""
-        cs, sn = math.cos(th), math.sin(th)
-        pr = rel @ np.array([[cs, sn], [-sn, cs]])
+        pr = _rotated(rel, th)
         d, idx = tree.query(pr + c + t, distance_upper_bound=self.inlier_m)
         ok = np.isfinite(d)
-        pr, n = pr[ok], self._normals[idx[ok]]
-        arm = max(float(np.sqrt(np.mean(np.sum(pr * pr, axis=1)))) if len(pr) else 1.0, 0.1)
-        jac = np.stack([n[:, 0], n[:, 1], (-pr[:, 1] * n[:, 0] + pr[:, 0] * n[:, 1]) / arm],
-                       axis=1)
+        jac, arm = _jacobian(pr[ok], self._normals[idx[ok]])
         return jac.T @ jac, arm
+
+
+def _rotated(xy: np.ndarray, th: float) -> np.ndarray:
+    """``xy`` ((..., 2)) turned by ``th`` about the origin."""
+    cs, sn = math.cos(th), math.sin(th)
+    return xy @ np.array([[cs, sn], [-sn, cs]])
+
+
+def _jacobian(pr: np.ndarray, n: np.ndarray) -> tuple[np.ndarray, float]:
+    """Each pair's residual along its normal ``n`` differentiated by (dx, dy, arm x dyaw), ``pr``
+    the hits' rotated offsets from the pivot; ``arm`` their RMS lever arm (the yaw as arc
+    length there, so that the three directions' information compares in one unit: paired
+    hits' worth)."""
+    arm = max(float(np.sqrt(np.mean(np.sum(pr * pr, axis=1)))) if len(pr) else 1.0, 0.1)
+    jth = (-pr[:, 1] * n[:, 0] + pr[:, 0] * n[:, 1]) / arm
+    return np.stack([n[:, 0], n[:, 1], jth], axis=1), arm
 
 
 def apply(m: Match, xy: np.ndarray) -> np.ndarray:
