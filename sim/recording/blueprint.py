@@ -15,16 +15,24 @@ SCENARIO_ENTITY = "scenario"
 
 
 def blueprint() -> rrb.Blueprint:
-    """Default viewer layout: 3D world left; map image, action probabilities, time series and
-    the events log (click a line to jump to it), summary and scenario texts on the right."""
+    """Default viewer layout: 3D world left; map image, action probabilities, time series
+    (coverage, beside it in a tab the pose error and scan-match corrections) and the events log (click a line to jump to it), summary and scenario texts on the right."""
     return rrb.Blueprint(
         rrb.Horizontal(
             rrb.Spatial3DView(name="world", origin="world"),
             rrb.Vertical(
                 rrb.Spatial2DView(name="map", origin="map"),
                 rrb.Horizontal(  # coverage is 0..1, the counts grow into the hundreds
-                    rrb.TimeSeriesView(name="coverage", origin="metrics",
-                                       contents="$origin/coverage"),
+                    rrb.Tabs(
+                        rrb.TimeSeriesView(name="coverage", origin="metrics",
+                                           contents="$origin/coverage"),
+                        # With a pose estimate: its error at each mapped scan and, with scan
+                        # matching, each correction (metres; empty on ground truth).
+                        rrb.TimeSeriesView(name="pose error, scan-match correction",
+                                           origin="metrics",
+                                           contents=["$origin/pose_error_m",
+                                                     "$origin/scan_match_correction_m"]),
+                    ),
                     rrb.TimeSeriesView(
                         name="decisions, interventions, collisions, frontiers", origin="metrics",
                         contents=["$origin/decisions", "$origin/interventions",
